@@ -1,0 +1,353 @@
+//! Closed-form inverse kinematics (the paper's Eq. 3-9 as corrected in `ERRATA.md`), on the
+//! knee branch of the real robot (knee above the line from femur joint to foot, `t3 <= 0`).
+//!
+//! The formula is written once, over [`Lanes`]: scalar for one leg, four SIMD lanes for six
+//! legs at once and for batches. In the hip frame, with `rho = sqrt(x^2 + y^2) - Lc`:
+//! `t1 = atan2(y, x)` (Eq. 3); `cos t3 = (rho^2 + z^2 - Lf^2 - Lt^2) / (2 Lf Lt)` and
+//! `sin t3 = -sqrt(1 - cos^2 t3)` (Eq. 8-9: `t3 = phi - pi`); and
+//! `t2 = atan2(z, rho) - atan2(Lt sin t3, Lf + Lt cos t3)` (Eq. 5-7: `t2 = q1 + q2`), folded
+//! into one `atan2`. Arctangents replace the paper's arccosines: they keep full precision
+//! near a straight or folded knee and vectorize.
+
+use nalgebra::Vector3;
+use wide::f64x4;
+
+use crate::jacobian::check_vector;
+use crate::lanes::Lanes;
+use crate::{
+    BodyPose, Frame, JointVector, KinError, Leg, LegId, LegJoint, LegLengths, NUM_LEGS, Robot,
+};
+
+/// How far (dimensionless, on `cos t3`) a target may lie outside the reachable annulus and
+/// still count as on its boundary (rounding).
+const REACH_TOLERANCE: f64 = 1e-12;
+
+/// Leg constants of the closed form, one per lane.
+#[derive(Clone, Copy)]
+struct IkConstants<T> {
+    coxa: T,
+    femur: T,
+    tibia: T,
+    /// `Lf^2 + Lt^2` (m^2).
+    sum_of_squares: T,
+    /// `1 / (2 Lf Lt)` (1/m^2).
+    inv_two_products: T,
+}
+
+impl IkConstants<f64> {
+    fn new(l: &LegLengths) -> Self {
+        Self {
+            coxa: l.coxa,
+            femur: l.femur,
+            tibia: l.tibia,
+            sum_of_squares: l.femur * l.femur + l.tibia * l.tibia,
+            inv_two_products: 0.5 / (l.femur * l.tibia),
+        }
+    }
+}
+
+impl IkConstants<f64x4> {
+    /// Constants of four legs, one per lane.
+    fn gather(legs: [&LegLengths; 4]) -> Self {
+        let c = legs.map(IkConstants::new);
+        let lane =
+            |f: fn(&IkConstants<f64>) -> f64| f64x4::new([f(&c[0]), f(&c[1]), f(&c[2]), f(&c[3])]);
+        Self {
+            coxa: lane(|c| c.coxa),
+            femur: lane(|c| c.femur),
+            tibia: lane(|c| c.tibia),
+            sum_of_squares: lane(|c| c.sum_of_squares),
+            inv_two_products: lane(|c| c.inv_two_products),
+        }
+    }
+}
+
+/// Angles of the closed form and the knee cosine, which tells whether the target was reachable
+/// (`|cos t3| <= 1`).
+struct IkLanes<T> {
+    coxa: T,
+    femur: T,
+    tibia: T,
+    cos_knee: T,
+}
+
+/// The closed form on hip-frame targets `(x, y, z)` (m), lane by lane.
+#[inline(always)]
+fn solve_lanes<T: Lanes>(x: T, y: T, z: T, k: &IkConstants<T>) -> IkLanes<T> {
+    let coxa = y.atan2(x);
+    let rho = (x * x + y * y).sqrt() - k.coxa;
+    let cos_knee = (rho * rho + z * z - k.sum_of_squares) * k.inv_two_products;
+    let sin_knee = -(T::splat(1.0) - cos_knee * cos_knee)
+        .max(T::splat(0.0))
+        .sqrt();
+    let tibia = sin_knee.atan2(cos_knee);
+    let a = k.femur + k.tibia * cos_knee;
+    let b = k.tibia * sin_knee;
+    let femur = (z * a - rho * b).atan2(rho * a + z * b);
+    IkLanes {
+        coxa,
+        femur,
+        tibia,
+        cos_knee,
+    }
+}
+
+/// Checks one leg's solution for reachability and joint limits.
+#[inline]
+fn check_solution(
+    leg: &Leg,
+    hip_target: &Vector3<f64>,
+    angles: [f64; 3],
+    cos_knee: f64,
+) -> Result<Vector3<f64>, KinError> {
+    if cos_knee.abs() > 1.0 + REACH_TOLERANCE {
+        let l = &leg.lengths;
+        let rho = hip_target.xy().norm() - l.coxa;
+        let distance = rho.hypot(hip_target.z);
+        let (min, max) = (l.min_reach(), l.max_reach());
+        return Err(KinError::Unreachable {
+            leg: leg.id,
+            distance,
+            min,
+            max,
+            excess: if distance > max {
+                distance - max
+            } else {
+                min - distance
+            },
+        });
+    }
+    for joint in LegJoint::ALL {
+        let limits = &leg.joints[joint.index()].limits;
+        let value = angles[joint.index()];
+        if !limits.contains(value) {
+            return Err(KinError::JointLimit {
+                leg: leg.id,
+                joint,
+                value,
+                lower: limits.lower,
+                upper: limits.upper,
+            });
+        }
+    }
+    Ok(Vector3::from(angles))
+}
+
+/// Converts a target to the hip frame of `leg`.
+#[inline]
+fn to_hip(leg: &Leg, target: &Vector3<f64>, frame: Frame) -> Vector3<f64> {
+    match frame {
+        Frame::Hip => *target,
+        Frame::Body => leg.body_to_hip(target),
+        Frame::World(pose) => leg.body_to_hip(&pose.world_to_body(target)),
+    }
+}
+
+fn check_frame(frame: Frame) -> Result<(), KinError> {
+    match frame {
+        Frame::World(pose) => pose.check_finite(),
+        Frame::Hip | Frame::Body => Ok(()),
+    }
+}
+
+impl Robot {
+    /// Joint angles (coxa, femur, tibia; rad) that put the foot of `leg` at `target`
+    /// (m, in `frame`).
+    ///
+    /// Errors: [`KinError::NonFinite`] for NaN or infinite input, [`KinError::Unreachable`]
+    /// outside the annulus `|Lf - Lt| <= L <= Lf + Lt` around the femur joint (with how far
+    /// out), [`KinError::JointLimit`] when the solution leaves a joint's range.
+    pub fn leg_ik(
+        &self,
+        leg: LegId,
+        target: &Vector3<f64>,
+        frame: Frame,
+    ) -> Result<Vector3<f64>, KinError> {
+        check_vector(leg, "foot target", target)?;
+        check_frame(frame)?;
+        let leg = self.leg(leg);
+        let hip = to_hip(leg, target, frame);
+        let s = solve_lanes(hip.x, hip.y, hip.z, &IkConstants::new(&leg.lengths));
+        check_solution(leg, &hip, [s.coxa, s.femur, s.tibia], s.cos_knee)
+    }
+
+    /// All 18 joint angles (rad, leg-major) that put the six feet at `targets` (m, in `frame`,
+    /// in the order of [`LegId::ALL`]; with [`Frame::Hip`] each in its own hip frame). The six
+    /// legs are solved together on SIMD lanes. Errors as for [`Robot::leg_ik`], for the first
+    /// leg that fails.
+    pub fn ik(
+        &self,
+        targets: &[Vector3<f64>; NUM_LEGS],
+        frame: Frame,
+    ) -> Result<JointVector, KinError> {
+        for leg in LegId::ALL {
+            check_vector(leg, "foot target", &targets[leg.index()])?;
+        }
+        check_frame(frame)?;
+        let legs = &self.legs();
+        let hip: [Vector3<f64>; NUM_LEGS] =
+            std::array::from_fn(|i| to_hip(&legs[i], &targets[i], frame));
+        // Lanes 0-3 hold legs 1-4, lanes 4-7 legs 5, 6, 5, 6 (the last two are discarded).
+        let pick =
+            |lanes: [usize; 4], f: fn(&Vector3<f64>) -> f64| f64x4::new(lanes.map(|i| f(&hip[i])));
+        let mut q = JointVector::zeros();
+        for lanes in [[0, 1, 2, 3], [4, 5, 4, 5]] {
+            let k = IkConstants::gather(lanes.map(|i| &legs[i].lengths));
+            let s = solve_lanes(
+                pick(lanes, |p| p.x),
+                pick(lanes, |p| p.y),
+                pick(lanes, |p| p.z),
+                &k,
+            );
+            let (coxa, femur, tibia, cos_knee) = (
+                s.coxa.to_array(),
+                s.femur.to_array(),
+                s.tibia.to_array(),
+                s.cos_knee.to_array(),
+            );
+            for (lane, &i) in lanes
+                .iter()
+                .enumerate()
+                .take(if lanes[0] == 0 { 4 } else { 2 })
+            {
+                let angles = check_solution(
+                    &legs[i],
+                    &hip[i],
+                    [coxa[lane], femur[lane], tibia[lane]],
+                    cos_knee[lane],
+                )?;
+                q.fixed_rows_mut::<3>(3 * i).copy_from(&angles);
+            }
+        }
+        Ok(q)
+    }
+
+    /// Body inverse kinematics: the 18 joint angles (rad) that hold the body at `pose` with the
+    /// six feet at `feet_world` (m, world frame, order of [`LegId::ALL`]), the computation that
+    /// shifts and tilts the body with the feet planted. Errors as for [`Robot::ik`].
+    pub fn body_ik(
+        &self,
+        pose: &BodyPose,
+        feet_world: &[Vector3<f64>; NUM_LEGS],
+    ) -> Result<JointVector, KinError> {
+        self.ik(feet_world, Frame::World(pose))
+    }
+
+    /// Inverse kinematics of one leg for many targets: `out[i]` = angles (coxa, femur, tibia;
+    /// rad) for `targets[i]` (m, in `frame`), four targets per SIMD step. On failure returns
+    /// [`KinError::InBatch`] with the first failing row; `out` is then partly written.
+    pub fn leg_ik_batch(
+        &self,
+        leg: LegId,
+        targets: &[[f64; 3]],
+        frame: Frame,
+        out: &mut [[f64; 3]],
+    ) -> Result<(), KinError> {
+        if out.len() != targets.len() {
+            return Err(KinError::SizeMismatch {
+                what: "output",
+                expected: targets.len(),
+                found: out.len(),
+            });
+        }
+        check_frame(frame)?;
+        self.solve_strided(leg, frame, targets, 0, 1, out)
+    }
+
+    /// Inverse kinematics of N robot configurations: `targets` holds N rows of six feet
+    /// (`targets[6 r + leg.index()]`, m, in `frame`), `out` the angles of the same legs
+    /// (`out[6 r + leg.index()]` = coxa, femur, tibia; rad), so that both read as N x 18 arrays.
+    /// Errors as for [`Robot::leg_ik_batch`], with the row `r`.
+    pub fn ik_batch(
+        &self,
+        targets: &[[f64; 3]],
+        frame: Frame,
+        out: &mut [[f64; 3]],
+    ) -> Result<(), KinError> {
+        if targets.len() % NUM_LEGS != 0 {
+            return Err(KinError::SizeMismatch {
+                what: "targets (six feet per row)",
+                expected: targets.len().next_multiple_of(NUM_LEGS),
+                found: targets.len(),
+            });
+        }
+        if out.len() != targets.len() {
+            return Err(KinError::SizeMismatch {
+                what: "output",
+                expected: targets.len(),
+                found: out.len(),
+            });
+        }
+        check_frame(frame)?;
+        for leg in LegId::ALL {
+            self.solve_strided(leg, frame, targets, leg.index(), NUM_LEGS, out)?;
+        }
+        Ok(())
+    }
+
+    /// Solves `targets[start + stride * i]` for leg `leg` into the same places of `out`,
+    /// four at a time. Errors name the row `i`.
+    fn solve_strided(
+        &self,
+        leg: LegId,
+        frame: Frame,
+        targets: &[[f64; 3]],
+        start: usize,
+        stride: usize,
+        out: &mut [[f64; 3]],
+    ) -> Result<(), KinError> {
+        let model = self.leg(leg);
+        let constants = {
+            let c = IkConstants::new(&model.lengths);
+            IkConstants {
+                coxa: f64x4::splat(c.coxa),
+                femur: f64x4::splat(c.femur),
+                tibia: f64x4::splat(c.tibia),
+                sum_of_squares: f64x4::splat(c.sum_of_squares),
+                inv_two_products: f64x4::splat(c.inv_two_products),
+            }
+        };
+        let rows = targets.len().saturating_sub(start).div_ceil(stride);
+        let in_batch = |row: usize, e: KinError| KinError::InBatch {
+            row,
+            source: Box::new(e),
+        };
+        let mut first = 0;
+        while first < rows {
+            let count = (rows - first).min(4);
+            let mut hip = [Vector3::zeros(); 4];
+            for lane in 0..4 {
+                // Short final chunks repeat their last target in the unused lanes.
+                let row = first + lane.min(count - 1);
+                let target = Vector3::from(targets[start + stride * row]);
+                check_vector(leg, "foot target", &target).map_err(|e| in_batch(row, e))?;
+                hip[lane] = to_hip(model, &target, frame);
+            }
+            let s = solve_lanes(
+                f64x4::new(hip.map(|p| p.x)),
+                f64x4::new(hip.map(|p| p.y)),
+                f64x4::new(hip.map(|p| p.z)),
+                &constants,
+            );
+            let (coxa, femur, tibia, cos_knee) = (
+                s.coxa.to_array(),
+                s.femur.to_array(),
+                s.tibia.to_array(),
+                s.cos_knee.to_array(),
+            );
+            for lane in 0..count {
+                let row = first + lane;
+                let angles = check_solution(
+                    model,
+                    &hip[lane],
+                    [coxa[lane], femur[lane], tibia[lane]],
+                    cos_knee[lane],
+                )
+                .map_err(|e| in_batch(row, e))?;
+                out[start + stride * row] = angles.into();
+            }
+            first += count;
+        }
+        Ok(())
+    }
+}

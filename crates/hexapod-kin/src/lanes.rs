@@ -1,0 +1,58 @@
+//! The arithmetic the closed-form kinematics needs, over one `f64` or four SIMD lanes
+//! (`wide::f64x4`), so that a formula is written once and runs scalar or vectorized.
+
+use std::ops::{Add, Mul, Neg, Sub};
+
+use wide::f64x4;
+
+/// A number, or several numbers processed in lock-step.
+pub(crate) trait Lanes:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    /// Every lane set to `value`.
+    fn splat(value: f64) -> Self;
+    /// Square root of each lane.
+    fn sqrt(self) -> Self;
+    /// Four-quadrant arctangent of `self / x` in each lane, in `[-pi, pi]`.
+    fn atan2(self, x: Self) -> Self;
+    /// Larger of the two, lane by lane.
+    fn max(self, other: Self) -> Self;
+}
+
+impl Lanes for f64 {
+    #[inline(always)]
+    fn splat(value: f64) -> Self {
+        value
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        f64::atan2(self, x)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f64::max(self, other)
+    }
+}
+
+impl Lanes for f64x4 {
+    #[inline(always)]
+    fn splat(value: f64) -> Self {
+        f64x4::splat(value)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64x4::sqrt(self)
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        f64x4::atan2(self, x)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f64x4::max(self, other)
+    }
+}
