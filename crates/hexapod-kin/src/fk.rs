@@ -3,6 +3,7 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
+use crate::ik::ToHip;
 use crate::{Frame, JointVector, Leg, LegId, NUM_LEGS, Robot};
 
 impl Leg {
@@ -37,9 +38,7 @@ impl Leg {
     /// A point given in the body frame, expressed in the hip frame.
     #[inline]
     pub fn body_to_hip(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        let d = p - self.hip_position;
-        let (c, s) = (self.hip_cos, self.hip_sin);
-        Vector3::new(c * d.x + s * d.y, -s * d.x + c * d.y, d.z)
+        Vector3::from(ToHip::new(self, Frame::Body).apply([p.x, p.y, p.z]))
     }
 
     /// Poses in the body frame of the coxa, femur, tibia and foot frames, composed from the

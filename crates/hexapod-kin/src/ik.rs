@@ -1,7 +1,7 @@
 //! Closed-form inverse kinematics (the paper's Eq. 3-9 as corrected in `ERRATA.md`), on the
 //! knee branch of the real robot (knee above the line from femur joint to foot, `t3 <= 0`).
 //!
-//! The formula is written once, over [`Lanes`]: scalar for one leg, four SIMD lanes for six
+//! The formula is written once, over [`Lanes`]: scalar for one leg, eight SIMD lanes for six
 //! legs at once and for batches. In the hip frame, with `rho = sqrt(x^2 + y^2) - Lc`:
 //! `t1 = atan2(y, x)` (Eq. 3); `cos t3 = (rho^2 + z^2 - Lf^2 - Lt^2) / (2 Lf Lt)` and
 //! `sin t3 = -sqrt(1 - cos^2 t3)` (Eq. 8-9: `t3 = phi - pi`); and
@@ -10,13 +10,16 @@
 //! near a straight or folded knee and vectorize.
 
 use nalgebra::Vector3;
-use wide::f64x4;
+use wide::f64x8;
 
 use crate::jacobian::check_vector;
 use crate::lanes::Lanes;
 use crate::{
     BodyPose, Frame, JointVector, KinError, Leg, LegId, LegJoint, LegLengths, NUM_LEGS, Robot,
 };
+
+/// SIMD width of the vectorized paths.
+const LANES: usize = 8;
 
 /// How far (dimensionless, on `cos t3`) a target may lie outside the reachable annulus and
 /// still count as on its boundary (rounding).
@@ -46,12 +49,11 @@ impl IkConstants<f64> {
     }
 }
 
-impl IkConstants<f64x4> {
-    /// Constants of four legs, one per lane.
-    fn gather(legs: [&LegLengths; 4]) -> Self {
+impl IkConstants<f64x8> {
+    /// Constants of eight legs, one per lane.
+    fn gather(legs: [&LegLengths; LANES]) -> Self {
         let c = legs.map(IkConstants::new);
-        let lane =
-            |f: fn(&IkConstants<f64>) -> f64| f64x4::new([f(&c[0]), f(&c[1]), f(&c[2]), f(&c[3])]);
+        let lane = |f: fn(&IkConstants<f64>) -> f64| f64x8::new(std::array::from_fn(|i| f(&c[i])));
         Self {
             coxa: lane(|c| c.coxa),
             femur: lane(|c| c.femur),
@@ -92,6 +94,61 @@ fn solve_lanes<T: Lanes>(x: T, y: T, z: T, k: &IkConstants<T>) -> IkLanes<T> {
     }
 }
 
+/// The change from a query frame to a leg's hip frame, prepared once for many points.
+pub(crate) struct ToHip {
+    /// World to body: `R^T` (row-major entries of the body rotation's transpose) and the body
+    /// position, for [`Frame::World`].
+    world: Option<([[f64; 3]; 3], Vector3<f64>)>,
+    /// Body to hip: hip position, `cos` and `sin` of the mounting yaw; `None` for [`Frame::Hip`].
+    body: Option<(Vector3<f64>, f64, f64)>,
+}
+
+impl ToHip {
+    pub(crate) fn new(leg: &Leg, frame: Frame) -> Self {
+        let body = Some((leg.hip_position, leg.hip_cos, leg.hip_sin));
+        match frame {
+            Frame::Hip => Self {
+                world: None,
+                body: None,
+            },
+            Frame::Body => Self { world: None, body },
+            Frame::World(pose) => Self {
+                world: Some(world_to_body_parts(pose)),
+                body,
+            },
+        }
+    }
+
+    /// The point `p` (m, in the query frame) in the hip frame, lane by lane.
+    #[inline(always)]
+    pub(crate) fn apply<T: Lanes>(&self, p: [T; 3]) -> [T; 3] {
+        let [mut x, mut y, mut z] = p;
+        if let Some((rt, t)) = &self.world {
+            let d = [x - T::splat(t.x), y - T::splat(t.y), z - T::splat(t.z)];
+            let row = |r: &[f64; 3]| {
+                T::splat(r[0]) * d[0] + T::splat(r[1]) * d[1] + T::splat(r[2]) * d[2]
+            };
+            (x, y, z) = (row(&rt[0]), row(&rt[1]), row(&rt[2]));
+        }
+        if let Some((hip, c, s)) = &self.body {
+            let (dx, dy) = (x - T::splat(hip.x), y - T::splat(hip.y));
+            let (c, s) = (T::splat(*c), T::splat(*s));
+            (x, y, z) = (c * dx + s * dy, c * dy - s * dx, z - T::splat(hip.z));
+        }
+        [x, y, z]
+    }
+}
+
+/// Rows of `R^T` and the position of a body pose.
+fn world_to_body_parts(pose: &BodyPose) -> ([[f64; 3]; 3], Vector3<f64>) {
+    let r = pose.rotation.to_rotation_matrix();
+    let m = r.matrix();
+    (
+        std::array::from_fn(|i| [m[(0, i)], m[(1, i)], m[(2, i)]]),
+        pose.position,
+    )
+}
+
 /// Checks one leg's solution for reachability and joint limits.
 #[inline]
 fn check_solution(
@@ -100,7 +157,9 @@ fn check_solution(
     angles: [f64; 3],
     cos_knee: f64,
 ) -> Result<Vector3<f64>, KinError> {
-    if cos_knee.abs() > 1.0 + REACH_TOLERANCE {
+    // Written so that a NaN knee cosine also counts as unreachable.
+    let reachable = cos_knee.abs() <= 1.0 + REACH_TOLERANCE;
+    if !reachable {
         let l = &leg.lengths;
         let rho = hip_target.xy().norm() - l.coxa;
         let distance = rho.hypot(hip_target.z);
@@ -133,16 +192,6 @@ fn check_solution(
     Ok(Vector3::from(angles))
 }
 
-/// Converts a target to the hip frame of `leg`.
-#[inline]
-fn to_hip(leg: &Leg, target: &Vector3<f64>, frame: Frame) -> Vector3<f64> {
-    match frame {
-        Frame::Hip => *target,
-        Frame::Body => leg.body_to_hip(target),
-        Frame::World(pose) => leg.body_to_hip(&pose.world_to_body(target)),
-    }
-}
-
 fn check_frame(frame: Frame) -> Result<(), KinError> {
     match frame {
         Frame::World(pose) => pose.check_finite(),
@@ -166,7 +215,7 @@ impl Robot {
         check_vector(leg, "foot target", target)?;
         check_frame(frame)?;
         let leg = self.leg(leg);
-        let hip = to_hip(leg, target, frame);
+        let hip = Vector3::from(ToHip::new(leg, frame).apply([target.x, target.y, target.z]));
         let s = solve_lanes(hip.x, hip.y, hip.z, &IkConstants::new(&leg.lengths));
         check_solution(leg, &hip, [s.coxa, s.femur, s.tibia], s.cos_knee)
     }
@@ -184,40 +233,42 @@ impl Robot {
             check_vector(leg, "foot target", &targets[leg.index()])?;
         }
         check_frame(frame)?;
-        let legs = &self.legs();
-        let hip: [Vector3<f64>; NUM_LEGS] =
-            std::array::from_fn(|i| to_hip(&legs[i], &targets[i], frame));
-        // Lanes 0-3 hold legs 1-4, lanes 4-7 legs 5, 6, 5, 6 (the last two are discarded).
+        let legs = self.legs();
+        let world = match frame {
+            Frame::World(pose) => Some(world_to_body_parts(pose)),
+            Frame::Hip | Frame::Body => None,
+        };
+        let hip: [Vector3<f64>; NUM_LEGS] = std::array::from_fn(|i| {
+            let leg = &legs[i];
+            let body = (!matches!(frame, Frame::Hip)).then_some((
+                leg.hip_position,
+                leg.hip_cos,
+                leg.hip_sin,
+            ));
+            let t = &targets[i];
+            Vector3::from(ToHip { world, body }.apply([t.x, t.y, t.z]))
+        });
+        // Lanes 0-5 hold legs 1-6; lanes 6 and 7 repeat legs 1 and 2 and are discarded.
+        let lane_leg = |lane: usize| lane % NUM_LEGS;
         let pick =
-            |lanes: [usize; 4], f: fn(&Vector3<f64>) -> f64| f64x4::new(lanes.map(|i| f(&hip[i])));
+            |f: fn(&Vector3<f64>) -> f64| f64x8::new(std::array::from_fn(|l| f(&hip[lane_leg(l)])));
+        let k = IkConstants::gather(std::array::from_fn(|l| &legs[lane_leg(l)].lengths));
+        let s = solve_lanes(pick(|p| p.x), pick(|p| p.y), pick(|p| p.z), &k);
+        let (coxa, femur, tibia, cos_knee) = (
+            s.coxa.to_array(),
+            s.femur.to_array(),
+            s.tibia.to_array(),
+            s.cos_knee.to_array(),
+        );
         let mut q = JointVector::zeros();
-        for lanes in [[0, 1, 2, 3], [4, 5, 4, 5]] {
-            let k = IkConstants::gather(lanes.map(|i| &legs[i].lengths));
-            let s = solve_lanes(
-                pick(lanes, |p| p.x),
-                pick(lanes, |p| p.y),
-                pick(lanes, |p| p.z),
-                &k,
-            );
-            let (coxa, femur, tibia, cos_knee) = (
-                s.coxa.to_array(),
-                s.femur.to_array(),
-                s.tibia.to_array(),
-                s.cos_knee.to_array(),
-            );
-            for (lane, &i) in lanes
-                .iter()
-                .enumerate()
-                .take(if lanes[0] == 0 { 4 } else { 2 })
-            {
-                let angles = check_solution(
-                    &legs[i],
-                    &hip[i],
-                    [coxa[lane], femur[lane], tibia[lane]],
-                    cos_knee[lane],
-                )?;
-                q.fixed_rows_mut::<3>(3 * i).copy_from(&angles);
-            }
+        for i in 0..NUM_LEGS {
+            let angles = check_solution(
+                &legs[i],
+                &hip[i],
+                [coxa[i], femur[i], tibia[i]],
+                cos_knee[i],
+            )?;
+            q.fixed_rows_mut::<3>(3 * i).copy_from(&angles);
         }
         Ok(q)
     }
@@ -234,7 +285,7 @@ impl Robot {
     }
 
     /// Inverse kinematics of one leg for many targets: `out[i]` = angles (coxa, femur, tibia;
-    /// rad) for `targets[i]` (m, in `frame`), four targets per SIMD step. On failure returns
+    /// rad) for `targets[i]` (m, in `frame`), eight targets per SIMD step. On failure returns
     /// [`KinError::InBatch`] with the first failing row; `out` is then partly written.
     pub fn leg_ik_batch(
         &self,
@@ -264,7 +315,7 @@ impl Robot {
         frame: Frame,
         out: &mut [[f64; 3]],
     ) -> Result<(), KinError> {
-        if targets.len() % NUM_LEGS != 0 {
+        if !targets.len().is_multiple_of(NUM_LEGS) {
             return Err(KinError::SizeMismatch {
                 what: "targets (six feet per row)",
                 expected: targets.len().next_multiple_of(NUM_LEGS),
@@ -286,7 +337,8 @@ impl Robot {
     }
 
     /// Solves `targets[start + stride * i]` for leg `leg` into the same places of `out`,
-    /// four at a time. Errors name the row `i`.
+    /// eight rows per SIMD step, with the finiteness, reach and limit checks on the lanes too
+    /// (the scalar checks run only to build the error of a failing row).
     fn solve_strided(
         &self,
         leg: LegId,
@@ -297,16 +349,26 @@ impl Robot {
         out: &mut [[f64; 3]],
     ) -> Result<(), KinError> {
         let model = self.leg(leg);
+        let to_hip = ToHip::new(model, frame);
         let constants = {
             let c = IkConstants::new(&model.lengths);
             IkConstants {
-                coxa: f64x4::splat(c.coxa),
-                femur: f64x4::splat(c.femur),
-                tibia: f64x4::splat(c.tibia),
-                sum_of_squares: f64x4::splat(c.sum_of_squares),
-                inv_two_products: f64x4::splat(c.inv_two_products),
+                coxa: f64x8::splat(c.coxa),
+                femur: f64x8::splat(c.femur),
+                tibia: f64x8::splat(c.tibia),
+                sum_of_squares: f64x8::splat(c.sum_of_squares),
+                inv_two_products: f64x8::splat(c.inv_two_products),
             }
         };
+        let lower = model
+            .joints
+            .each_ref()
+            .map(|j| f64x8::splat(j.limits.lower));
+        let upper = model
+            .joints
+            .each_ref()
+            .map(|j| f64x8::splat(j.limits.upper));
+        let reach = f64x8::splat(1.0 + REACH_TOLERANCE);
         let rows = targets.len().saturating_sub(start).div_ceil(stride);
         let in_batch = |row: usize, e: KinError| KinError::InBatch {
             row,
@@ -314,37 +376,48 @@ impl Robot {
         };
         let mut first = 0;
         while first < rows {
-            let count = (rows - first).min(4);
-            let mut hip = [Vector3::zeros(); 4];
-            for lane in 0..4 {
-                // Short final chunks repeat their last target in the unused lanes.
-                let row = first + lane.min(count - 1);
-                let target = Vector3::from(targets[start + stride * row]);
-                check_vector(leg, "foot target", &target).map_err(|e| in_batch(row, e))?;
-                hip[lane] = to_hip(model, &target, frame);
+            let count = (rows - first).min(LANES);
+            // Short final chunks repeat their last row in the unused lanes.
+            let row_of = |lane: usize| first + lane.min(count - 1);
+            let input: [[f64; LANES]; 3] = std::array::from_fn(|axis| {
+                std::array::from_fn(|lane| targets[start + stride * row_of(lane)][axis])
+            });
+            let [x, y, z] = input.map(f64x8::new);
+            if !(x.is_finite() & y.is_finite() & z.is_finite()).all() {
+                for lane in 0..count {
+                    let target = Vector3::from(targets[start + stride * row_of(lane)]);
+                    check_vector(leg, "foot target", &target)
+                        .map_err(|e| in_batch(row_of(lane), e))?;
+                }
             }
-            let s = solve_lanes(
-                f64x4::new(hip.map(|p| p.x)),
-                f64x4::new(hip.map(|p| p.y)),
-                f64x4::new(hip.map(|p| p.z)),
-                &constants,
-            );
-            let (coxa, femur, tibia, cos_knee) = (
-                s.coxa.to_array(),
-                s.femur.to_array(),
-                s.tibia.to_array(),
-                s.cos_knee.to_array(),
-            );
+            let [hx, hy, hz] = to_hip.apply([x, y, z]);
+            let s = solve_lanes(hx, hy, hz, &constants);
+            let angles = [s.coxa, s.femur, s.tibia];
+            let mut valid = s.cos_knee.abs().simd_le(reach);
+            for k in 0..3 {
+                valid = valid & angles[k].simd_ge(lower[k]) & angles[k].simd_le(upper[k]);
+            }
+            let [coxa, femur, tibia] = angles.map(f64x8::to_array);
+            if !valid.all() {
+                let (hx, hy, hz, cos_knee) = (
+                    hx.to_array(),
+                    hy.to_array(),
+                    hz.to_array(),
+                    s.cos_knee.to_array(),
+                );
+                for lane in 0..count {
+                    let hip = Vector3::new(hx[lane], hy[lane], hz[lane]);
+                    check_solution(
+                        model,
+                        &hip,
+                        [coxa[lane], femur[lane], tibia[lane]],
+                        cos_knee[lane],
+                    )
+                    .map_err(|e| in_batch(row_of(lane), e))?;
+                }
+            }
             for lane in 0..count {
-                let row = first + lane;
-                let angles = check_solution(
-                    model,
-                    &hip[lane],
-                    [coxa[lane], femur[lane], tibia[lane]],
-                    cos_knee[lane],
-                )
-                .map_err(|e| in_batch(row, e))?;
-                out[start + stride * row] = angles.into();
+                out[start + stride * (first + lane)] = [coxa[lane], femur[lane], tibia[lane]];
             }
             first += count;
         }

@@ -1,9 +1,9 @@
 //! The arithmetic the closed-form kinematics needs, over one `f64` or four SIMD lanes
-//! (`wide::f64x4`), so that a formula is written once and runs scalar or vectorized.
+//! (`wide::f64x8`), so that a formula is written once and runs scalar or vectorized.
 
 use std::ops::{Add, Mul, Neg, Sub};
 
-use wide::f64x4;
+use wide::f64x8;
 
 /// A number, or several numbers processed in lock-step.
 pub(crate) trait Lanes:
@@ -38,21 +38,21 @@ impl Lanes for f64 {
     }
 }
 
-impl Lanes for f64x4 {
+impl Lanes for f64x8 {
     #[inline(always)]
     fn splat(value: f64) -> Self {
-        f64x4::splat(value)
+        f64x8::splat(value)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        f64x4::sqrt(self)
+        f64x8::sqrt(self)
     }
     #[inline(always)]
     fn atan2(self, x: Self) -> Self {
-        f64x4::atan2(self, x)
+        f64x8::atan2(self, x)
     }
     #[inline(always)]
     fn max(self, other: Self) -> Self {
-        f64x4::max(self, other)
+        f64x8::max(self, other)
     }
 }

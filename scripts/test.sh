@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Builds everything from nothing and runs every test: the Rust workspace (release profile,
+# see README "Building") and the Python package, installed with pip (maturin backend) into a
+# fresh virtual environment, under pytest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo test (release)"
+cargo test --workspace --release --locked
+
+echo "== Python package into a fresh .venv"
+python3 -m venv --clear .venv
+.venv/bin/python -m pip install --quiet --disable-pip-version-check "./crates/hexapod-py[test]"
+
+echo "== pytest"
+.venv/bin/python -m pytest tests/python -q
