@@ -31,15 +31,10 @@ fn benches(c: &mut Criterion) {
     c.bench_function("fk_and_jacobians_six_legs_body_frame", |b| {
         b.iter(|| {
             let q = black_box(&q);
-            let feet = robot.feet_positions(q, Frame::Body);
-            let jacobians = LegId::ALL.map(|leg| {
-                robot.leg_jacobian(
-                    leg,
-                    &q.fixed_rows::<3>(3 * leg.index()).into_owned(),
-                    Frame::Body,
-                )
-            });
-            (feet, jacobians)
+            LegId::ALL.map(|leg| {
+                let leg_q = q.fixed_rows::<3>(3 * leg.index()).into_owned();
+                robot.leg_fk_and_jacobian(leg, &leg_q, Frame::Body)
+            })
         })
     });
     c.bench_function("body_ik_six_legs", |b| {
@@ -66,6 +61,20 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             robot
                 .ik_batch(black_box(&targets), Frame::Body, &mut out)
+                .unwrap()
+        })
+    });
+    let one_leg: Vec<[f64; 3]> = targets.iter().step_by(6).copied().collect();
+    let mut one_leg_out = vec![[0.0; 3]; one_leg.len()];
+    group.bench_function("leg_ik_batch_100k_targets_of_leg_1", |b| {
+        b.iter(|| {
+            robot
+                .leg_ik_batch(
+                    LegId::LeftFront,
+                    black_box(&one_leg),
+                    Frame::Body,
+                    &mut one_leg_out,
+                )
                 .unwrap()
         })
     });

@@ -4,6 +4,7 @@
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::ik::ToHip;
+use crate::jacobian::LegTerms;
 use crate::{Frame, JointVector, Leg, LegId, NUM_LEGS, Robot};
 
 impl Leg {
@@ -12,12 +13,7 @@ impl Leg {
     /// `z = Lf sin t2 + Lt sin(t2 + t3)` (Eq. 1 with Table 1).
     #[inline]
     pub fn foot_in_hip(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        let l = &self.lengths;
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        let (s23, c23) = (q[1] + q[2]).sin_cos();
-        let r = l.coxa + l.femur * c2 + l.tibia * c23;
-        Vector3::new(r * c1, r * s1, l.femur * s2 + l.tibia * s23)
+        LegTerms::new(&self.lengths, q).foot()
     }
 
     /// A vector given in the hip frame, expressed in the body frame (rotation by the mounting

@@ -302,7 +302,12 @@ impl Robot {
             });
         }
         check_frame(frame)?;
-        self.solve_strided(leg, frame, targets, 0, 1, out)
+        let batch = LegBatch::new(self.leg(leg), frame);
+        for first in (0..targets.len()).step_by(LANES) {
+            let count = (targets.len() - first).min(LANES);
+            batch.solve_chunk(targets, 0, 1, first, count, out)?;
+        }
+        Ok(())
     }
 
     /// Inverse kinematics of N robot configurations: `targets` holds N rows of six feet
@@ -330,96 +335,102 @@ impl Robot {
             });
         }
         check_frame(frame)?;
-        for leg in LegId::ALL {
-            self.solve_strided(leg, frame, targets, leg.index(), NUM_LEGS, out)?;
+        // Chunk-major, so that the six legs of a chunk of rows are solved while in cache.
+        let legs = self.legs().each_ref().map(|leg| LegBatch::new(leg, frame));
+        let rows = targets.len() / NUM_LEGS;
+        for first in (0..rows).step_by(LANES) {
+            let count = (rows - first).min(LANES);
+            for (i, batch) in legs.iter().enumerate() {
+                batch.solve_chunk(targets, i, NUM_LEGS, first, count, out)?;
+            }
         }
         Ok(())
     }
+}
 
-    /// Solves `targets[start + stride * i]` for leg `leg` into the same places of `out`,
-    /// eight rows per SIMD step, with the finiteness, reach and limit checks on the lanes too
-    /// (the scalar checks run only to build the error of a failing row).
-    fn solve_strided(
-        &self,
-        leg: LegId,
-        frame: Frame,
-        targets: &[[f64; 3]],
-        start: usize,
-        stride: usize,
-        out: &mut [[f64; 3]],
-    ) -> Result<(), KinError> {
-        let model = self.leg(leg);
-        let to_hip = ToHip::new(model, frame);
-        let constants = {
-            let c = IkConstants::new(&model.lengths);
-            IkConstants {
+/// One leg's constants for the vectorized batch path, prepared once per call.
+struct LegBatch<'a> {
+    leg: &'a Leg,
+    to_hip: ToHip,
+    constants: IkConstants<f64x8>,
+    lower: [f64x8; 3],
+    upper: [f64x8; 3],
+}
+
+impl<'a> LegBatch<'a> {
+    fn new(leg: &'a Leg, frame: Frame) -> Self {
+        let c = IkConstants::new(&leg.lengths);
+        Self {
+            leg,
+            to_hip: ToHip::new(leg, frame),
+            constants: IkConstants {
                 coxa: f64x8::splat(c.coxa),
                 femur: f64x8::splat(c.femur),
                 tibia: f64x8::splat(c.tibia),
                 sum_of_squares: f64x8::splat(c.sum_of_squares),
                 inv_two_products: f64x8::splat(c.inv_two_products),
-            }
-        };
-        let lower = model
-            .joints
-            .each_ref()
-            .map(|j| f64x8::splat(j.limits.lower));
-        let upper = model
-            .joints
-            .each_ref()
-            .map(|j| f64x8::splat(j.limits.upper));
-        let reach = f64x8::splat(1.0 + REACH_TOLERANCE);
-        let rows = targets.len().saturating_sub(start).div_ceil(stride);
+            },
+            lower: leg.joints.each_ref().map(|j| f64x8::splat(j.limits.lower)),
+            upper: leg.joints.each_ref().map(|j| f64x8::splat(j.limits.upper)),
+        }
+    }
+
+    /// Solves rows `first .. first + count` (`count <= LANES`) of this leg, the target of row
+    /// `r` at `targets[start + stride * r]`, into the same places of `out`, on SIMD lanes with
+    /// the finiteness, reach and limit checks on the lanes too (the scalar checks run only to
+    /// build the error of a failing row, which is named in [`KinError::InBatch`]).
+    #[inline]
+    fn solve_chunk(
+        &self,
+        targets: &[[f64; 3]],
+        start: usize,
+        stride: usize,
+        first: usize,
+        count: usize,
+        out: &mut [[f64; 3]],
+    ) -> Result<(), KinError> {
         let in_batch = |row: usize, e: KinError| KinError::InBatch {
             row,
             source: Box::new(e),
         };
-        let mut first = 0;
-        while first < rows {
-            let count = (rows - first).min(LANES);
-            // Short final chunks repeat their last row in the unused lanes.
-            let row_of = |lane: usize| first + lane.min(count - 1);
-            let input: [[f64; LANES]; 3] = std::array::from_fn(|axis| {
-                std::array::from_fn(|lane| targets[start + stride * row_of(lane)][axis])
-            });
-            let [x, y, z] = input.map(f64x8::new);
-            if !(x.is_finite() & y.is_finite() & z.is_finite()).all() {
-                for lane in 0..count {
-                    let target = Vector3::from(targets[start + stride * row_of(lane)]);
-                    check_vector(leg, "foot target", &target)
-                        .map_err(|e| in_batch(row_of(lane), e))?;
-                }
-            }
-            let [hx, hy, hz] = to_hip.apply([x, y, z]);
-            let s = solve_lanes(hx, hy, hz, &constants);
-            let angles = [s.coxa, s.femur, s.tibia];
-            let mut valid = s.cos_knee.abs().simd_le(reach);
-            for k in 0..3 {
-                valid = valid & angles[k].simd_ge(lower[k]) & angles[k].simd_le(upper[k]);
-            }
-            let [coxa, femur, tibia] = angles.map(f64x8::to_array);
-            if !valid.all() {
-                let (hx, hy, hz, cos_knee) = (
-                    hx.to_array(),
-                    hy.to_array(),
-                    hz.to_array(),
-                    s.cos_knee.to_array(),
-                );
-                for lane in 0..count {
-                    let hip = Vector3::new(hx[lane], hy[lane], hz[lane]);
-                    check_solution(
-                        model,
-                        &hip,
-                        [coxa[lane], femur[lane], tibia[lane]],
-                        cos_knee[lane],
-                    )
+        // A short final chunk repeats its last row in the unused lanes.
+        let row_of = |lane: usize| first + lane.min(count - 1);
+        let input: [[f64; 3]; LANES] =
+            std::array::from_fn(|lane| targets[start + stride * row_of(lane)]);
+        let [x, y, z]: [f64x8; 3] = std::array::from_fn(|axis| f64x8::new(input.map(|t| t[axis])));
+        if !(x.is_finite() & y.is_finite() & z.is_finite()).all() {
+            for (lane, target) in input.iter().enumerate().take(count) {
+                check_vector(self.leg.id, "foot target", &Vector3::from(*target))
                     .map_err(|e| in_batch(row_of(lane), e))?;
-                }
             }
+        }
+        let [hx, hy, hz] = self.to_hip.apply([x, y, z]);
+        let s = solve_lanes(hx, hy, hz, &self.constants);
+        let angles = [s.coxa, s.femur, s.tibia];
+        let mut valid = s
+            .cos_knee
+            .abs()
+            .simd_le(f64x8::splat(1.0 + REACH_TOLERANCE));
+        for ((angle, lower), upper) in angles.iter().zip(&self.lower).zip(&self.upper) {
+            valid = valid & angle.simd_ge(*lower) & angle.simd_le(*upper);
+        }
+        let [coxa, femur, tibia] = angles.map(f64x8::to_array);
+        if !valid.all() {
+            let (hx, hy, hz) = (hx.to_array(), hy.to_array(), hz.to_array());
+            let cos_knee = s.cos_knee.to_array();
             for lane in 0..count {
-                out[start + stride * (first + lane)] = [coxa[lane], femur[lane], tibia[lane]];
+                let hip = Vector3::new(hx[lane], hy[lane], hz[lane]);
+                check_solution(
+                    self.leg,
+                    &hip,
+                    [coxa[lane], femur[lane], tibia[lane]],
+                    cos_knee[lane],
+                )
+                .map_err(|e| in_batch(row_of(lane), e))?;
             }
-            first += count;
+        }
+        for lane in 0..count {
+            out[start + stride * (first + lane)] = [coxa[lane], femur[lane], tibia[lane]];
         }
         Ok(())
     }

@@ -67,6 +67,9 @@ proptest! {
         let robot = robot();
         for frame in [Frame::Hip, Frame::Body, Frame::World(&pose)] {
             let jacobian = robot.leg_jacobian(leg, &q, frame);
+            let (foot, same_jacobian) = robot.leg_fk_and_jacobian(leg, &q, frame);
+            prop_assert_eq!(foot, robot.foot_position(leg, &q, frame));
+            prop_assert_eq!(same_jacobian, jacobian);
             let h = 1e-6;
             for k in 0..3 {
                 let mut plus = q;
@@ -115,6 +118,27 @@ proptest! {
         for (target, angles) in targets.iter().zip(&out) {
             let single = robot.leg_ik(leg, &Vector3::from(*target), Frame::Body).unwrap();
             prop_assert!((Vector3::from(*angles) - single).amax() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn rows_of_six_feet_equal_six_leg_solves(qs in proptest::collection::vec(proptest::array::uniform6(branch_angles()), 1..20)) {
+        let robot = robot();
+        let configurations: Vec<JointVector> = qs
+            .iter()
+            .map(|legs| JointVector::from_iterator(legs.iter().flat_map(|q| q.iter().copied())))
+            .collect();
+        let targets: Vec<[f64; 3]> = configurations
+            .iter()
+            .flat_map(|q| robot.feet_positions(q, Frame::Body).map(Into::into))
+            .collect();
+        let mut out = vec![[0.0; 3]; targets.len()];
+        robot.ik_batch(&targets, Frame::Body, &mut out).unwrap();
+        for (row, q) in configurations.iter().enumerate() {
+            let feet = robot.feet_positions(q, Frame::Body);
+            let single = robot.ik(&feet, Frame::Body).unwrap();
+            let batch = JointVector::from_iterator(out[6 * row..6 * row + 6].iter().flatten().copied());
+            prop_assert!((batch - single).amax() < 1e-12, "row {row}");
         }
     }
 
