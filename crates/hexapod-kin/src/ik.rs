@@ -286,7 +286,7 @@ impl Robot {
 
     /// Inverse kinematics of one leg for many targets: `out[i]` = angles (coxa, femur, tibia;
     /// rad) for `targets[i]` (m, in `frame`), eight targets per SIMD step. On failure returns
-    /// [`KinError::InBatch`] with the first failing row; `out` is then partly written.
+    /// [`KinError::InBatch`] naming the first failing row; `out` is then partly written.
     pub fn leg_ik_batch(
         &self,
         leg: LegId,
@@ -305,7 +305,9 @@ impl Robot {
         let batch = LegBatch::new(self.leg(leg), frame);
         for first in (0..targets.len()).step_by(LANES) {
             let count = (targets.len() - first).min(LANES);
-            batch.solve_chunk(targets, 0, 1, first, count, out)?;
+            if !batch.solve_chunk(targets, 0, 1, first, count, out) {
+                self.solve_rows(&[leg], frame, targets, first..first + count, out)?;
+            }
         }
         Ok(())
     }
@@ -340,8 +342,38 @@ impl Robot {
         let rows = targets.len() / NUM_LEGS;
         for first in (0..rows).step_by(LANES) {
             let count = (rows - first).min(LANES);
+            let mut solved = true;
             for (i, batch) in legs.iter().enumerate() {
-                batch.solve_chunk(targets, i, NUM_LEGS, first, count, out)?;
+                solved &= batch.solve_chunk(targets, i, NUM_LEGS, first, count, out);
+            }
+            if !solved {
+                self.solve_rows(&LegId::ALL, frame, targets, first..first + count, out)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The scalar path of the batches, over `rows` in order (every leg of a row before the
+    /// next row), for a SIMD chunk that had a failing lane: it writes what it solves and
+    /// names the first failing row. `targets` and `out` hold `legs.len()` entries a row.
+    fn solve_rows(
+        &self,
+        legs: &[LegId],
+        frame: Frame,
+        targets: &[[f64; 3]],
+        rows: std::ops::Range<usize>,
+        out: &mut [[f64; 3]],
+    ) -> Result<(), KinError> {
+        for row in rows {
+            for (i, &leg) in legs.iter().enumerate() {
+                let at = legs.len() * row + i;
+                let angles = self
+                    .leg_ik(leg, &Vector3::from(targets[at]), frame)
+                    .map_err(|e| KinError::InBatch {
+                        row,
+                        source: Box::new(e),
+                    })?;
+                out[at] = angles.into();
             }
         }
         Ok(())
@@ -349,19 +381,17 @@ impl Robot {
 }
 
 /// One leg's constants for the vectorized batch path, prepared once per call.
-struct LegBatch<'a> {
-    leg: &'a Leg,
+struct LegBatch {
     to_hip: ToHip,
     constants: IkConstants<f64x8>,
     lower: [f64x8; 3],
     upper: [f64x8; 3],
 }
 
-impl<'a> LegBatch<'a> {
-    fn new(leg: &'a Leg, frame: Frame) -> Self {
+impl LegBatch {
+    fn new(leg: &Leg, frame: Frame) -> Self {
         let c = IkConstants::new(&leg.lengths);
         Self {
-            leg,
             to_hip: ToHip::new(leg, frame),
             constants: IkConstants {
                 coxa: f64x8::splat(c.coxa),
@@ -376,9 +406,9 @@ impl<'a> LegBatch<'a> {
     }
 
     /// Solves rows `first .. first + count` (`count <= LANES`) of this leg, the target of row
-    /// `r` at `targets[start + stride * r]`, into the same places of `out`, on SIMD lanes with
-    /// the finiteness, reach and limit checks on the lanes too (the scalar checks run only to
-    /// build the error of a failing row, which is named in [`KinError::InBatch`]).
+    /// `r` at `targets[start + stride * r]`, into the same places of `out`, on SIMD lanes.
+    /// Returns whether every row was finite, reachable and within the joint limits; if not,
+    /// nothing is written and the caller takes the scalar path to name the failing row.
     #[inline]
     fn solve_chunk(
         &self,
@@ -388,50 +418,29 @@ impl<'a> LegBatch<'a> {
         first: usize,
         count: usize,
         out: &mut [[f64; 3]],
-    ) -> Result<(), KinError> {
-        let in_batch = |row: usize, e: KinError| KinError::InBatch {
-            row,
-            source: Box::new(e),
-        };
+    ) -> bool {
         // A short final chunk repeats its last row in the unused lanes.
-        let row_of = |lane: usize| first + lane.min(count - 1);
         let input: [[f64; 3]; LANES] =
-            std::array::from_fn(|lane| targets[start + stride * row_of(lane)]);
+            std::array::from_fn(|lane| targets[start + stride * (first + lane.min(count - 1))]);
         let [x, y, z]: [f64x8; 3] = std::array::from_fn(|axis| f64x8::new(input.map(|t| t[axis])));
-        if !(x.is_finite() & y.is_finite() & z.is_finite()).all() {
-            for (lane, target) in input.iter().enumerate().take(count) {
-                check_vector(self.leg.id, "foot target", &Vector3::from(*target))
-                    .map_err(|e| in_batch(row_of(lane), e))?;
-            }
-        }
         let [hx, hy, hz] = self.to_hip.apply([x, y, z]);
         let s = solve_lanes(hx, hy, hz, &self.constants);
         let angles = [s.coxa, s.femur, s.tibia];
-        let mut valid = s
-            .cos_knee
-            .abs()
-            .simd_le(f64x8::splat(1.0 + REACH_TOLERANCE));
+        let mut valid = x.is_finite() & y.is_finite() & z.is_finite();
+        valid = valid
+            & s.cos_knee
+                .abs()
+                .simd_le(f64x8::splat(1.0 + REACH_TOLERANCE));
         for ((angle, lower), upper) in angles.iter().zip(&self.lower).zip(&self.upper) {
             valid = valid & angle.simd_ge(*lower) & angle.simd_le(*upper);
         }
-        let [coxa, femur, tibia] = angles.map(f64x8::to_array);
         if !valid.all() {
-            let (hx, hy, hz) = (hx.to_array(), hy.to_array(), hz.to_array());
-            let cos_knee = s.cos_knee.to_array();
-            for lane in 0..count {
-                let hip = Vector3::new(hx[lane], hy[lane], hz[lane]);
-                check_solution(
-                    self.leg,
-                    &hip,
-                    [coxa[lane], femur[lane], tibia[lane]],
-                    cos_knee[lane],
-                )
-                .map_err(|e| in_batch(row_of(lane), e))?;
-            }
+            return false;
         }
+        let [coxa, femur, tibia] = angles.map(f64x8::to_array);
         for lane in 0..count {
             out[start + stride * (first + lane)] = [coxa[lane], femur[lane], tibia[lane]];
         }
-        Ok(())
+        true
     }
 }

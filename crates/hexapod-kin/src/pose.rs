@@ -87,8 +87,8 @@ impl BodyPose {
             .inverse_transform_vector(&(p_world - self.position))
     }
 
-    /// Checks that every component is finite.
-    pub(crate) fn check_finite(&self) -> Result<(), KinError> {
+    /// Checks that every component is finite ([`KinError::NonFinite`] otherwise).
+    pub fn check_finite(&self) -> Result<(), KinError> {
         let q = self.rotation.quaternion();
         let values = self.position.iter().chain(q.coords.iter());
         match values.copied().find(|v| !v.is_finite()) {

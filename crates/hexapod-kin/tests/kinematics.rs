@@ -361,6 +361,18 @@ fn batch_errors_name_the_row_and_sizes_are_checked() {
         }
         other => panic!("{other:?}"),
     }
+    // A NaN late in a SIMD chunk does not hide an earlier unreachable row.
+    let mut targets = [good; 10];
+    targets[7][0] = f64::NAN;
+    targets[3] = [0.5, 0.0, 0.0];
+    let mut out = [[0.0; 3]; 10];
+    match robot.leg_ik_batch(LegId::LeftFront, &targets, Frame::Hip, &mut out) {
+        Err(KinError::InBatch { row: 3, source }) => {
+            assert!(matches!(*source, KinError::Unreachable { .. }))
+        }
+        other => panic!("{other:?}"),
+    }
+    let targets = [good, good, [0.5, 0.0, 0.0], good, good];
     let mut short = [[0.0; 3]; 4];
     assert!(matches!(
         robot.leg_ik_batch(LegId::LeftFront, &targets, Frame::Hip, &mut short),
@@ -370,10 +382,11 @@ fn batch_errors_name_the_row_and_sizes_are_checked() {
         robot.ik_batch(&targets, Frame::Hip, &mut out),
         Err(KinError::SizeMismatch { .. })
     ));
-    // Rows of six feet: row 1 holds a NaN.
-    let mut rows = vec![good; 12];
+    // Rows of six feet: row 1 holds a NaN on leg 4, row 2 an unreachable foot on leg 1.
+    let mut rows = vec![good; 18];
     rows[6 + 3][2] = f64::NAN;
-    let mut out = vec![[0.0; 3]; 12];
+    rows[12] = [0.5, 0.0, 0.0];
+    let mut out = vec![[0.0; 3]; 18];
     match robot.ik_batch(&rows, Frame::Hip, &mut out) {
         Err(KinError::InBatch { row: 1, source }) => {
             assert!(matches!(*source, KinError::NonFinite { .. }))

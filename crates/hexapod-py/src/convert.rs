@@ -1,0 +1,302 @@
+//! Conversions at the Python boundary: array-likes in, numpy arrays out, frame and leg
+//! arguments, and errors.
+
+use std::ffi::c_int;
+use std::fmt::Display;
+
+use hexapod_kin::{BodyPose, Frame, KinError, LegId, LegJoint, NUM_LEGS};
+use nalgebra::Vector3;
+use numpy::npyffi::npy_intp;
+use numpy::{
+    PY_ARRAY_API, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+
+/// A `ValueError` with the given message.
+pub(crate) fn value_error(message: impl Display) -> PyErr {
+    PyValueError::new_err(message.to_string())
+}
+
+/// A kinematics error as a `ValueError` carrying exactly the Rust message.
+pub(crate) fn kin_error(error: KinError) -> PyErr {
+    value_error(error)
+}
+
+/// An input array converted to float64, with its shape and its values in C order.
+pub(crate) struct Input<'py> {
+    array: PyReadonlyArrayDyn<'py, f64>,
+    /// A C-ordered copy, made when the array is not C-contiguous or not aligned.
+    copy: Option<Vec<f64>>,
+}
+
+impl<'py> Input<'py> {
+    /// Converts `obj` like `numpy.asarray(obj, dtype=numpy.float64)` (real numbers only; a
+    /// float64 array is used in place, without a copy, if it is C-contiguous). `name` and `expected` (the shapes
+    /// allowed, for example "(18,) or (N, 18)") go into the error messages.
+    pub(crate) fn new(obj: &Bound<'py, PyAny>, name: &str, expected: &str) -> PyResult<Self> {
+        let bad = |why: &dyn Display| {
+            value_error(format!(
+                "{name} must be an array of real numbers (float64) of shape {expected}: {why}"
+            ))
+        };
+        let array = match obj.cast::<PyArrayDyn<f64>>() {
+            Ok(array) => array.clone(),
+            Err(_) => to_float64(obj)
+                .map_err(|e| bad(&e))?
+                .cast_into::<PyArrayDyn<f64>>()
+                .map_err(|e| bad(&e))?,
+        };
+        let array = array.try_readonly().map_err(|e| bad(&e))?;
+        Ok(Self { array, copy: None })
+    }
+
+    /// Makes the C-ordered copy if the array is not C-contiguous or not aligned (a
+    /// Fortran-ordered array is contiguous too, but its buffer is not in C order).
+    fn ensure_c_order(&mut self) -> PyResult<()> {
+        if self.array.is_c_contiguous() && self.array.as_slice().is_ok() {
+            return Ok(());
+        }
+        let mut copy = Vec::new();
+        copy.try_reserve_exact(self.array.len())
+            .map_err(|_| PyMemoryError::new_err("cannot allocate a C-ordered copy of the input"))?;
+        copy.extend(self.array.as_array().iter().copied());
+        self.copy = Some(copy);
+        Ok(())
+    }
+
+    /// Converts `obj` and checks that its shape is one of `shapes` (`None` stands for any
+    /// length N >= 0); returns the input, in C order, and the index of the shape that matched.
+    pub(crate) fn with_shape(
+        obj: &Bound<'py, PyAny>,
+        name: &str,
+        shapes: &[&[Option<usize>]],
+    ) -> PyResult<(Self, usize)> {
+        let expected = shapes
+            .iter()
+            .map(|s| shape_text(s))
+            .collect::<Vec<_>>()
+            .join(" or ");
+        let mut input = Self::new(obj, name, &expected)?;
+        let shape = input.shape();
+        let matches = |s: &[Option<usize>]| {
+            s.len() == shape.len() && s.iter().zip(shape).all(|(e, &n)| e.is_none_or(|e| e == n))
+        };
+        match shapes.iter().position(|s| matches(s)) {
+            Some(k) => {
+                input.ensure_c_order()?;
+                Ok((input, k))
+            }
+            None => Err(value_error(format!(
+                "{name} must have shape {expected}, got shape {}",
+                shape_text(&shape.iter().map(|&n| Some(n)).collect::<Vec<_>>())
+            ))),
+        }
+    }
+
+    /// The shape.
+    pub(crate) fn shape(&self) -> &[usize] {
+        self.array.shape()
+    }
+
+    /// The values in C order.
+    pub(crate) fn data(&self) -> PyResult<&[f64]> {
+        match &self.copy {
+            Some(copy) => Ok(copy),
+            None => self
+                .array
+                .as_slice()
+                .map_err(|e| PyRuntimeError::new_err(e.to_string())),
+        }
+    }
+}
+
+/// `numpy.asarray(obj)` cast to native float64, refusing complex, string and other non-real
+/// dtypes (which `astype` would cast with a warning or reject with another exception type).
+fn to_float64<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    let py = obj.py();
+    let array = ASARRAY.import(py, "numpy", "asarray")?.call1((obj,))?;
+    let dtype = array.cast::<numpy::PyUntypedArray>()?.dtype();
+    let kind = dtype.kind();
+    if !matches!(kind, b'b' | b'i' | b'u' | b'f' | b'O') {
+        return Err(value_error(format!("got dtype {dtype}")));
+    }
+    array.call_method1("astype", (numpy::dtype::<f64>(py),))
+}
+
+/// A shape as Python prints it, with `N` for any length: "(N, 6, 3)", "(18,)".
+fn shape_text(shape: &[Option<usize>]) -> String {
+    let parts: Vec<String> = shape
+        .iter()
+        .map(|n| n.map_or_else(|| "N".to_owned(), |n| n.to_string()))
+        .collect();
+    match parts.as_slice() {
+        [one] => format!("({one},)"),
+        _ => format!("({})", parts.join(", ")),
+    }
+}
+
+/// A new float64 array of `shape` whose C-ordered buffer is filled by `fill`; with `detach`,
+/// `fill` runs without the GIL (for batch work). An error of `fill` becomes a `ValueError`.
+pub(crate) fn output<'py, F>(
+    py: Python<'py>,
+    shape: &[usize],
+    detach: bool,
+    fill: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: FnOnce(&mut [f64]) -> Result<(), KinError> + Send,
+{
+    let array = zeros(py, shape)?;
+    {
+        let mut buffer = array
+            .try_readwrite()
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let out = buffer
+            .as_slice_mut()
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let result = if detach {
+            py.detach(|| fill(out))
+        } else {
+            fill(out)
+        };
+        result.map_err(kin_error)?;
+    }
+    Ok(array)
+}
+
+/// A new C-ordered float64 array of zeros, like `PyArrayDyn::zeros` but raising
+/// `MemoryError` instead of panicking when numpy cannot allocate it.
+fn zeros<'py>(py: Python<'py>, shape: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let mut dims = shape
+        .iter()
+        .map(|&n| npy_intp::try_from(n))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|_| PyMemoryError::new_err("array too large"))?;
+    let ndim = c_int::try_from(dims.len()).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    // SAFETY: `dims` holds `ndim` dimensions; PyArray_Zeros steals the reference to the
+    // descriptor and returns a new reference to a float64 array, or null with an exception
+    // set, which `from_owned_ptr_or_err` turns into an error.
+    unsafe {
+        let ptr = PY_ARRAY_API.PyArray_Zeros(
+            py,
+            ndim,
+            dims.as_mut_ptr(),
+            numpy::dtype::<f64>(py).into_dtype_ptr(),
+            0,
+        );
+        Ok(Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked())
+    }
+}
+
+/// The `frame` and `pose` arguments, checked.
+pub(crate) enum FrameArg {
+    /// `"hip"`.
+    Hip,
+    /// `"body"`.
+    Body,
+    /// `"world"`, with the body pose.
+    World(BodyPose),
+}
+
+impl FrameArg {
+    /// Parses `frame` ("hip", "body" or "world") and `pose` (required with "world" only).
+    pub(crate) fn parse(frame: &str, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        match (frame, pose) {
+            ("hip", None) => Ok(FrameArg::Hip),
+            ("body", None) => Ok(FrameArg::Body),
+            ("world", Some(pose)) => Ok(FrameArg::World(parse_pose(pose)?)),
+            ("world", None) => Err(value_error(
+                "frame 'world' needs pose = [x, y, z, roll, pitch, yaw] (m, rad)",
+            )),
+            ("hip" | "body", Some(_)) => Err(value_error(format!(
+                "pose is only used with frame 'world', got frame '{frame}'"
+            ))),
+            _ => Err(value_error(format!(
+                "frame must be 'hip', 'body' or 'world', got '{frame}'"
+            ))),
+        }
+    }
+
+    /// The frame for hexapod-kin.
+    pub(crate) fn get(&self) -> Frame<'_> {
+        match self {
+            FrameArg::Hip => Frame::Hip,
+            FrameArg::Body => Frame::Body,
+            FrameArg::World(pose) => Frame::World(pose),
+        }
+    }
+}
+
+/// A body pose `[x, y, z, roll, pitch, yaw]` (m, rad; ROS roll-pitch-yaw) from Python.
+pub(crate) fn parse_pose(obj: &Bound<'_, PyAny>) -> PyResult<BodyPose> {
+    let (input, _) = Input::with_shape(obj, "pose", &[&[Some(6)]])?;
+    pose_from_slice(input.data()?).map_err(kin_error)
+}
+
+/// A body pose from six finite numbers `[x, y, z, roll, pitch, yaw]`.
+pub(crate) fn pose_from_slice(p: &[f64]) -> Result<BodyPose, KinError> {
+    const NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+    if let Some(k) = p.iter().position(|v| !v.is_finite()) {
+        return Err(KinError::NonFinite {
+            what: format!("body pose {}", NAMES[k]),
+            value: p[k],
+        });
+    }
+    Ok(BodyPose::from_rpy(
+        Vector3::new(p[0], p[1], p[2]),
+        p[3],
+        p[4],
+        p[5],
+    ))
+}
+
+/// The leg with the paper's number (1..=6).
+pub(crate) fn parse_leg(leg: &Bound<'_, PyAny>) -> PyResult<LegId> {
+    match leg.extract::<i64>() {
+        Ok(number) => LegId::from_number(number).map_err(kin_error),
+        Err(_) => Err(value_error(format!(
+            "leg must be an integer from 1 to 6 (1 LF, 2 LM, 3 LR, 4 RR, 5 RM, 6 RF), got {}",
+            leg.repr()
+                .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+        ))),
+    }
+}
+
+/// Checks that the 18 joint angles of one configuration are finite.
+pub(crate) fn check_joint_vector(q: &[f64]) -> Result<(), KinError> {
+    match q.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(non_finite_angle(
+            LegId::ALL[(i / 3) % NUM_LEGS],
+            i % 3,
+            q[i],
+        )),
+    }
+}
+
+/// Checks that the three joint angles of `leg` are finite.
+pub(crate) fn check_leg_angles(leg: LegId, q: &[f64; 3]) -> Result<(), KinError> {
+    match q.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(non_finite_angle(leg, k, q[k])),
+    }
+}
+
+fn non_finite_angle(leg: LegId, joint: usize, value: f64) -> KinError {
+    KinError::NonFinite {
+        what: format!("joint angle of {leg} {}", LegJoint::ALL[joint % 3]),
+        value,
+    }
+}
+
+/// Wraps an error of row `row` of a batch.
+pub(crate) fn in_batch(row: usize, error: KinError) -> KinError {
+    KinError::InBatch {
+        row,
+        source: Box::new(error),
+    }
+}
