@@ -1,5 +1,38 @@
-//! Newton-Euler dynamics and foot-force distribution of the hexapod. This crate is the next
-//! step of the workspace (see the project's issues); it holds no algorithms yet and re-exports
-//! the robot model it will build on.
+//! Newton-Euler dynamics of the hexapod: for one leg with its hip fixed (the paper's Eq. 10-11)
+//! and for the whole floating-base robot (`nq = 25`, `nv = 24`).
+//!
+//! Built from the same [`hexapod_kin::Robot`] (the URDF, with the full Table 2 inertias) as
+//! the kinematics. Model and data apart, as Pinocchio's Model/Data: a [`DynModel`] built once,
+//! a [`DynData`] workspace reused by every call; nothing allocates in a call.
+//!
+//! * [`rnea`], [`rnea_with_foot_forces`], [`nonlinear_effects`], [`gravity`]: recursive
+//!   Newton-Euler inverse dynamics in spatial-vector form.
+//! * [`crba`]: the mass matrix (composite rigid bodies); [`forward_dynamics`] by its Cholesky
+//!   factor; [`integrate`] on SE(3) x R^18.
+//! * [`foot_jacobian`] (3 x 24) and [`leg_foot_jacobian`] (3 x 3, hip fixed).
+//! * [`centroidal`]: mass, centre of mass, its velocity, centroidal momentum and its rate.
+//! * [`leg_rnea`], [`leg_mass_matrix`], [`leg_terms`]: the paper's split of Eq. 10 computed from
+//!   the model, and [`RodLeg`], its closed forms as printed and as corrected.
+//!
+//! Layouts follow Pinocchio's free flyer: `q = [p (3), quaternion x y z w (4), joints (18)]`,
+//! `v = [base linear velocity (3), base angular velocity (3), joint rates (18)]`, the base
+//! parts in the base frame; spatial vectors are `[linear; angular]`.
 
-pub use hexapod_kin::Robot;
+mod centroidal;
+mod contact;
+mod crba;
+mod error;
+mod forward;
+mod model;
+mod paper;
+mod rnea;
+pub mod spatial;
+
+pub use centroidal::{Centroidal, centroidal};
+pub use contact::{FootJacobian, foot_jacobian, leg_foot_jacobian};
+pub use crba::{crba, leg_mass_matrix};
+pub use error::DynError;
+pub use forward::{forward_dynamics, integrate};
+pub use model::{Configuration, DynData, DynModel, GRAVITY, MassMatrix, NQ, NV, Tangent};
+pub use paper::{LegTerms, RodLeg, leg_terms};
+pub use rnea::{gravity, leg_rnea, nonlinear_effects, rnea, rnea_with_foot_forces};

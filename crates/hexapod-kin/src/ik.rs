@@ -426,8 +426,9 @@ impl LegBatch {
         let [hx, hy, hz] = self.to_hip.apply([x, y, z]);
         let s = solve_lanes(hx, hy, hz, &self.constants);
         let angles = [s.coxa, s.femur, s.tibia];
-        let mut valid = x.is_finite() & y.is_finite() & z.is_finite();
-        valid = valid
+        let mut valid = x.is_finite()
+            & y.is_finite()
+            & z.is_finite()
             & s.cos_knee
                 .abs()
                 .simd_le(f64x8::splat(1.0 + REACH_TOLERANCE));

@@ -1,0 +1,287 @@
+//! Recursive Newton-Euler inverse dynamics, floating base and fixed-hip leg.
+
+use hexapod_kin::{LegId, NUM_LEGS};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+use crate::DynError;
+use crate::model::{BodyState, Configuration, DynData, DynModel, LegModel, Tangent, check_finite};
+use crate::spatial::{Force, Motion, Transform};
+
+/// Pose of body `j` of a leg in its parent at joint angle `angle`: the joint placement times
+/// the rotation about the joint's z axis.
+#[inline]
+pub(crate) fn joint_transform(leg: &LegModel, j: usize, angle: f64) -> Transform {
+    let (s, c) = angle.sin_cos();
+    #[rustfmt::skip]
+    let turn = Matrix3::new(
+        c,   -s,  0.0,
+        s,    c,  0.0,
+        0.0, 0.0, 1.0,
+    );
+    Transform {
+        rotation: leg.tree[j].rotation * turn,
+        translation: leg.tree[j].translation,
+    }
+}
+
+/// Both passes of the recursion over one leg, whose coxa hangs from a base moving with
+/// `base_velocity` and `base_acceleration` (base coordinates, gravity folded into the
+/// acceleration). `foot_force` is the force on the foot (N, base coordinates). Fills `bodies`
+/// and returns the joint torques (N.m) and the force the leg applies to the base (base
+/// coordinates, about the base origin).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn leg_pass(
+    leg: &LegModel,
+    base_velocity: &Motion,
+    base_acceleration: &Motion,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    foot_force: Option<&Vector3<f64>>,
+    bodies: &mut [BodyState; 3],
+) -> ([f64; 3], Force) {
+    let mut parent_velocity = *base_velocity;
+    let mut parent_acceleration = *base_acceleration;
+    let mut parent_in_base = Transform {
+        rotation: Matrix3::identity(),
+        translation: Vector3::zeros(),
+    };
+    for j in 0..3 {
+        let x = joint_transform(leg, j, q[j]);
+        let in_base = parent_in_base.compose(&x);
+        let joint_velocity = Motion {
+            linear: Vector3::zeros(),
+            angular: Vector3::new(0.0, 0.0, v[j]),
+        };
+        let velocity = x.motion_to_child(&parent_velocity) + joint_velocity;
+        let acceleration = x.motion_to_child(&parent_acceleration)
+            + Motion {
+                linear: Vector3::zeros(),
+                angular: Vector3::new(0.0, 0.0, a[j]),
+            }
+            + velocity.cross_motion(&joint_velocity);
+        let inertia = &leg.links[j];
+        let force =
+            inertia.momentum(&acceleration) + velocity.cross_force(&inertia.momentum(&velocity));
+        bodies[j] = BodyState {
+            parent_to_body: x,
+            in_base,
+            velocity,
+            force,
+        };
+        (parent_velocity, parent_acceleration, parent_in_base) = (velocity, acceleration, in_base);
+    }
+    if let Some(f) = foot_force {
+        let local = bodies[2].in_base.rotation.transpose() * f;
+        bodies[2].force = bodies[2].force
+            - Force {
+                linear: local,
+                angular: leg.foot.cross(&local),
+            };
+    }
+    let mut tau = [0.0; 3];
+    let mut to_base = Force::default();
+    for j in (0..3).rev() {
+        tau[j] = bodies[j].force.angular.z;
+        let up = bodies[j].parent_to_body.force_to_parent(&bodies[j].force);
+        if j > 0 {
+            bodies[j - 1].force = bodies[j - 1].force + up;
+        } else {
+            to_base = up;
+        }
+    }
+    (tau, to_base)
+}
+
+/// Rotation (body to world) of the base quaternion `(x, y, z, w)` at `q[3..7]`.
+pub(crate) fn base_rotation(q: &Configuration) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]))
+}
+
+/// What the recursion includes besides inertia.
+#[derive(Clone, Copy)]
+pub(crate) struct Loads<'a> {
+    pub(crate) gravity: bool,
+    pub(crate) foot_forces: Option<&'a [Vector3<f64>; NUM_LEGS]>,
+}
+
+/// The floating-base recursion; fills `data.legs` and `data.tau`. Inputs are checked by the
+/// callers.
+pub(crate) fn rnea_unchecked(
+    model: &DynModel,
+    data: &mut DynData,
+    q: &Configuration,
+    v: &Tangent,
+    a: &Tangent,
+    loads: Loads,
+) {
+    let rotation = base_rotation(q);
+    let gravity = if loads.gravity {
+        rotation.inverse_transform_vector(&model.gravity)
+    } else {
+        Vector3::zeros()
+    };
+    let base_velocity = Motion {
+        linear: v.fixed_rows::<3>(0).into_owned(),
+        angular: v.fixed_rows::<3>(3).into_owned(),
+    };
+    let base_acceleration = Motion {
+        linear: a.fixed_rows::<3>(0) - gravity,
+        angular: a.fixed_rows::<3>(3).into_owned(),
+    };
+    let base = &model.base;
+    let mut base_force = base.momentum(&base_acceleration)
+        + base_velocity.cross_force(&base.momentum(&base_velocity));
+    for k in 0..NUM_LEGS {
+        let joints = 7 + 3 * k..10 + 3 * k;
+        let rates = 6 + 3 * k..9 + 3 * k;
+        let foot = loads
+            .foot_forces
+            .map(|f| rotation.inverse_transform_vector(&f[k]));
+        let (tau, to_base) = leg_pass(
+            &model.legs[k],
+            &base_velocity,
+            &base_acceleration,
+            &q.as_slice()[joints],
+            &v.as_slice()[rates.clone()],
+            &a.as_slice()[rates.clone()],
+            foot.as_ref(),
+            &mut data.legs[k],
+        );
+        data.tau.as_mut_slice()[rates].copy_from_slice(&tau);
+        base_force = base_force + to_base;
+    }
+    data.tau
+        .fixed_rows_mut::<6>(0)
+        .copy_from(&base_force.to_vector());
+}
+
+fn check_inputs(
+    model: &DynModel,
+    q: &Configuration,
+    v: &Tangent,
+    a: &Tangent,
+    foot_forces: Option<&[Vector3<f64>; NUM_LEGS]>,
+) -> Result<(), DynError> {
+    model.check_configuration(q)?;
+    check_finite("velocity", v.as_slice())?;
+    check_finite("acceleration", a.as_slice())?;
+    if let Some(forces) = foot_forces {
+        for f in forces {
+            check_finite("foot forces", f.as_slice())?;
+        }
+    }
+    Ok(())
+}
+
+/// Inverse dynamics of the floating-base robot: the generalized forces `tau = M(q) a + h(q, v)`
+/// (dim NV: base wrench in the base frame, then the 18 joint torques, N.m) that produce the
+/// acceleration `a` at configuration `q` and velocity `v`, with gravity. The result is also in
+/// `data.tau`.
+pub fn rnea<'a>(
+    model: &DynModel,
+    data: &'a mut DynData,
+    q: &Configuration,
+    v: &Tangent,
+    a: &Tangent,
+) -> Result<&'a Tangent, DynError> {
+    check_inputs(model, q, v, a, None)?;
+    rnea_unchecked(
+        model,
+        data,
+        q,
+        v,
+        a,
+        Loads {
+            gravity: true,
+            foot_forces: None,
+        },
+    );
+    Ok(&data.tau)
+}
+
+/// [`rnea`] with the ground's forces on the feet as external forces inside the recursion:
+/// `foot_forces[k]` (N, world frame) acts on the robot at the foot point of leg k. Equals
+/// `M a + h - sum_k J_k^T F_k` (the paper's Eq. 11 with `F` the force on the robot).
+pub fn rnea_with_foot_forces<'a>(
+    model: &DynModel,
+    data: &'a mut DynData,
+    q: &Configuration,
+    v: &Tangent,
+    a: &Tangent,
+    foot_forces: &[Vector3<f64>; NUM_LEGS],
+) -> Result<&'a Tangent, DynError> {
+    check_inputs(model, q, v, a, Some(foot_forces))?;
+    rnea_unchecked(
+        model,
+        data,
+        q,
+        v,
+        a,
+        Loads {
+            gravity: true,
+            foot_forces: Some(foot_forces),
+        },
+    );
+    Ok(&data.tau)
+}
+
+/// Nonlinear effects `h(q, v)`: Coriolis, centrifugal and gravity forces (dim NV), the
+/// inverse dynamics at zero acceleration.
+pub fn nonlinear_effects<'a>(
+    model: &DynModel,
+    data: &'a mut DynData,
+    q: &Configuration,
+    v: &Tangent,
+) -> Result<&'a Tangent, DynError> {
+    rnea(model, data, q, v, &Tangent::zeros())
+}
+
+/// Generalized gravity forces `g(q)` (dim NV), the inverse dynamics at rest.
+pub fn gravity<'a>(
+    model: &DynModel,
+    data: &'a mut DynData,
+    q: &Configuration,
+) -> Result<&'a Tangent, DynError> {
+    rnea(model, data, q, &Tangent::zeros(), &Tangent::zeros())
+}
+
+/// Inverse dynamics of one leg with its hip fixed and the body level (the paper's setting,
+/// Eq. 10-11): joint torques (N.m) for angles `q`, rates `v` and accelerations `a` (rad, rad/s,
+/// rad/s^2; coxa, femur, tibia), with gravity along the hip frame's -z and `foot_force` (N,
+/// hip frame) the ground's force on the foot: `tau = M a + B [dq dq] + C [dq^2] + G - J^T F`.
+pub fn leg_rnea(
+    model: &DynModel,
+    leg: LegId,
+    q: &Vector3<f64>,
+    v: &Vector3<f64>,
+    a: &Vector3<f64>,
+    foot_force: Option<&Vector3<f64>>,
+) -> Result<Vector3<f64>, DynError> {
+    for (what, x) in [
+        ("leg angles", q),
+        ("leg rates", v),
+        ("leg accelerations", a),
+    ] {
+        check_finite(what, x.as_slice())?;
+    }
+    if let Some(f) = foot_force {
+        check_finite("foot force", f.as_slice())?;
+    }
+    let foot = foot_force.map(|f| model.robot().leg(leg).hip_vector_to_body(f));
+    let mut bodies = [BodyState::default(); 3];
+    let (tau, _) = leg_pass(
+        &model.legs[leg.index()],
+        &Motion::default(),
+        &Motion {
+            linear: -model.gravity,
+            angular: Vector3::zeros(),
+        },
+        q.as_slice(),
+        v.as_slice(),
+        a.as_slice(),
+        foot.as_ref(),
+        &mut bodies,
+    );
+    Ok(Vector3::from(tau))
+}
