@@ -76,4 +76,16 @@ fn walk_reports_the_standing_pose() {
         assert!(report.contains(&leg.to_string()), "{report}");
     }
     assert!(report.contains("returns the pose to"), "{report}");
+    // On the tripod {2, 4, 6} the middle foot carries W d_c / (d_m + d_c) (ERRATA.md): the
+    // middle foot 0.234 m and the corner feet 0.1548 m from the body's x axis.
+    let d_m = 0.100 + 0.134;
+    let d_c = 0.060 + 0.134 * std::f64::consts::FRAC_1_SQRT_2;
+    let middle = 2.65 * 9.81 * d_c / (d_m + d_c);
+    let corner = (2.65 * 9.81 - middle) / 2.0;
+    let torques = |leg: &str| report.lines().filter(|l| l.starts_with(leg)).nth(1).unwrap();
+    let row = torques("leg 2 (LM)");
+    assert!(row.contains(&format!("{middle:.2}N")), "{row} vs {middle}");
+    let row = torques("leg 4 (RR)");
+    assert!(row.contains(&format!("{corner:.2}N")), "{row} vs {corner}");
+    assert!(report.contains("largest on the tripod: leg 2 (LM) femur"), "{report}");
 }

@@ -4,7 +4,9 @@
 
 use std::fmt::Write;
 
-use hexapod_kin::{Frame, LegId, Robot};
+use hexapod_dyn::{DynModel, GRAVITY, leg_rnea};
+use hexapod_kin::{Frame, JointVector, LegId, NUM_LEGS, Robot};
+use nalgebra::{Matrix3, Vector3};
 
 /// A plain-text report of `robot`: mass, leg geometry and limits, and the standing pose (joint
 /// angles, foot positions in the body frame, body height above the feet), with a round trip
@@ -66,6 +68,7 @@ pub fn standing_report(robot: &Robot) -> String {
     }
     let height = -feet.iter().map(|f| f.z).sum::<f64>() / feet.len() as f64;
     let _ = writeln!(w, "body height above the foot centres: {height:.4} m");
+    static_torques(w, robot, &q, &feet);
     match robot.ik(&feet, Frame::Body) {
         Ok(back) => {
             let _ = writeln!(
@@ -79,4 +82,104 @@ pub fn standing_report(robot: &Robot) -> String {
         }
     }
     out
+}
+
+/// Vertical foot forces (N) that hold the robot still on the feet of `stance`: the equal
+/// split over six feet (which balances moments on this symmetric robot), or the statically
+/// determinate split over three (force and moments about x and y about the centre of mass,
+/// taken at the body origin).
+fn support_forces(
+    feet: &[Vector3<f64>; NUM_LEGS],
+    stance: &[LegId],
+    weight: f64,
+) -> Option<[f64; NUM_LEGS]> {
+    let mut forces = [0.0; NUM_LEGS];
+    match stance {
+        [a, b, c] => {
+            let f = |l: &LegId| feet[l.index()];
+            #[rustfmt::skip]
+            let statics = Matrix3::new(
+                1.0,      1.0,      1.0,
+                f(a).x,   f(b).x,   f(c).x,
+                f(a).y,   f(b).y,   f(c).y,
+            );
+            let shares = statics.lu().solve(&Vector3::new(weight, 0.0, 0.0))?;
+            for (leg, share) in [a, b, c].iter().zip(shares.iter()) {
+                forces[leg.index()] = *share;
+            }
+        }
+        _ => {
+            for leg in stance {
+                forces[leg.index()] = weight / stance.len() as f64;
+            }
+        }
+    }
+    Some(forces)
+}
+
+/// Appends the static joint torques of the standing pose with the weight on six feet and on
+/// the tripod {2, 4, 6}, beside the AX-12's stall torque.
+fn static_torques(w: &mut String, robot: &Robot, q: &JointVector, feet: &[Vector3<f64>; NUM_LEGS]) {
+    let model = DynModel::new(robot);
+    let weight = robot.total_mass() * GRAVITY;
+    let stall = robot.leg(LegId::LeftFront).joints[0].limits.effort;
+    let tripod = [LegId::LeftMiddle, LegId::RightRear, LegId::RightFront];
+    let _ = writeln!(
+        w,
+        "\nstatic joint torques of the standing pose (N.m; AX-12 stall torque {stall:.2} N.m):"
+    );
+    let _ = writeln!(
+        w,
+        "{:<10} {:>8} | {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8}",
+        "", "six feet", "coxa", "femur", "tibia", "tripod", "coxa", "femur", "tibia"
+    );
+    let six = support_forces(feet, &LegId::ALL, weight);
+    let three = support_forces(feet, &tripod, weight);
+    let (Some(six), Some(three)) = (six, three) else {
+        let _ = writeln!(w, "(the support polygon is degenerate)");
+        return;
+    };
+    let mut worst = (0.0, LegId::LeftFront, "");
+    for leg in LegId::ALL {
+        let leg_q = q.fixed_rows::<3>(3 * leg.index()).into_owned();
+        let torques = |fz: f64| {
+            leg_rnea(
+                &model,
+                leg,
+                &leg_q,
+                &Vector3::zeros(),
+                &Vector3::zeros(),
+                Some(&Vector3::new(0.0, 0.0, fz)),
+            )
+        };
+        let (Ok(a), Ok(b)) = (torques(six[leg.index()]), torques(three[leg.index()])) else {
+            continue;
+        };
+        for (value, joint) in b.iter().zip(["coxa", "femur", "tibia"]) {
+            if value.abs() > worst.0 {
+                worst = (value.abs(), leg, joint);
+            }
+        }
+        let _ = writeln!(
+            w,
+            "{:<10} {:>7.2}N | {:>8.3} {:>8.3} {:>8.3} | {:>7.2}N {:>8.3} {:>8.3} {:>8.3}",
+            leg.to_string(),
+            six[leg.index()],
+            a[0],
+            a[1],
+            a[2],
+            three[leg.index()],
+            b[0],
+            b[1],
+            b[2]
+        );
+    }
+    let _ = writeln!(
+        w,
+        "largest on the tripod: {} {} at {:.3} N.m, {:.0} % of stall",
+        worst.1,
+        worst.2,
+        worst.0,
+        100.0 * worst.0 / stall
+    );
 }
