@@ -18,16 +18,17 @@
   * Leg numbering (the paper's 1..6, tripods {1,3,5} and {2,4,6}, middle legs 2 and 5):
     1 LF (left front), 2 LM, 3 LR, 4 RR, 5 RM, 6 RF (right front), counter-clockwise seen
     from above. Body frame: ROS REP 103, x forward, y left, z up.
-  * Inertials: Table 2 of the paper. Masses in kg; centres of gravity in m; inertia tensors
+  * Inertials: Table 2 of the paper; its products of inertia are used as the tensor entries
+    ixy, ixz, iyz as printed (the paper does not state their sign convention). Masses in kg; centres of gravity in m; inertia tensors
     about the centre of gravity, printed "10^-6 g.mm^2" in the paper but physically g.mm^2
-    (see shared/paper/ERRATA.md), so 1 g.mm^2 = 1e-9 kg.m^2 here. Table 2 gives the femur and
+    (see docs/paper-errata.md), so 1 g.mm^2 = 1e-9 kg.m^2 here. Table 2 gives the femur and
     tibia centre of gravity and inertia in a link frame with x along the link and z up at the
     zero pose (the servo bodies hang about 20 mm below the link axis). In the DH frames 2 and 3
     that frame is Rx(-90 deg): the inertial origin below carries rpy = (-pi/2, 0, 0) so that
     the Table 2 tensor entries appear unchanged, and its xyz is the Table 2 centre of gravity
     (x, y, z) written in the DH frame as (x, z, -y). The coxa's Table 2 frame is its DH frame.
   * Body: the paper's total weight of about 26 N (2.65 kg) less six legs of 0.215633 kg each
-    leaves 1.356202 kg for the body; its inertia is that of a uniform 0.24 x 0.14 x 0.04 m
+    leaves 1.356202 kg for the body; its inertia is that of a uniform 0.24 x 0.20 x 0.04 m
     box (an estimate: the paper gives none) with the centre of mass at the body origin.
   * Limits: Robotis AX-12A, 300 deg range (+-150 deg about the centre), stall torque 1.5 N.m
     at 12 V, no-load speed 59 rpm = 6.178 rad/s at 12 V.
@@ -45,16 +46,16 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="1.356202"/>
-      <inertia ixx="0.00239595687" ixy="0" ixz="0" iyy="0.00669059653" iyz="0" izz="0.00872489953"/>
+      <inertia ixx="0.00470150027" ixy="0" ixz="0" iyy="0.00669059653" iyz="0" izz="0.0110304429"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.24 0.14 0.04"/></geometry>
+      <geometry><box size="0.24 0.20 0.04"/></geometry>
       <material name="body_grey"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.24 0.14 0.04"/></geometry>
+      <geometry><box size="0.24 0.20 0.04"/></geometry>
     </collision>
   </link>
 

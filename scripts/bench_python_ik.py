@@ -98,8 +98,8 @@ def cpu_model():
 
 
 def cpu_simd_flags():
-    """The SIMD extensions the CPU reports (the wheel itself is built for the baseline
-    x86-64 target unless RUSTFLAGS says otherwise)."""
+    """The SIMD extensions the CPU reports (the package is built for this processor:
+    .cargo/config.toml sets target-cpu=native)."""
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:

@@ -8,7 +8,10 @@ cd "$(dirname "$0")/.."
 echo "== cargo test (release)"
 cargo test --workspace --release --locked
 
-echo "== Python package into a fresh .venv"
+echo "== walk (the main job) on the built-in robot"
+cargo run --release --locked --bin walk > /dev/null
+
+echo "== Python package into a fresh .venv (the project's own; rebuilt on every run)"
 python3 -m venv --clear .venv
 .venv/bin/python -m pip install --quiet --disable-pip-version-check "./crates/hexapod-py[test]"
 

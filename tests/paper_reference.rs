@@ -36,7 +36,7 @@ fn table_1_dh_parameters_give_eq_1() {
 #[test]
 fn table_2_centres_of_gravity_hang_below_the_links() {
     // With the leg straight out (q = 0), the femur and tibia centres of gravity lie 20.1 and
-    // 21.4 mm below their link axes (ERRATA.md: the servos hang under the links), and 41.5 and
+    // 21.4 mm below their link axes (docs/paper-errata.md: the servos hang under the links), and 41.5 and
     // 75.8 mm along them.
     let robot = Robot::phantomx();
     let leg = robot.leg(LegId::LeftMiddle);
@@ -76,16 +76,25 @@ fn walk_reports_the_standing_pose() {
         assert!(report.contains(&leg.to_string()), "{report}");
     }
     assert!(report.contains("returns the pose to"), "{report}");
-    // On the tripod {2, 4, 6} the middle foot carries W d_c / (d_m + d_c) (ERRATA.md): the
+    // On the tripod {2, 4, 6} the middle foot carries W d_c / (d_m + d_c) (docs/paper-errata.md): the
     // middle foot 0.234 m and the corner feet 0.1548 m from the body's x axis.
     let d_m = 0.100 + 0.134;
     let d_c = 0.060 + 0.134 * std::f64::consts::FRAC_1_SQRT_2;
     let middle = 2.65 * 9.81 * d_c / (d_m + d_c);
     let corner = (2.65 * 9.81 - middle) / 2.0;
-    let torques = |leg: &str| report.lines().filter(|l| l.starts_with(leg)).nth(1).unwrap();
+    let torques = |leg: &str| {
+        report
+            .lines()
+            .filter(|l| l.starts_with(leg))
+            .nth(1)
+            .unwrap()
+    };
     let row = torques("leg 2 (LM)");
     assert!(row.contains(&format!("{middle:.2}N")), "{row} vs {middle}");
     let row = torques("leg 4 (RR)");
     assert!(row.contains(&format!("{corner:.2}N")), "{row} vs {corner}");
-    assert!(report.contains("largest on the tripod: leg 2 (LM) femur"), "{report}");
+    assert!(
+        report.contains("largest on the tripod: leg 2 (LM) femur"),
+        "{report}"
+    );
 }

@@ -8,7 +8,7 @@ import pytest
 
 import hexapod
 
-pin = pytest.importorskip("pinocchio")
+import pinocchio as pin
 
 URDF = Path(__file__).parents[2] / "assets" / "phantomx.urdf"
 LEGS = range(1, 7)

@@ -1,6 +1,6 @@
 //! The paper's Eq. 10 for one leg with its hip fixed: `tau = M(q) ddq + B(q) [dq dq] +
 //! C(q) [dq^2] + G(q)`, computed from the model, and the paper's closed forms of `M` and `G`
-//! (as printed, and as corrected in `shared/paper/ERRATA.md`) under its simplifying
+//! (as printed, and as corrected in `docs/paper-errata.md`) under its simplifying
 //! assumptions.
 
 use hexapod_kin::LegId;
@@ -89,7 +89,7 @@ impl RodLeg {
         simplified
     }
 
-    /// `M` and `G` of Eq. 10 as corrected in ERRATA.md (tibia angle as in Table 1,
+    /// `M` and `G` of Eq. 10 as corrected in `docs/paper-errata.md` (tibia angle as in Table 1,
     /// `t23 = t2 + t3`), at angles `q` (rad), with gravity `GRAVITY`.
     pub fn corrected(&self, q: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>) {
         let [l1, l2, l3] = self.lengths;

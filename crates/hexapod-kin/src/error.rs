@@ -92,12 +92,16 @@ pub enum UrdfError {
     },
     /// A joint's frame or axis does not follow the paper's Table 1 (modified DH) structure,
     /// which the closed-form kinematics relies on.
-    #[error("URDF joint '{joint}' does not follow the DH structure of Table 1: {requirement}")]
+    #[error(
+        "URDF joint '{joint}' does not follow the DH structure of Table 1: {requirement}; it has {found}"
+    )]
     NotDhChain {
         /// Joint name.
         joint: String,
         /// What the joint must satisfy.
         requirement: &'static str,
+        /// What the joint has: its origin and axis.
+        found: String,
     },
     /// A link of the leg has zero length.
     #[error("URDF link '{link}' has zero length: the joint after it must be offset along +x")]

@@ -1,4 +1,4 @@
-//! Closed-form inverse kinematics (the paper's Eq. 3-9 as corrected in `ERRATA.md`), on the
+//! Closed-form inverse kinematics (the paper's Eq. 3-9 as corrected in `docs/paper-errata.md`), on the
 //! knee branch of the real robot (knee above the line from femur joint to foot, `t3 <= 0`).
 //!
 //! The formula is written once, over [`Lanes`]: scalar for one leg, eight SIMD lanes for six
@@ -6,8 +6,10 @@
 //! `t1 = atan2(y, x)` (Eq. 3); `cos t3 = (rho^2 + z^2 - Lf^2 - Lt^2) / (2 Lf Lt)` and
 //! `sin t3 = -sqrt(1 - cos^2 t3)` (Eq. 8-9: `t3 = phi - pi`); and
 //! `t2 = atan2(z, rho) - atan2(Lt sin t3, Lf + Lt cos t3)` (Eq. 5-7: `t2 = q1 + q2`), folded
-//! into one `atan2`. Arctangents replace the paper's arccosines: they keep full precision
-//! near a straight or folded knee and vectorize.
+//! into one `atan2`. Arctangents replace the paper's arccosines, so that one vectorized
+//! function serves all three angles. The closed form assumes the foot in front of the coxa
+//! axis (`r >= 0`, `t1 = atan2(y, x)`), as on the real robot; a pose with the foot behind the
+//! coxa axis comes back as the equivalent solution with the coxa turned by pi.
 
 use nalgebra::Vector3;
 use wide::f64x8;
@@ -234,19 +236,9 @@ impl Robot {
         }
         check_frame(frame)?;
         let legs = self.legs();
-        let world = match frame {
-            Frame::World(pose) => Some(world_to_body_parts(pose)),
-            Frame::Hip | Frame::Body => None,
-        };
         let hip: [Vector3<f64>; NUM_LEGS] = std::array::from_fn(|i| {
-            let leg = &legs[i];
-            let body = (!matches!(frame, Frame::Hip)).then_some((
-                leg.hip_position,
-                leg.hip_cos,
-                leg.hip_sin,
-            ));
             let t = &targets[i];
-            Vector3::from(ToHip { world, body }.apply([t.x, t.y, t.z]))
+            Vector3::from(ToHip::new(&legs[i], frame).apply([t.x, t.y, t.z]))
         });
         // Lanes 0-5 hold legs 1-6; lanes 6 and 7 repeat legs 1 and 2 and are discarded.
         let lane_leg = |lane: usize| lane % NUM_LEGS;
@@ -390,16 +382,9 @@ struct LegBatch {
 
 impl LegBatch {
     fn new(leg: &Leg, frame: Frame) -> Self {
-        let c = IkConstants::new(&leg.lengths);
         Self {
             to_hip: ToHip::new(leg, frame),
-            constants: IkConstants {
-                coxa: f64x8::splat(c.coxa),
-                femur: f64x8::splat(c.femur),
-                tibia: f64x8::splat(c.tibia),
-                sum_of_squares: f64x8::splat(c.sum_of_squares),
-                inv_two_products: f64x8::splat(c.inv_two_products),
-            },
+            constants: IkConstants::gather([&leg.lengths; LANES]),
             lower: leg.joints.each_ref().map(|j| f64x8::splat(j.limits.lower)),
             upper: leg.joints.each_ref().map(|j| f64x8::splat(j.limits.upper)),
         }

@@ -6,7 +6,8 @@ use crate::{Frame, KinError, LegId, LegLengths, Robot};
 
 /// Below this value of the normalized determinant `|det J| / (Lf Lt (Lc + Lf + Lt))`
 /// (dimensionless; equal to `|r sin t3| / (Lc + Lf + Lt)`), a leg Jacobian counts as singular.
-pub const SINGULARITY_TOLERANCE: f64 = 1e-6;
+/// (`1e-3`: for this robot, `|r sin t3|` under 0.27 mm, a knee within about 0.1 deg of straight.)
+pub const SINGULARITY_TOLERANCE: f64 = 1e-3;
 
 impl Robot {
     /// Jacobian of the foot position of `leg` with respect to its joint angles `q`

@@ -1,4 +1,4 @@
-//! The arithmetic the closed-form kinematics needs, over one `f64` or four SIMD lanes
+//! The arithmetic the closed-form kinematics needs, over one `f64` or eight SIMD lanes
 //! (`wide::f64x8`), so that a formula is written once and runs scalar or vectorized.
 
 use std::ops::{Add, Mul, Neg, Sub};

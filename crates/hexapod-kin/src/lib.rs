@@ -13,7 +13,7 @@
 //!   (tripods {1,3,5} and {2,4,6}, middle legs 2 and 5); see [`LegId`].
 //! * Joint vectors hold 18 angles leg-major, each leg coxa, femur, tibia ([`JointVector`]).
 //! * The leg kinematics is the paper's Table 1 (modified DH, Eq. 1), with the corrections of
-//!   `shared/paper/ERRATA.md`: in the hip frame, with `r = Lc + Lf cos t2 + Lt cos(t2 + t3)`
+//!   `docs/paper-errata.md`: in the hip frame, with `r = Lc + Lf cos t2 + Lt cos(t2 + t3)`
 //!   and `z = Lf sin t2 + Lt sin(t2 + t3)`, the foot is at `(r cos t1, r sin t1, z)`.
 //!
 //! ```

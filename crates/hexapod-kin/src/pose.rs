@@ -59,7 +59,7 @@ impl BodyPose {
 
     /// Pose from the paper's angles: `R = Rz(gamma) * Rx(beta) * Ry(alpha)`, which is the
     /// paper's printed body-to-global matrix with entry (2,1) corrected to
-    /// `c(alpha) s(gamma) + c(gamma) s(alpha) s(beta)` (`shared/paper/ERRATA.md`).
+    /// `c(alpha) s(gamma) + c(gamma) s(alpha) s(beta)` (`docs/paper-errata.md`).
     pub fn from_paper_angles(position: Vector3<f64>, alpha: f64, beta: f64, gamma: f64) -> Self {
         let rotation = Rotation3::from_axis_angle(&Vector3::z_axis(), gamma)
             * Rotation3::from_axis_angle(&Vector3::x_axis(), beta)

@@ -9,7 +9,7 @@ use crate::{JointVector, LegId, NUM_LEGS, UrdfError};
 
 /// Joint angles (coxa, femur, tibia; rad) of each leg in the standing pose: femur level and
 /// tibia vertical, the foot `Lc + Lf` out from the hip and `Lt` below it (for the PhantomX,
-/// 134 mm and 140 mm: the check value of `ERRATA.md`).
+/// 134 mm and 140 mm: the check value of `docs/paper-errata.md`).
 pub const STANDING_LEG_ANGLES: [f64; 3] = [0.0, 0.0, -std::f64::consts::FRAC_PI_2];
 
 /// The built-in robot description, `assets/phantomx.urdf`.
@@ -98,7 +98,8 @@ impl LegLengths {
     }
 }
 
-/// One leg: where it is mounted, its DH lengths, and its URDF joints and links.
+/// One leg: where it is mounted, its DH lengths, and its URDF joints and links. A read-only
+/// view of a validated model: change the URDF and load it again rather than a copy's fields.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Leg {
     /// Which leg.
@@ -425,6 +426,10 @@ fn read_leg(
         let not_dh = || UrdfError::NotDhChain {
             joint: joint.name.clone(),
             requirement: DH_REQUIREMENTS[k],
+            found: format!(
+                "origin xyz {:?}, rpy {:?}, axis {:?}",
+                joint.origin.xyz.0, joint.origin.rpy.0, joint.axis.xyz.0
+            ),
         };
         let near = |a: f64, b: f64| (a - b).abs() <= DH_TOLERANCE;
         let frame_ok = match k {
@@ -448,7 +453,7 @@ fn read_leg(
             return Err(not_dh());
         }
         if k > 0 {
-            if x == 0.0 {
+            if x.abs() <= DH_TOLERANCE {
                 return Err(UrdfError::ZeroLengthLink {
                     link: link_names[k - 1].clone(),
                 });

@@ -20,7 +20,7 @@ fn leg_strategy() -> impl Strategy<Value = LegId> {
 /// Joint angles within the AX-12 limits on the knee-up branch (tibia in (-150 deg, 0)), with
 /// the foot in front of the coxa axis (r > 1 mm) so that the closed form returns them.
 fn branch_angles() -> impl Strategy<Value = Vector3<f64>> {
-    (-2.6f64..2.6, -1.5f64..1.5, -2.6f64..-0.01)
+    (-2.6f64..2.6, -2.6f64..2.6, -2.6f64..-0.01)
         .prop_map(|(a, b, c)| Vector3::new(a, b, c))
         .prop_filter("foot in front of the coxa axis", |q| {
             0.052 + 0.082 * q[1].cos() + 0.140 * (q[1] + q[2]).cos() > 1e-3
@@ -46,9 +46,13 @@ proptest! {
     ) {
         let robot = robot();
         let target = Vector3::new(x, y, z);
-        if let Ok(q) = robot.leg_ik(leg, &target, Frame::Hip) {
-            let back = robot.foot_position(leg, &q, Frame::Hip);
-            prop_assert!((back - target).norm() < 1e-9, "{back} vs {target}");
+        match robot.leg_ik(leg, &target, Frame::Hip) {
+            Ok(q) => {
+                let back = robot.foot_position(leg, &q, Frame::Hip);
+                prop_assert!((back - target).norm() < 1e-9, "{back} vs {target}");
+            }
+            Err(KinError::Unreachable { .. } | KinError::JointLimit { .. }) => {}
+            Err(e) => prop_assert!(false, "unexpected error {e}"),
         }
     }
 
@@ -162,8 +166,8 @@ proptest! {
         // Feet planted where the standing robot puts them, body shifted and tilted over them.
         let standing = BodyPose::from_rpy(Vector3::new(0.0, 0.0, 0.14), 0.0, 0.0, pose.rpy().2);
         let feet = robot.feet_positions(&robot.standing_pose(), Frame::World(&standing));
-        let moved = BodyPose { rotation: pose.rotation, position: Vector3::new(pose.position.x * 0.3, pose.position.y * 0.3, 0.12 + pose.position.z * 0.1) };
-        let moved = BodyPose::from_rpy(moved.position, pose.rpy().0 * 0.5, pose.rpy().1 * 0.5, pose.rpy().2);
+        let shifted = Vector3::new(pose.position.x * 0.3, pose.position.y * 0.3, 0.12 + pose.position.z * 0.1);
+        let moved = BodyPose::from_rpy(shifted, pose.rpy().0 * 0.5, pose.rpy().1 * 0.5, pose.rpy().2);
         let q = robot.body_ik(&moved, &feet).unwrap();
         let back = robot.feet_positions(&q, Frame::World(&moved));
         for (a, b) in back.iter().zip(&feet) {
@@ -174,16 +178,13 @@ proptest! {
 
 #[test]
 fn errata_check_value() {
-    // Foot at r = 134 mm, z = -140 mm gives t2 = 0, t3 = -90 deg (ERRATA.md).
+    // Foot at r = 134 mm, z = -140 mm gives t2 = 0, t3 = -90 deg (docs/paper-errata.md).
     let robot = robot();
     for leg in LegId::ALL {
         let q = robot
             .leg_ik(leg, &Vector3::new(0.134, 0.0, -0.140), Frame::Hip)
             .unwrap();
-        assert!(
-            q.amax() - FRAC_PI_2 < 1e-12 && q[0].abs() < 1e-15 && q[1].abs() < 1e-12,
-            "{q}"
-        );
+        assert!(q[0].abs() < 1e-15 && q[1].abs() < 1e-12, "{q}");
         assert!((q[2] + FRAC_PI_2).abs() < 1e-12, "{q}");
     }
 }

@@ -29,7 +29,7 @@ pub fn standing_report(robot: &Robot) -> String {
     let limits = &robot.leg(LegId::LeftFront).joints[0].limits;
     let _ = writeln!(
         w,
-        "legs: coxa {:.3} m, femur {:.3} m, tibia {:.3} m; reach {:.3}..{:.3} m from the femur joint",
+        "leg 1: coxa {:.3} m, femur {:.3} m, tibia {:.3} m; reach {:.3}..{:.3} m from the femur joint",
         l.coxa,
         l.femur,
         l.tibia,
@@ -38,7 +38,7 @@ pub fn standing_report(robot: &Robot) -> String {
     );
     let _ = writeln!(
         w,
-        "joint limits: [{:.3}, {:.3}] rad, {:.2} N.m, {:.2} rad/s",
+        "leg 1 coxa limits: [{:.3}, {:.3}] rad, {:.2} N.m, {:.2} rad/s",
         limits.lower, limits.upper, limits.effort, limits.velocity
     );
     let _ = writeln!(w, "\nstanding pose (body frame, m; angles rad):");
