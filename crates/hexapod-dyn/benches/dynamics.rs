@@ -4,8 +4,11 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hexapod_dyn::{DynData, DynModel, Tangent, crba, forward_dynamics, rnea};
-use hexapod_kin::{JointVector, Robot};
+use hexapod_dyn::{
+    DynData, DynModel, Tangent, crba, forward_dynamics, leg_forward_dynamics, leg_mass_matrix,
+    leg_rnea, rnea,
+};
+use hexapod_kin::{JointVector, LegId, Robot};
 use nalgebra::{UnitQuaternion, Vector3};
 
 fn benches(c: &mut Criterion) {
@@ -42,6 +45,41 @@ fn benches(c: &mut Criterion) {
                 black_box(&q),
                 black_box(&v),
                 black_box(&a),
+                None,
+            )
+            .unwrap()
+        })
+    });
+    let leg = LegId::LeftFront;
+    let (lq, lv, la) = (
+        q.fixed_rows::<3>(7).into_owned(),
+        v.fixed_rows::<3>(6).into_owned(),
+        a.fixed_rows::<3>(6).into_owned(),
+    );
+    c.bench_function("rnea_one_leg", |b| {
+        b.iter(|| {
+            leg_rnea(
+                &model,
+                leg,
+                black_box(&lq),
+                black_box(&lv),
+                black_box(&la),
+                None,
+            )
+            .unwrap()
+        })
+    });
+    c.bench_function("crba_one_leg", |b| {
+        b.iter(|| leg_mass_matrix(&model, leg, black_box(&lq)).unwrap())
+    });
+    c.bench_function("forward_dynamics_one_leg", |b| {
+        b.iter(|| {
+            leg_forward_dynamics(
+                &model,
+                leg,
+                black_box(&lq),
+                black_box(&lv),
+                black_box(&la),
                 None,
             )
             .unwrap()

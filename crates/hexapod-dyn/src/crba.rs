@@ -1,32 +1,28 @@
 //! The joint-space mass matrix by the composite-rigid-body algorithm.
 
 use hexapod_kin::{LegId, NUM_LEGS};
-use nalgebra::{Matrix3, Matrix6, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::DynError;
 use crate::model::{Configuration, DynData, DynModel, LegModel, MassMatrix, check_finite};
 use crate::rnea::joint_transform;
-use crate::spatial::{Force, Transform};
+use crate::spatial::{Composite, Force, Transform};
+use crate::trig::{LegSinCos, leg_sin_cos, robot_sin_cos};
 
 /// One leg's part of the mass matrix at angles `q`: the 3x3 joint block, each joint's column
-/// of the coupling to the base (a force at the base origin, base coordinates), and the leg's
-/// composite inertia in base coordinates.
-fn leg_crba(leg: &LegModel, q: &[f64]) -> (Matrix3<f64>, [Force; 3], Matrix6<f64>) {
-    let x: [Transform; 3] = std::array::from_fn(|j| joint_transform(leg, j, q[j]));
-    let mut composite = leg.links.map(|l| l.matrix());
+/// of the coupling to the base (a force at the base origin, base coordinates), the leg's
+/// composite inertia about the coxa frame's origin, and the coxa frame's pose in the base.
+fn leg_crba(leg: &LegModel, trig: &LegSinCos) -> (Matrix3<f64>, [Force; 3], Composite, Transform) {
+    let x: [Transform; 3] = std::array::from_fn(|j| joint_transform(leg, j, trig[j]));
+    let mut composite = leg.composites;
     for j in (1..3).rev() {
-        let up = x[j].inertia_to_parent(&composite[j]);
+        let up = composite[j].to_parent(&x[j]);
         composite[j - 1] += up;
     }
     let mut block = Matrix3::zeros();
     let mut coupling = [Force::default(); 3];
     for j in 0..3 {
-        // F = Ic_j S_j with S_j the unit rotation about z: column 5 of the composite inertia.
-        let column = composite[j].column(5);
-        let mut f = Force {
-            linear: Vector3::new(column[0], column[1], column[2]),
-            angular: Vector3::new(column[3], column[4], column[5]),
-        };
+        let mut f = composite[j].times_z_rotation();
         block[(j, j)] = f.angular.z;
         for i in (0..j).rev() {
             f = x[i + 1].force_to_parent(&f);
@@ -34,9 +30,8 @@ fn leg_crba(leg: &LegModel, q: &[f64]) -> (Matrix3<f64>, [Force; 3], Matrix6<f64
             block[(j, i)] = f.angular.z;
         }
         coupling[j] = x[0].force_to_parent(&f);
-        // The loop above stopped at the coxa's frame; one more step reaches the base.
     }
-    (block, coupling, x[0].inertia_to_parent(&composite[0]))
+    (block, coupling, composite[0], x[0])
 }
 
 /// The mass matrix `M(q)` (NV x NV, symmetric positive definite; base rows and columns in the
@@ -48,11 +43,11 @@ pub fn crba<'a>(
 ) -> Result<&'a MassMatrix, DynError> {
     model.check_configuration(q)?;
     let m = &mut data.mass_matrix;
-    m.fill(0.0);
-    let mut base = model.base.matrix();
+    m.as_mut_slice().fill(0.0);
+    let mut base = Composite::from_rigid(&model.base);
+    let trig = robot_sin_cos(&q.as_slice()[7..]);
     for k in 0..NUM_LEGS {
-        let (block, coupling, composite) =
-            leg_crba(&model.legs[k], &q.as_slice()[7 + 3 * k..10 + 3 * k]);
+        let (block, coupling, composite, coxa) = leg_crba(&model.legs[k], &trig[k]);
         let at = 6 + 3 * k;
         m.fixed_view_mut::<3, 3>(at, at).copy_from(&block);
         for (j, f) in coupling.iter().enumerate() {
@@ -61,9 +56,9 @@ pub fn crba<'a>(
             m.fixed_view_mut::<1, 6>(at + j, 0)
                 .copy_from(&column.transpose());
         }
-        base += composite;
+        base += composite.to_parent(&coxa);
     }
-    m.fixed_view_mut::<6, 6>(0, 0).copy_from(&base);
+    m.fixed_view_mut::<6, 6>(0, 0).copy_from(&base.matrix());
     Ok(&data.mass_matrix)
 }
 
@@ -75,5 +70,5 @@ pub fn leg_mass_matrix(
     q: &Vector3<f64>,
 ) -> Result<Matrix3<f64>, DynError> {
     check_finite("leg angles", q.as_slice())?;
-    Ok(leg_crba(&model.legs[leg.index()], q.as_slice()).0)
+    Ok(leg_crba(&model.legs[leg.index()], &leg_sin_cos(q.as_slice())).0)
 }

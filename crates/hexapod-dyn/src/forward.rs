@@ -5,7 +5,8 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::model::{Configuration, DynData, DynModel, Tangent, check_finite};
 use crate::rnea::{Loads, base_rotation, rnea_unchecked};
-use crate::{DynError, crba};
+use crate::{DynError, crba, leg_mass_matrix, leg_rnea};
+use hexapod_kin::LegId;
 
 /// Forward dynamics: the acceleration `a = M(q)^-1 (tau - h(q, v) + sum_k J_k^T F_k)` (dim NV)
 /// under generalized forces `tau` and, optionally, the ground's forces on the feet
@@ -45,6 +46,24 @@ pub fn forward_dynamics<'a>(
         .ok_or(DynError::SingularMassMatrix)?;
     data.acceleration = cholesky.solve(&rhs);
     Ok(&data.acceleration)
+}
+
+/// Forward dynamics of one leg with its hip fixed (the paper's setting): joint accelerations
+/// (rad/s^2) under joint torques `tau` (N.m) at angles `q` and rates `v`, with gravity and
+/// optionally the ground's force on the foot (N, hip frame): `M^-1 (tau - h + J^T F)`.
+pub fn leg_forward_dynamics(
+    model: &DynModel,
+    leg: LegId,
+    q: &Vector3<f64>,
+    v: &Vector3<f64>,
+    tau: &Vector3<f64>,
+    foot_force: Option<&Vector3<f64>>,
+) -> Result<Vector3<f64>, DynError> {
+    check_finite("leg torques", tau.as_slice())?;
+    let h = leg_rnea(model, leg, q, v, &Vector3::zeros(), foot_force)?;
+    let m = leg_mass_matrix(model, leg, q)?;
+    let cholesky = m.cholesky().ok_or(DynError::SingularMassMatrix)?;
+    Ok(cholesky.solve(&(tau - h)))
 }
 
 /// The configuration reached from `q` by moving with the constant velocity `v` for `dt`

@@ -11,7 +11,8 @@
 //!   factor; [`integrate`] on SE(3) x R^18.
 //! * [`foot_jacobian`] (3 x 24) and [`leg_foot_jacobian`] (3 x 3, hip fixed).
 //! * [`centroidal`]: mass, centre of mass, its velocity, centroidal momentum and its rate.
-//! * [`leg_rnea`], [`leg_mass_matrix`], [`leg_terms`]: the paper's split of Eq. 10 computed from
+//! * [`leg_rnea`], [`leg_mass_matrix`], [`leg_forward_dynamics`], [`leg_terms`]: one leg with
+//!   its hip fixed, and the paper's split of Eq. 10 computed from
 //!   the model, and [`RodLeg`], its closed forms as printed and as corrected.
 //!
 //! Layouts follow Pinocchio's free flyer: `q = [p (3), quaternion x y z w (4), joints (18)]`,
@@ -27,12 +28,13 @@ mod model;
 mod paper;
 mod rnea;
 pub mod spatial;
+mod trig;
 
 pub use centroidal::{Centroidal, centroidal};
 pub use contact::{FootJacobian, foot_jacobian, leg_foot_jacobian};
 pub use crba::{crba, leg_mass_matrix};
 pub use error::DynError;
-pub use forward::{forward_dynamics, integrate};
+pub use forward::{forward_dynamics, integrate, leg_forward_dynamics};
 pub use model::{Configuration, DynData, DynModel, GRAVITY, MassMatrix, NQ, NV, Tangent};
 pub use paper::{LegTerms, RodLeg, leg_terms};
 pub use rnea::{gravity, leg_rnea, nonlinear_effects, rnea, rnea_with_foot_forces};

@@ -4,7 +4,7 @@ use hexapod_kin::{LegId, NUM_LEGS, Robot};
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::DynError;
-use crate::spatial::{Force, Motion, RigidInertia, Transform};
+use crate::spatial::{Composite, Force, Motion, RigidInertia, Transform};
 
 /// Size of a configuration: base position (3), base orientation quaternion (4), 18 joints.
 pub const NQ: usize = 25;
@@ -33,6 +33,8 @@ pub(crate) struct LegModel {
     pub(crate) tree: [Transform; 3],
     /// Coxa, femur, tibia mass properties in their link (DH) frames.
     pub(crate) links: [RigidInertia; 3],
+    /// The same about each link frame's origin, as the mass-matrix recursion uses them.
+    pub(crate) composites: [Composite; 3],
     /// Foot point in the tibia frame (m).
     pub(crate) foot: Vector3<f64>,
 }
@@ -58,12 +60,14 @@ impl DynModel {
         };
         let legs = LegId::ALL.map(|id| {
             let leg = robot.leg(id);
+            let links = leg.links.each_ref().map(|l| rigid(&l.inertial));
             LegModel {
+                composites: links.each_ref().map(Composite::from_rigid),
                 tree: leg
                     .joints
                     .each_ref()
                     .map(|j| Transform::from_isometry(&j.origin)),
-                links: leg.links.each_ref().map(|l| rigid(&l.inertial)),
+                links,
                 foot: leg.foot_origin.translation.vector,
             }
         });

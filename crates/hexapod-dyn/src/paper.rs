@@ -7,7 +7,7 @@ use hexapod_kin::LegId;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::model::{DynModel, GRAVITY};
-use crate::spatial::RigidInertia;
+use crate::spatial::{Composite, RigidInertia};
 use crate::{DynError, leg_mass_matrix, leg_rnea};
 
 /// The terms of Eq. 10 for one leg at one configuration.
@@ -85,6 +85,7 @@ impl RodLeg {
                 com: Vector3::new(self.lengths[j] / 2.0, 0.0, 0.0),
                 inertia: Matrix3::from_diagonal(&self.inertias[j]),
             });
+            leg.composites = leg.links.each_ref().map(Composite::from_rigid);
         }
         simplified
     }

@@ -6,20 +6,16 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use crate::DynError;
 use crate::model::{BodyState, Configuration, DynData, DynModel, LegModel, Tangent, check_finite};
 use crate::spatial::{Force, Motion, Transform};
+use crate::trig::{LegSinCos, leg_sin_cos, robot_sin_cos};
 
-/// Pose of body `j` of a leg in its parent at joint angle `angle`: the joint placement times
-/// the rotation about the joint's z axis.
+/// Pose of body `j` of a leg in its parent at the joint angle whose sine and cosine are
+/// `(s, c)`: the joint placement times the rotation about the joint's z axis.
 #[inline]
-pub(crate) fn joint_transform(leg: &LegModel, j: usize, angle: f64) -> Transform {
-    let (s, c) = angle.sin_cos();
-    #[rustfmt::skip]
-    let turn = Matrix3::new(
-        c,   -s,  0.0,
-        s,    c,  0.0,
-        0.0, 0.0, 1.0,
-    );
+pub(crate) fn joint_transform(leg: &LegModel, j: usize, (s, c): (f64, f64)) -> Transform {
+    let r = &leg.tree[j].rotation;
+    let (x, y) = (r.column(0), r.column(1));
     Transform {
-        rotation: leg.tree[j].rotation * turn,
+        rotation: Matrix3::from_columns(&[x * c + y * s, y * c - x * s, r.column(2).into_owned()]),
         translation: leg.tree[j].translation,
     }
 }
@@ -34,7 +30,7 @@ pub(crate) fn leg_pass(
     leg: &LegModel,
     base_velocity: &Motion,
     base_acceleration: &Motion,
-    q: &[f64],
+    trig: &LegSinCos,
     v: &[f64],
     a: &[f64],
     foot_force: Option<&Vector3<f64>>,
@@ -47,7 +43,7 @@ pub(crate) fn leg_pass(
         translation: Vector3::zeros(),
     };
     for j in 0..3 {
-        let x = joint_transform(leg, j, q[j]);
+        let x = joint_transform(leg, j, trig[j]);
         let in_base = parent_in_base.compose(&x);
         let joint_velocity = Motion {
             linear: Vector3::zeros(),
@@ -132,8 +128,8 @@ pub(crate) fn rnea_unchecked(
     let base = &model.base;
     let mut base_force = base.momentum(&base_acceleration)
         + base_velocity.cross_force(&base.momentum(&base_velocity));
+    let trig = robot_sin_cos(&q.as_slice()[7..]);
     for k in 0..NUM_LEGS {
-        let joints = 7 + 3 * k..10 + 3 * k;
         let rates = 6 + 3 * k..9 + 3 * k;
         let foot = loads
             .foot_forces
@@ -142,7 +138,7 @@ pub(crate) fn rnea_unchecked(
             &model.legs[k],
             &base_velocity,
             &base_acceleration,
-            &q.as_slice()[joints],
+            &trig[k],
             &v.as_slice()[rates.clone()],
             &a.as_slice()[rates.clone()],
             foot.as_ref(),
@@ -277,7 +273,7 @@ pub fn leg_rnea(
             linear: -model.gravity,
             angular: Vector3::zeros(),
         },
-        q.as_slice(),
+        &leg_sin_cos(q.as_slice()),
         v.as_slice(),
         a.as_slice(),
         foot.as_ref(),

@@ -135,10 +135,11 @@ impl Transform {
     /// A motion given in parent coordinates, in child coordinates.
     #[inline]
     pub fn motion_to_child(&self, m: &Motion) -> Motion {
-        let rt = self.rotation.transpose();
         Motion {
-            linear: rt * (m.linear - self.translation.cross(&m.angular)),
-            angular: rt * m.angular,
+            linear: self
+                .rotation
+                .tr_mul(&(m.linear - self.translation.cross(&m.angular))),
+            angular: self.rotation.tr_mul(&m.angular),
         }
     }
 
@@ -151,24 +152,6 @@ impl Transform {
             linear,
             angular: self.rotation * f.angular + self.translation.cross(&linear),
         }
-    }
-
-    /// A spatial inertia (6x6, `[linear; angular]`) given in child coordinates, in parent
-    /// coordinates: `X^T I X` with `X` the motion map from parent to child.
-    pub fn inertia_to_parent(&self, inertia: &Matrix6<f64>) -> Matrix6<f64> {
-        let x = self.motion_matrix_to_child();
-        x.transpose() * inertia * x
-    }
-
-    /// The 6x6 matrix of [`Transform::motion_to_child`].
-    pub fn motion_matrix_to_child(&self) -> Matrix6<f64> {
-        let rt = self.rotation.transpose();
-        let mut x = Matrix6::zeros();
-        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
-        x.fixed_view_mut::<3, 3>(0, 3)
-            .copy_from(&(-rt * self.translation.cross_matrix()));
-        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&rt);
-        x
     }
 }
 
@@ -193,17 +176,81 @@ impl RigidInertia {
             angular: self.inertia * m.angular + self.com.cross(&linear),
         }
     }
+}
 
-    /// The 6x6 spatial inertia about the body origin, `[linear; angular]` order.
+/// Mass properties of a set of rigid bodies about the origin of one frame: what the
+/// composite-rigid-body algorithm accumulates (10 numbers rather than a 6x6 matrix).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Composite {
+    /// Mass (kg).
+    pub mass: f64,
+    /// First moment of mass `m c` (kg.m), frame coordinates.
+    pub first_moment: Vector3<f64>,
+    /// Inertia tensor about the frame's origin (kg.m^2), frame axes.
+    pub inertia: Matrix3<f64>,
+}
+
+impl Composite {
+    /// The composite of one body.
+    pub fn from_rigid(body: &RigidInertia) -> Self {
+        let c = body.com;
+        Self {
+            mass: body.mass,
+            first_moment: body.mass * c,
+            inertia: body.inertia
+                + body.mass
+                    * (Matrix3::from_diagonal_element(c.norm_squared()) - c * c.transpose()),
+        }
+    }
+
+    /// The same bodies seen from the parent of `x` (`x` the pose of this frame in the parent):
+    /// rotated into parent axes, then moved to the parent's origin by the parallel-axis rule
+    /// `I_P = I_O + m (|p|^2 1 - p p^T) + 2 (p.h) 1 - p h^T - h p^T`.
+    #[inline]
+    pub fn to_parent(&self, x: &Transform) -> Self {
+        let r = &x.rotation;
+        let p = &x.translation;
+        let h = r * self.first_moment;
+        let rotated = r * self.inertia * r.transpose();
+        let shift = Matrix3::from_diagonal_element(self.mass * p.norm_squared() + 2.0 * p.dot(&h))
+            - self.mass * p * p.transpose()
+            - p * h.transpose()
+            - h * p.transpose();
+        Self {
+            mass: self.mass,
+            first_moment: h + self.mass * p,
+            inertia: rotated + shift,
+        }
+    }
+
+    /// `I S` for `S` a unit rotation about this frame's z axis: the force that column of the
+    /// mass matrix starts from (`[e_z x h; I e_z]`).
+    #[inline]
+    pub fn times_z_rotation(&self) -> Force {
+        let h = &self.first_moment;
+        Force {
+            linear: Vector3::new(-h.y, h.x, 0.0),
+            angular: self.inertia.column(2).into_owned(),
+        }
+    }
+
+    /// The 6x6 spatial inertia `[[m 1, -[h]x], [[h]x, I]]` (`[linear; angular]`).
     pub fn matrix(&self) -> Matrix6<f64> {
-        let c = self.com.cross_matrix();
+        let h = self.first_moment.cross_matrix();
         let mut i = Matrix6::zeros();
-        i.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(Matrix3::identity() * self.mass));
-        i.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-self.mass * c));
-        i.fixed_view_mut::<3, 3>(3, 0).copy_from(&(self.mass * c));
-        i.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(self.inertia - self.mass * c * c));
+        i.fixed_view_mut::<3, 3>(0, 0).fill_with_identity();
+        i.fixed_view_mut::<3, 3>(0, 0).scale_mut(self.mass);
+        i.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-h));
+        i.fixed_view_mut::<3, 3>(3, 0).copy_from(&h);
+        i.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.inertia);
         i
+    }
+}
+
+impl std::ops::AddAssign for Composite {
+    fn add_assign(&mut self, other: Composite) {
+        self.mass += other.mass;
+        self.first_moment += other.first_moment;
+        self.inertia += other.inertia;
     }
 }

@@ -141,6 +141,10 @@ proptest! {
             let hip_force = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), -yaw) * f[leg.index()];
             let alone = leg_rnea(&model, leg, &q.fixed_rows::<3>(7 + i).into_owned(), &part(&v), &part(&a), Some(&hip_force)).unwrap();
             prop_assert!((alone - tau.fixed_rows::<3>(6 + i)).amax() < 1e-10);
+            let leg_q = q.fixed_rows::<3>(7 + i).into_owned();
+            let leg_tau = alone;
+            let leg_a = hexapod_dyn::leg_forward_dynamics(&model, leg, &leg_q, &part(&v), &leg_tau, Some(&hip_force)).unwrap();
+            prop_assert!((leg_a - part(&a)).amax() < 1e-8, "{leg_a} vs {}", part(&a));
             let block = leg_mass_matrix(&model, leg, &q.fixed_rows::<3>(7 + i).into_owned()).unwrap();
             prop_assert!((block - m.fixed_view::<3, 3>(6 + i, 6 + i)).amax() < 1e-14);
         }

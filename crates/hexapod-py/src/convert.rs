@@ -150,22 +150,50 @@ pub(crate) fn output<'py, F>(
 where
     F: FnOnce(&mut [f64]) -> Result<(), KinError> + Send,
 {
-    let array = zeros(py, shape)?;
-    {
-        let mut buffer = array
-            .try_readwrite()
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        let out = buffer
-            .as_slice_mut()
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        let result = if detach {
-            py.detach(|| fill(out))
-        } else {
-            fill(out)
-        };
-        result.map_err(kin_error)?;
-    }
+    let [array] = outputs(py, [shape], detach, |[out]| fill(out))?;
     Ok(array)
+}
+
+/// New float64 arrays of the given `shapes` whose C-ordered buffers are filled together by
+/// `fill` (one pass computing several results); with `detach`, `fill` runs without the GIL.
+/// An error of `fill` becomes a `ValueError` with its message.
+pub(crate) fn outputs<'py, const K: usize, E, F>(
+    py: Python<'py>,
+    shapes: [&[usize]; K],
+    detach: bool,
+    fill: F,
+) -> PyResult<[Bound<'py, PyArrayDyn<f64>>; K]>
+where
+    E: Display + Send,
+    F: FnOnce([&mut [f64]; K]) -> Result<(), E> + Send,
+{
+    let internal = |e: &dyn Display| PyRuntimeError::new_err(e.to_string());
+    let arrays = shapes
+        .iter()
+        .map(|shape| zeros(py, shape))
+        .collect::<PyResult<Vec<_>>>()?;
+    {
+        let mut buffers = arrays
+            .iter()
+            .map(|a| a.try_readwrite().map_err(|e| internal(&e)))
+            .collect::<PyResult<Vec<_>>>()?;
+        let slices = buffers
+            .iter_mut()
+            .map(|b| b.as_slice_mut().map_err(|e| internal(&e)))
+            .collect::<PyResult<Vec<_>>>()?;
+        let slices: [&mut [f64]; K] = slices
+            .try_into()
+            .map_err(|_| internal(&"wrong number of output buffers"))?;
+        let result = if detach {
+            py.detach(|| fill(slices))
+        } else {
+            fill(slices)
+        };
+        result.map_err(value_error)?;
+    }
+    arrays
+        .try_into()
+        .map_err(|_| internal(&"wrong number of output arrays"))
 }
 
 /// A new C-ordered float64 array of zeros, like `PyArrayDyn::zeros` but raising

@@ -1,14 +1,17 @@
 //! Python bindings of the hexapod workspace: the module `hexapod`, built by maturin
 //! (`pip install ./crates/hexapod-py`).
 //!
-//! The module holds one class, `Robot`, a read-only wrapper of [`hexapod_kin::Robot`] whose
-//! methods take and return float64 numpy arrays (SI units, the frames of hexapod-kin). Each
-//! method has a single form (one configuration) and a batch form (a leading axis of N
-//! configurations) that runs in Rust without the GIL. Every [`KinError`] becomes a
-//! `ValueError` with the Rust message; wrong shapes, dtypes, legs and frames are `ValueError`s
-//! too. The type stubs are in `hexapod.pyi` beside `Cargo.toml`.
+//! The module holds two classes: `Robot`, a read-only wrapper of [`hexapod_kin::Robot`], and
+//! `Dynamics` (in [`dynamics`]), the Newton-Euler dynamics of [`hexapod_dyn`] built from a
+//! `Robot`. Their methods take and return float64 numpy arrays (SI units, the frames and
+//! layouts of the Rust crates). Each method has a single form (one configuration) and a batch
+//! form (a leading axis of N configurations) that runs in Rust without the GIL. Every
+//! [`KinError`] and [`hexapod_dyn::DynError`] becomes a `ValueError` with the Rust message;
+//! wrong shapes, dtypes, legs and frames are `ValueError`s too. The type stubs are in
+//! `hexapod.pyi` beside `Cargo.toml`.
 
 mod convert;
+mod dynamics;
 
 use std::path::PathBuf;
 
@@ -546,10 +549,12 @@ fn write_matrix(m: &nalgebra::Matrix3<f64>, out: &mut [f64]) {
     }
 }
 
-/// Kinematics of the PhantomX AX-12 hexapod (Rust, hexapod-kin), with numpy arrays.
+/// Kinematics and dynamics of the PhantomX AX-12 hexapod (Rust, hexapod-kin and hexapod-dyn),
+/// with numpy arrays.
 #[pymodule]
 fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Robot>()?;
+    m.add_class::<dynamics::Dynamics>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("NUM_LEGS", NUM_LEGS)?;
     m.add("NUM_JOINTS", NUM_JOINTS)?;
@@ -560,6 +565,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "NUM_JOINTS",
             "NUM_LEGS",
             "SINGULARITY_TOLERANCE",
+            "Dynamics",
             "Robot",
             "__version__",
         ],
