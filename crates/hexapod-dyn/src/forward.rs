@@ -1,9 +1,11 @@
 //! Forward dynamics (mass matrix and Cholesky solve) and configuration integration.
 
 use hexapod_kin::NUM_LEGS;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{
+    Isometry3, Matrix3x6, Matrix6, Matrix6x3, Translation3, UnitQuaternion, Vector3, Vector6,
+};
 
-use crate::model::{Configuration, DynData, DynModel, Tangent, check_finite};
+use crate::model::{Configuration, DynData, DynModel, MassMatrix, Tangent, check_finite};
 use crate::rnea::{Loads, base_rotation, rnea_unchecked};
 use crate::{DynError, crba, leg_mass_matrix, leg_rnea};
 use hexapod_kin::LegId;
@@ -40,12 +42,37 @@ pub fn forward_dynamics<'a>(
     );
     let rhs = tau - data.tau;
     crba(model, data, q)?;
-    let cholesky = data
-        .mass_matrix
-        .cholesky()
-        .ok_or(DynError::SingularMassMatrix)?;
-    data.acceleration = cholesky.solve(&rhs);
+    data.acceleration =
+        solve_mass_matrix(&data.mass_matrix, &rhs).ok_or(DynError::SingularMassMatrix)?;
     Ok(&data.acceleration)
+}
+
+/// Solves `M a = b` for the hexapod's mass matrix, whose legs couple only through the base
+/// (a 6x6 base block, six 3x3 leg blocks on the diagonal, and the 6x3 couplings): each leg
+/// block is factored on its own and the base is solved on the 6x6 Schur complement
+/// `S = M_bb - sum_k C_k D_k^-1 C_k^T`. `None` if a block is not positive definite.
+fn solve_mass_matrix(m: &MassMatrix, b: &Tangent) -> Option<Tangent> {
+    let mut schur: Matrix6<f64> = m.fixed_view::<6, 6>(0, 0).into_owned();
+    let mut base_rhs: Vector6<f64> = b.fixed_rows::<6>(0).into_owned();
+    // Per leg: Y = D^-1 C^T and z = D^-1 b_leg.
+    let mut legs = [(Matrix3x6::zeros(), Vector3::zeros()); NUM_LEGS];
+    for (k, leg) in legs.iter_mut().enumerate() {
+        let at = 6 + 3 * k;
+        let block = m.fixed_view::<3, 3>(at, at).into_owned().cholesky()?;
+        let coupling: Matrix6x3<f64> = m.fixed_view::<6, 3>(0, at).into_owned();
+        let y = block.solve(&coupling.transpose());
+        let z = block.solve(&b.fixed_rows::<3>(at).into_owned());
+        schur -= coupling * y;
+        base_rhs -= coupling * z;
+        *leg = (y, z);
+    }
+    let base = schur.cholesky()?.solve(&base_rhs);
+    let mut a = Tangent::zeros();
+    a.fixed_rows_mut::<6>(0).copy_from(&base);
+    for (k, (y, z)) in legs.iter().enumerate() {
+        a.fixed_rows_mut::<3>(6 + 3 * k).copy_from(&(z - y * base));
+    }
+    Some(a)
 }
 
 /// Forward dynamics of one leg with its hip fixed (the paper's setting): joint accelerations

@@ -210,16 +210,34 @@ impl Composite {
     pub fn to_parent(&self, x: &Transform) -> Self {
         let r = &x.rotation;
         let p = &x.translation;
+        let m = self.mass;
         let h = r * self.first_moment;
-        let rotated = r * self.inertia * r.transpose();
-        let shift = Matrix3::from_diagonal_element(self.mass * p.norm_squared() + 2.0 * p.dot(&h))
-            - self.mass * p * p.transpose()
-            - p * h.transpose()
-            - h * p.transpose();
+        // R I R^T, symmetric: B = R I, then the six distinct entries of B R^T.
+        let b = r * self.inertia;
+        let dot = |i: usize, j: usize| {
+            b[(i, 0)] * r[(j, 0)] + b[(i, 1)] * r[(j, 1)] + b[(i, 2)] * r[(j, 2)]
+        };
+        let diagonal = m * p.norm_squared() + 2.0 * p.dot(&h);
+        let shift = |i: usize, j: usize| -m * p[i] * p[j] - p[i] * h[j] - h[i] * p[j];
+        let (xx, yy, zz) = (
+            dot(0, 0) + diagonal + shift(0, 0),
+            dot(1, 1) + diagonal + shift(1, 1),
+            dot(2, 2) + diagonal + shift(2, 2),
+        );
+        let (xy, xz, yz) = (
+            dot(0, 1) + shift(0, 1),
+            dot(0, 2) + shift(0, 2),
+            dot(1, 2) + shift(1, 2),
+        );
         Self {
-            mass: self.mass,
-            first_moment: h + self.mass * p,
-            inertia: rotated + shift,
+            mass: m,
+            first_moment: h + m * p,
+            #[rustfmt::skip]
+            inertia: Matrix3::new(
+                xx, xy, xz,
+                xy, yy, yz,
+                xz, yz, zz,
+            ),
         }
     }
 
