@@ -12,6 +12,9 @@
 //! * Legs are numbered as in the paper, 1..6: 1 LF, 2 LM, 3 LR, 4 RR, 5 RM, 6 RF
 //!   (tripods {1,3,5} and {2,4,6}, middle legs 2 and 5); see [`LegId`].
 //! * Joint vectors hold 18 angles leg-major, each leg coxa, femur, tibia ([`JointVector`]).
+//! * Gaits and leg trajectories (the paper's tripod walk, ripple, wave, tetrapod and user
+//!   patterns; joint targets with rates and accelerations at any instant; stability margin):
+//!   [`GaitPlanner`], whose documentation has the overview.
 //! * The leg kinematics is the paper's Table 1 (modified DH, Eq. 1), with the corrections of
 //!   `docs/paper-errata.md`: in the hip frame, with `r = Lc + Lf cos t2 + Lt cos(t2 + t3)`
 //!   and `z = Lf sin t2 + Lt sin(t2 + t3)`, the foot is at `(r cos t1, r sin t1, z)`.
@@ -29,6 +32,7 @@
 
 mod error;
 mod fk;
+mod gait;
 mod ik;
 mod jacobian;
 mod lanes;
@@ -37,6 +41,10 @@ mod pose;
 mod robot;
 
 pub use error::{KinError, UrdfError};
+pub use gait::{
+    Gait, GaitError, GaitKind, GaitParams, GaitPlanner, GaitSample, GaitState, GaitTable, Interval,
+    LegPhase, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE, StabilityMargin, SupportMode, WalkCommand,
+};
 pub use jacobian::SINGULARITY_TOLERANCE;
 pub use leg::{JointVector, LegId, LegJoint, NUM_JOINTS, NUM_LEGS, joint_index};
 pub use pose::{BodyPose, Frame};

@@ -1,0 +1,22 @@
+//! Gaits and leg trajectories: the paper's tripod walk (its Fig. 6 and Fig. 12) and the gaits
+//! real hexapods use, as a planner that gives the 18 joint targets with their rates and
+//! accelerations at any instant.
+//!
+//! The overview, with an example, is on [`GaitPlanner`].
+
+mod error;
+mod motion;
+mod pattern;
+mod planner;
+mod sample;
+mod stability;
+mod table;
+mod walk;
+
+pub use error::{GaitError, Interval};
+pub use pattern::{Gait, GaitKind, LegPhase, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE};
+pub use planner::{GaitParams, GaitPlanner, SupportMode, WalkCommand};
+pub use sample::GaitSample;
+pub use stability::StabilityMargin;
+pub use table::GaitTable;
+pub use walk::GaitState;
