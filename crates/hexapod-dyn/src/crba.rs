@@ -1,6 +1,6 @@
 //! The joint-space mass matrix by the composite-rigid-body algorithm.
 
-use hexapod_kin::{LegId, NUM_LEGS};
+use hexapod_kin::LegId;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::DynError;
@@ -46,8 +46,8 @@ pub fn crba<'a>(
     m.as_mut_slice().fill(0.0);
     let mut base = Composite::from_rigid(&model.base);
     let trig = robot_sin_cos(&q.as_slice()[7..]);
-    for k in 0..NUM_LEGS {
-        let (block, coupling, composite, coxa) = leg_crba(&model.legs[k], &trig[k]);
+    for (k, (leg, trig)) in model.legs.iter().zip(&trig).enumerate() {
+        let (block, coupling, composite, coxa) = leg_crba(leg, trig);
         let at = 6 + 3 * k;
         m.fixed_view_mut::<3, 3>(at, at).copy_from(&block);
         for (j, f) in coupling.iter().enumerate() {

@@ -49,8 +49,9 @@ pub fn forward_dynamics<'a>(
 
 /// Solves `M a = b` for the hexapod's mass matrix, whose legs couple only through the base
 /// (a 6x6 base block, six 3x3 leg blocks on the diagonal, and the 6x3 couplings): each leg
-/// block is factored on its own and the base is solved on the 6x6 Schur complement
-/// `S = M_bb - sum_k C_k D_k^-1 C_k^T`. `None` if a block is not positive definite.
+/// block is inverted on its own and the base is solved on the 6x6 Schur complement
+/// `S = M_bb - sum_k C_k D_k^-1 C_k^T` by Cholesky. `None` if a block is singular or the
+/// complement not positive definite.
 fn solve_mass_matrix(m: &MassMatrix, b: &Tangent) -> Option<Tangent> {
     let mut schur: Matrix6<f64> = m.fixed_view::<6, 6>(0, 0).into_owned();
     let mut base_rhs: Vector6<f64> = b.fixed_rows::<6>(0).into_owned();
@@ -58,10 +59,11 @@ fn solve_mass_matrix(m: &MassMatrix, b: &Tangent) -> Option<Tangent> {
     let mut legs = [(Matrix3x6::zeros(), Vector3::zeros()); NUM_LEGS];
     for (k, leg) in legs.iter_mut().enumerate() {
         let at = 6 + 3 * k;
-        let block = m.fixed_view::<3, 3>(at, at).into_owned().cholesky()?;
+        // The 3x3 inverse in closed form: a generic factorization costs more than this.
+        let inverse = m.fixed_view::<3, 3>(at, at).into_owned().try_inverse()?;
         let coupling: Matrix6x3<f64> = m.fixed_view::<6, 3>(0, at).into_owned();
-        let y = block.solve(&coupling.transpose());
-        let z = block.solve(&b.fixed_rows::<3>(at).into_owned());
+        let y = inverse * coupling.transpose();
+        let z = inverse * b.fixed_rows::<3>(at);
         schur -= coupling * y;
         base_rhs -= coupling * z;
         *leg = (y, z);
@@ -88,9 +90,10 @@ pub fn leg_forward_dynamics(
 ) -> Result<Vector3<f64>, DynError> {
     check_finite("leg torques", tau.as_slice())?;
     let h = leg_rnea(model, leg, q, v, &Vector3::zeros(), foot_force)?;
-    let m = leg_mass_matrix(model, leg, q)?;
-    let cholesky = m.cholesky().ok_or(DynError::SingularMassMatrix)?;
-    Ok(cholesky.solve(&(tau - h)))
+    let inverse = leg_mass_matrix(model, leg, q)?
+        .try_inverse()
+        .ok_or(DynError::SingularMassMatrix)?;
+    Ok(inverse * (tau - h))
 }
 
 /// The configuration reached from `q` by moving with the constant velocity `v` for `dt`

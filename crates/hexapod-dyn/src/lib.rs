@@ -22,6 +22,7 @@
 mod centroidal;
 mod contact;
 mod crba;
+mod distribution;
 mod error;
 mod forward;
 mod model;
@@ -33,6 +34,11 @@ mod trig;
 pub use centroidal::{Centroidal, centroidal};
 pub use contact::{FootJacobian, foot_jacobian, leg_foot_jacobian};
 pub use crba::{crba, leg_mass_matrix};
+pub use distribution::{
+    DEFAULT_TORQUE_REGULARIZATION, DistributionError, DistributionStatus, DistributorSettings,
+    ForceDistributor, ForceRequest, ForceSolution, FrictionModel, InfeasibleCause, Objective,
+    SolveMethod, SolverFailure, joint_effort_limits, leg_jacobians, robot_com,
+};
 pub use error::DynError;
 pub use forward::{forward_dynamics, integrate, leg_forward_dynamics};
 pub use model::{Configuration, DynData, DynModel, GRAVITY, MassMatrix, NQ, NV, Tangent};
