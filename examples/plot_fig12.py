@@ -10,6 +10,7 @@ and tibia angles of legs 1-3 over one cycle, the swing phases shaded, with matpl
 
     pip install ./crates/hexapod-py matplotlib
     python examples/plot_fig12.py                     # writes fig12.png
+    python examples/plot_fig12.py out.png             # writes out.png
     python examples/plot_fig12.py --support straight  # stance feet fixed on the ground instead
     python examples/plot_fig12.py --csv fig12.csv --show
 
@@ -42,8 +43,13 @@ def paper_walk(support: str) -> dict[str, np.ndarray]:
         samples=41,  # samples a step time
         support=support,
     )
-    # Full stride: one step length (40 mm) per stance of 1 s.
+    # Full stride: one step length (40 mm) per stance of 1 s. By default the trajectory is one
+    # step time at `samples` rows: t = 0, 0.05, ..., 2 s.
     return planner.steady_trajectory(forward=planner.max_forward_speed)
+
+
+def legs_text(legs) -> str:
+    return "legs " + ", ".join(str(leg) for leg in legs)
 
 
 def swing_intervals(t: np.ndarray, stance: np.ndarray) -> list[tuple[float, float]]:
@@ -61,10 +67,10 @@ def swing_intervals(t: np.ndarray, stance: np.ndarray) -> list[tuple[float, floa
     return intervals
 
 
-def plot(trajectory: dict[str, np.ndarray], support: str):
+def plot(trajectory: dict[str, np.ndarray], support: str, show: bool):
     import matplotlib
 
-    if "--show" not in sys.argv:
+    if not show:
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -94,25 +100,32 @@ def plot(trajectory: dict[str, np.ndarray], support: str):
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--support", choices=("paper", "straight"), default="paper")
-    parser.add_argument("--output", default="fig12.png", help="image file to write")
+    parser.add_argument(
+        "output", nargs="?", default="fig12.png", help="image file to write (default fig12.png)"
+    )
+    parser.add_argument("-o", "--output", dest="output_option", help="the same, as an option")
     parser.add_argument("--csv", help="also write t and the 9 angles (rad) to this CSV file")
     parser.add_argument("--show", action="store_true", help="open a window as well")
     args = parser.parse_args()
+    args.output = args.output_option or args.output
 
     trajectory = paper_walk(args.support)
     t, q, stance = trajectory["t"], trajectory["q"], trajectory["stance"]
     assert t.shape == (41,) and q.shape == (41, 18) and stance.shape == (41, 6)
-    first = t < 1.0
+    print(f"{len(t)} samples over {t[-1]:.1f} s, {args.support} support")
+    for name, rows in [("first second", t < 1.0), ("next second", (t >= 1.0) & (t < 2.0))]:
+        swing = [leg for leg in range(1, 7) if not stance[rows, leg - 1].any()]
+        support = [leg for leg in range(1, 7) if stance[rows, leg - 1].all()]
+        print(f"{name}: {legs_text(swing)} swing, {legs_text(support)} support the body")
+    k = int(np.argmin(trajectory["margin"]))
     print(
-        f"{len(t)} samples over {t[-1]:.1f} s; in the first second legs "
-        f"{[l + 1 for l in range(6) if not stance[first][:, l].all()]} swing; "
-        f"smallest stability margin {1e3 * trajectory['margin'].min():.1f} mm"
+        f"smallest stability margin {1e3 * trajectory['margin'][k]:.1f} mm (at t = {t[k]:.2f} s)"
     )
     if args.csv:
         columns = [f"leg{leg}_{joint}" for leg in LEGS for joint in JOINTS]
         data = np.column_stack([t, q[:, : 3 * len(LEGS)]])
         np.savetxt(args.csv, data, delimiter=",", header="t," + ",".join(columns), comments="")
-    fig = plot(trajectory, args.support)
+    fig = plot(trajectory, args.support, args.show)
     fig.savefig(args.output, dpi=150)
     print(f"wrote {args.output}")
     if args.show:

@@ -6,11 +6,12 @@ paper: 1 LF, 2 LM, 3 LR, 4 RR, 5 RM, 6 RF. Joint vectors hold 18 angles leg-majo
 coxa, femur, tibia, then leg 2, ...). Frames (ROS REP 103, z up): ``"hip"`` (a leg's hip
 frame), ``"body"`` (x forward, y left) and ``"world"`` (with the body at ``pose = [x, y, z,
 roll, pitch, yaw]``, R = Rz(yaw) Ry(pitch) Rx(roll)). ``Robot`` holds the kinematics,
-``Dynamics`` the Newton-Euler dynamics built from a ``Robot``.
+``Dynamics`` the Newton-Euler dynamics built from a ``Robot``, and ``Gait``, ``GaitPlanner``
+and ``GaitState`` the walking gaits and leg trajectories (the paper's tripod walk and others).
 """
 
 import os
-from typing import Callable, Literal, Optional, TypedDict, Union, final
+from typing import Any, Callable, Literal, Optional, Sequence, TypedDict, Union, final
 
 import numpy
 import numpy.typing
@@ -20,6 +21,9 @@ __all__ = [
     "NUM_LEGS",
     "SINGULARITY_TOLERANCE",
     "Dynamics",
+    "Gait",
+    "GaitPlanner",
+    "GaitState",
     "Robot",
     "__version__",
 ]
@@ -27,6 +31,10 @@ __all__ = [
 _Array = numpy.typing.NDArray[numpy.float64]
 _ArrayLike = numpy.typing.ArrayLike
 _Frame = Literal["hip", "body", "world"]
+_BoolArray = numpy.typing.NDArray[numpy.bool_]
+_GaitName = Literal["tripod", "ripple", "wave", "tetrapod"]
+_Support = Literal["paper", "straight"]
+_LegPhase = Literal["stance", "swing"]
 
 __version__: str
 NUM_LEGS: int
@@ -485,5 +493,451 @@ class Dynamics:
         self,
     ) -> tuple[type["Dynamics"], tuple[Robot, tuple[float, float, float]]]:
         """Pickle support: rebuilt from its robot and gravity."""
+
+    def __repr__(self) -> str: ...
+
+@final
+class Gait:
+    """A periodic gait pattern: the duty factor ``beta`` (the fraction of the cycle each leg
+    spends in stance, on the ground) and, per leg, the cycle phase at which it lifts off.
+
+    Time within a cycle is the cycle phase ``phi`` in [0, 1) (``phi = t / step_time``). Leg i
+    lifts off at ``phi = phase_offsets[i - 1]``, swings for ``1 - beta`` of the cycle and is
+    in stance for the rest. Every gait keeps at least 3 legs in stance at every instant.
+
+    Built-in patterns: ``Gait.tripod()`` (the paper's: legs 1, 3, 5 swing in the first half
+    of the cycle, 2, 4, 6 in the second; duty factor 1/2), ``Gait.ripple()`` (2/3),
+    ``Gait.wave()`` (5/6, one leg at a time) and ``Gait.tetrapod()`` (2/3, diagonal pairs);
+    ``Gait(duty_factor, phase_offsets)`` is a pattern of your own. Legs are numbered 1..6 as
+    in the paper (1 LF, 2 LM, 3 LR, 4 RR, 5 RM, 6 RF). Immutable, comparable with ``==``.
+    """
+
+    def __new__(cls, duty_factor: float, phase_offsets: _ArrayLike) -> "Gait":
+        """A user-defined gait: ``duty_factor`` in (0, 1) and ``phase_offsets`` (6,), the
+        lift-off phase of legs 1..6 (fractions of a cycle in [0, 1)).
+
+        Raises ``ValueError`` naming ``duty_factor`` or ``phase_offsets[i]`` for values out of
+        range (NaN included), and when fewer than 3 legs would be in stance at some instant
+        (every duty factor below 1/2 does that).
+        """
+
+    @staticmethod
+    def tripod() -> "Gait":
+        """The paper's tripod: duty factor 1/2; legs 1, 3, 5 swing during the first half of
+        the cycle (phase offset 0), legs 2, 4, 6 during the second (offset 1/2)."""
+
+    @staticmethod
+    def ripple() -> "Gait":
+        """Ripple gait: duty factor 2/3; on each side the legs swing rear to front a third of
+        a cycle apart (left: 3, 2, 1), the right side half a cycle behind the left; two legs,
+        one on each side, in the air at any instant."""
+
+    @staticmethod
+    def wave() -> "Gait":
+        """Wave gait: duty factor 5/6; one leg at a time, in the order 3, 2, 1 (left, rear to
+        front) then 4, 5, 6 (right, rear to front), a sixth of a cycle apart."""
+
+    @staticmethod
+    def tetrapod() -> "Gait":
+        """Tetrapod gait: duty factor 2/3; the diagonal pairs (3, 5), (2, 6) and (1, 4) swing
+        in turn (phase offsets 0, 1/3, 2/3), so four legs are always on the ground."""
+
+    @property
+    def kind(self) -> Literal["tripod", "ripple", "wave", "tetrapod", "custom"]:
+        """Which pattern this is."""
+
+    @property
+    def duty_factor(self) -> float:
+        """Duty factor ``beta``: the fraction of a cycle each leg spends in stance, in
+        (0, 1)."""
+
+    @property
+    def swing_fraction(self) -> float:
+        """Fraction of a cycle each leg spends in swing, ``1 - duty_factor``."""
+
+    @property
+    def phase_offsets(self) -> _Array:
+        """The lift-off phase of legs 1..6, shape (6,), fractions of a cycle in [0, 1)."""
+
+    @property
+    def min_legs_in_stance(self) -> int:
+        """The fewest legs in stance at any instant of the cycle (at least 3)."""
+
+    def legs_in_stance(self, phase: float) -> int:
+        """The number of legs in stance at cycle phase ``phase`` (any finite float, taken
+        modulo 1). Raises ``ValueError`` for a non-finite phase."""
+
+    def leg_phase(self, leg: int, phase: float) -> tuple[_LegPhase, float]:
+        """Whether leg ``leg`` (1..6) is in ``"stance"`` or ``"swing"`` at cycle phase
+        ``phase`` (any finite float, taken modulo 1), and the fraction of that phase already
+        done (in [0, 1]). At its lift-off instant a leg is in swing, at its touch-down instant
+        in stance. Raises ``ValueError`` for a bad leg or a non-finite phase."""
+
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        """Pickle support: a built-in gait is rebuilt by its static method, a custom one by
+        the constructor."""
+
+    def __repr__(self) -> str: ...
+
+@final
+class GaitState:
+    """The state of a walk: time, body pose, the body's twist and its blend towards the last
+    command, the gait clock and what each leg is doing.
+
+    Made by a ``GaitPlanner`` (``standing()``, ``steady_state(...)``, ``simulate(...)``),
+    moved on in place by its ``set_command`` and ``advance``, and read by its ``evaluate``;
+    it can be used only with that planner (or one with the same robot and parameters).
+    ``copy()`` (or ``copy.copy``) makes an independent copy; ``==`` compares two states.
+    Not picklable.
+    """
+
+    @property
+    def time(self) -> float:
+        """Time (s)."""
+
+    @property
+    def walking(self) -> bool:
+        """Whether the gait clock runs (false when standing: every foot on its neutral point
+        and the body still)."""
+
+    @property
+    def phase(self) -> float:
+        """Cycle phase, in [0, 1) (frozen while standing)."""
+
+    @property
+    def command(self) -> tuple[float, float, float]:
+        """The command last given, ``(forward, sideways, yaw_rate)`` (m/s, m/s, rad/s; body
+        frame); the body's twist blends towards it."""
+
+    @property
+    def twist(self) -> tuple[float, float, float]:
+        """The body's twist now, ``(forward, sideways, yaw_rate)`` (m/s, m/s, rad/s; body
+        frame)."""
+
+    @property
+    def body_pose(self) -> _Array:
+        """Pose of the body in the world, ``[x, y, z, roll, pitch, yaw]`` (m, rad; shape
+        (6,)): level (roll = pitch = 0) at the planner's body height above the ground
+        ``z = 0``; yaw in (-pi, pi]."""
+
+    def leg_phase(self, leg: int) -> tuple[_LegPhase, float]:
+        """Whether leg ``leg`` (1..6) is in ``"stance"`` or ``"swing"``, and the fraction of
+        its swing done (0 in stance)."""
+
+    def copy(self) -> "GaitState":
+        """An independent copy of this state."""
+
+    def __copy__(self) -> "GaitState": ...
+    def __deepcopy__(self, memo: Any) -> "GaitState": ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __repr__(self) -> str: ...
+
+class _GaitSample(TypedDict):
+    """Result of ``GaitPlanner.evaluate``: one instant, the keys of a trajectory without the
+    rows axis."""
+
+    t: float
+    phase: float
+    walking: bool
+    margin: float
+    com: _Array
+    body_pose: _Array
+    body_twist: _Array
+    body_twist_rate: _Array
+    q: _Array
+    dq: _Array
+    ddq: _Array
+    stance: _BoolArray
+    swing_progress: _Array
+    feet_body: _Array
+    feet_body_velocity: _Array
+    feet_body_acceleration: _Array
+    feet_world: _Array
+    feet_world_velocity: _Array
+    feet_world_acceleration: _Array
+
+class _GaitTrajectory(TypedDict):
+    """Result of ``GaitPlanner.steady_trajectory`` and ``simulate``: one row per instant (keys
+    and shapes in the ``GaitPlanner`` docstring)."""
+
+    t: _Array
+    phase: _Array
+    walking: _BoolArray
+    margin: _Array
+    com: _Array
+    body_pose: _Array
+    body_twist: _Array
+    body_twist_rate: _Array
+    q: _Array
+    dq: _Array
+    ddq: _Array
+    stance: _BoolArray
+    swing_progress: _Array
+    feet_body: _Array
+    feet_body_velocity: _Array
+    feet_body_acceleration: _Array
+    feet_world: _Array
+    feet_world_velocity: _Array
+    feet_world_acceleration: _Array
+
+@final
+class GaitPlanner:
+    """The gait planner: a robot and the parameters of a walk (the paper's Fig. 6: step
+    length, step height, step time, samples; plus the gait, the support mode and how fast
+    commands blend in), checked against the robot's workspace when built, then read-only.
+
+    ``GaitPlanner()`` is the paper's experiment: the built-in PhantomX, tripod gait, step
+    length 40 mm, step height 30 mm, step time 2 s, 41 samples a step time, ``"paper"``
+    support. Walking commands are the body's velocity in its own frame: ``forward`` and
+    ``sideways`` (m/s, x forward, y left) and ``yaw_rate`` (rad/s, counter-clockwise seen
+    from above positive); the body stays level at ``body_height`` above the ground.
+
+    * Whole trajectories in one call, computed in Rust without the GIL:
+      ``steady_trajectory`` (the steady walk under a constant command, in closed form; by
+      default one step time at ``samples`` rows, the paper's Fig. 12 table) and
+      ``simulate`` (a walk from standing, or from a given state, under a schedule of
+      commands); at most 10 million rows.
+    * Stepwise: ``standing()`` or ``steady_state(...)`` make a ``GaitState``;
+      ``set_command(state, ...)`` and ``advance(state, dt)`` move it on in place;
+      ``evaluate(state)`` reads one instant.
+
+    Results are dicts of float64 numpy arrays (SI units), one row per instant (``evaluate``:
+    no rows axis, and ``t``, ``phase``, ``walking``, ``margin`` are Python scalars):
+
+    * ``t`` (N,) s; ``phase`` (N,) cycle phase in [0, 1); ``walking`` (N,) bool, whether the
+      gait clock runs; ``margin`` (N,) m, the static stability margin (distance of the centre
+      of mass's ground projection to the nearest edge of the support polygon of the stance
+      feet, positive inside); ``com`` (N, 3) m, the centre of mass, world frame.
+    * ``body_pose`` (N, 6): ``[x, y, z, roll, pitch, yaw]`` of the body in the world (m,
+      rad; level, so roll = pitch = 0; yaw in (-pi, pi]); ``body_twist`` (N, 3): forward
+      speed, sideways speed (m/s, body frame) and yaw rate (rad/s) -- planar, 3 numbers;
+      ``body_twist_rate`` (N, 3): their time derivatives (m/s^2, m/s^2, rad/s^2).
+    * ``q``, ``dq``, ``ddq`` (N, 18): joint angles, rates and accelerations (rad, rad/s,
+      rad/s^2; leg-major: coxa, femur, tibia of leg 1, then leg 2, ...).
+    * ``stance`` (N, 6) bool, true where leg i + 1 is on the ground; ``swing_progress``
+      (N, 6), the fraction of its swing done (0 in stance).
+    * ``feet_body``, ``feet_body_velocity``, ``feet_body_acceleration`` (N, 6, 3): the feet
+      relative to the body, body frame (m, m/s, m/s^2); ``feet_world``,
+      ``feet_world_velocity``, ``feet_world_acceleration`` (N, 6, 3): in the world frame
+      (the ground is z = 0).
+
+    Frames: body x forward, y left, z up, origin at hip height; world z up, the robot
+    standing at the origin at t = 0 heading along x. Legs 1..6 as in the paper. Every error
+    of the planner (parameters, commands, the walk) raises ``ValueError`` with the Rust
+    message, which names the parameter, the value and what is allowed.
+    """
+
+    def __new__(
+        cls,
+        robot: Optional[Robot] = None,
+        gait: Union[_GaitName, Gait, None] = "tripod",
+        step_length: float = 0.04,
+        step_height: float = 0.03,
+        step_time: float = 2.0,
+        samples: Optional[int] = 41,
+        support: _Support = "paper",
+        ramp_time: Optional[float] = None,
+        neutral_feet: Optional[_ArrayLike] = None,
+    ) -> "GaitPlanner":
+        """Checks the parameters against the robot and builds the planner.
+
+        ``robot``: a ``Robot`` (default: the built-in PhantomX). ``gait``: ``"tripod"``
+        (default), ``"ripple"``, ``"wave"``, ``"tetrapod"`` or a ``Gait``. ``step_length``
+        (m): the stroke of a foot relative to the body during one stance at full speed (the
+        body advances one step length per stance). ``step_height`` (m): the swing foot's apex
+        above the ground. ``step_time`` (s): one gait cycle, in which every leg swings once.
+        ``samples``: rows per step time of ``steady_trajectory``'s default table (first and
+        last instant included; the paper's 41: every 50 ms). ``support``: ``"paper"`` (in
+        stance only the coxa turns, femur and tibia held, as in the paper's Fig. 12) or
+        ``"straight"`` (stance feet fixed on the ground, walking without slip).
+        ``ramp_time`` (s): how long a new command takes to blend in (default: one step
+        time). ``neutral_feet`` (6, 3), m, body frame: the centre of each foot's stroke, all
+        at one height below the hips (default: the feet of ``Robot.standing_pose()``).
+
+        Raises ``ValueError`` naming the parameter: ``step_time``, ``step_length``,
+        ``step_height``, ``ramp_time`` not positive; ``samples`` below 2; a bad ``gait`` or
+        ``support``; neutral feet off one level plane or unusable; a step length or height
+        that takes a foot out of its workspace somewhere in its walking envelope (with the
+        largest value that works).
+        """
+
+    @property
+    def robot(self) -> Robot:
+        """The robot model (a new copy at each access)."""
+
+    @property
+    def gait(self) -> Gait:
+        """The gait pattern."""
+
+    @property
+    def step_length(self) -> float:
+        """Step length (m): the largest stroke of a foot relative to the body during one
+        stance."""
+
+    @property
+    def step_height(self) -> float:
+        """Step height (m): the apex of the swing foot above the ground."""
+
+    @property
+    def step_time(self) -> float:
+        """Step time (s): the duration of one gait cycle."""
+
+    @property
+    def samples(self) -> int:
+        """Rows per step time of the default table (both ends included)."""
+
+    @property
+    def sample_interval(self) -> float:
+        """Seconds between two rows of the default table and ``simulate``'s default step,
+        ``step_time / (samples - 1)`` (0.05 s for the paper's walk)."""
+
+    @property
+    def support(self) -> _Support:
+        """The support mode."""
+
+    @property
+    def ramp_time(self) -> float:
+        """Time over which a new command is blended in (s)."""
+
+    @property
+    def max_forward_speed(self) -> float:
+        """Largest forward speed alone (m/s): one step length per stance (0.04 m/s for the
+        paper's walk)."""
+
+    @property
+    def max_yaw_rate(self) -> float:
+        """Largest yaw rate turning on the spot (rad/s): the farthest neutral foot makes one
+        step length per stance."""
+
+    @property
+    def body_height(self) -> float:
+        """Height of the body origin above the ground (m)."""
+
+    @property
+    def envelope_radius(self) -> float:
+        """Radius of each foot's walking envelope (m): a vertical cylinder about its neutral
+        point, from the ground to the step height, that holds every point the foot reaches
+        in steady walking with any allowed command; checked reachable when the planner is
+        built (23.9 mm for the paper's walk)."""
+
+    @property
+    def swing_time(self) -> float:
+        """Duration of one swing, ``(1 - duty_factor) * step_time`` (s)."""
+
+    @property
+    def stance_time(self) -> float:
+        """Duration of one stance, ``duty_factor * step_time`` (s)."""
+
+    @property
+    def neutral_feet(self) -> _Array:
+        """Neutral foot positions, the centres of the strokes, shape (6, 3), m, body
+        frame."""
+
+    def check_command(
+        self, forward: float = 0.0, sideways: float = 0.0, yaw_rate: float = 0.0
+    ) -> None:
+        """Checks a walking command (``forward``, ``sideways`` in m/s, body frame;
+        ``yaw_rate`` in rad/s): returns ``None`` if it is allowed, raises ``ValueError`` if a
+        component is not finite or a foot would travel further than the step length during
+        one stance."""
+
+    def strokes(
+        self, forward: float = 0.0, sideways: float = 0.0, yaw_rate: float = 0.0
+    ) -> _Array:
+        """The stroke of each foot under a command: the arc it travels relative to the body
+        during one stance, shape (6,), m. A command is allowed when every stroke is at most
+        the step length."""
+
+    def steady_trajectory(
+        self,
+        forward: float = 0.0,
+        sideways: float = 0.0,
+        yaw_rate: float = 0.0,
+        duration: Optional[float] = None,
+        times: Optional[_ArrayLike] = None,
+    ) -> _GaitTrajectory:
+        """The steady walk under a constant command, in closed form (walking since forever;
+        legs lift off at their phase offsets from t = 0; the body on the world origin at
+        t = 0), one row per instant.
+
+        The instants: by default one step time, ``samples`` rows from 0 to ``step_time``
+        (both included; the paper's Fig. 12 table: 41 rows over 2 s); with ``duration`` (s),
+        from 0 to ``duration`` every ``sample_interval`` s; with ``times`` (N,), those
+        instants (s, any finite values, in any order). Computed without the GIL.
+
+        Raises ``ValueError`` for a command that is not allowed (``check_command``), a
+        negative or non-finite ``duration``, non-finite ``times``, both ``duration`` and
+        ``times``, or more than 10 million rows.
+        """
+
+    def simulate(
+        self,
+        commands: Union[_ArrayLike, Sequence[tuple[float, float, float, float]]],
+        duration: float,
+        dt: Optional[float] = None,
+        state: Optional[GaitState] = None,
+    ) -> tuple[_GaitTrajectory, GaitState]:
+        """Runs a walk under a schedule of commands and records it: returns ``(trajectory,
+        state)``, with a row at the start and after every step of ``dt`` s up to
+        ``duration`` s, and the ``GaitState`` at the end.
+
+        ``commands``: rows ``(t, forward, sideways, yaw_rate)`` (s from the start, m/s, m/s,
+        rad/s; shape (K, 4), times non-decreasing; ``[]`` for none); each is given to the
+        walk at its time (``set_command``) and blends in over ``ramp_time``. ``dt``
+        defaults to ``sample_interval``. ``state``: where to start (default:
+        ``standing()``, at t = 0); it is not changed. Computed without the GIL.
+
+        Raises ``ValueError`` before anything runs for ``dt`` not positive, ``duration``
+        negative or longer than a million step times, command times out of order, commands
+        that are not allowed, more than 10 million rows, or a state of another planner; and
+        if a foot leaves the workspace during a command change (the message gives the time).
+        """
+
+    def standing(self) -> GaitState:
+        """The robot standing at the world origin, every foot on its neutral point, at
+        t = 0, gait clock stopped at phase 0."""
+
+    def steady_state(
+        self,
+        forward: float = 0.0,
+        sideways: float = 0.0,
+        yaw_rate: float = 0.0,
+        time: float = 0.0,
+    ) -> GaitState:
+        """The state at ``time`` (s, any finite value) of the steady walk under a constant
+        command, in closed form, as ``steady_trajectory`` has it (the zero command gives the
+        robot standing). Raises ``ValueError`` for a command that is not allowed or a
+        non-finite time."""
+
+    def set_command(
+        self,
+        state: GaitState,
+        forward: float = 0.0,
+        sideways: float = 0.0,
+        yaw_rate: float = 0.0,
+    ) -> None:
+        """Gives the walk ``state`` a new command (in place; ``forward``, ``sideways`` m/s,
+        body frame, ``yaw_rate`` rad/s; all zero: stop). The body's twist blends into it
+        over ``ramp_time`` without jumps in position, velocity or acceleration; from
+        standing, the gait clock starts and each leg lifts off at its next phase offset; the
+        zero command brings the body to rest and steps every foot back to its neutral point,
+        then the robot stands. Raises ``ValueError`` (leaving the state unchanged) for a
+        command that is not allowed or a state of another planner."""
+
+    def advance(self, state: GaitState, dt: float) -> None:
+        """Moves the walk ``state`` on by ``dt`` s (in place): the body along its twist,
+        legs lifting off and touching down at their instants in between. Raises
+        ``ValueError`` (leaving the state unchanged) for ``dt`` negative, non-finite or
+        longer than a million step times, or a state of another planner."""
+
+    def evaluate(self, state: GaitState) -> _GaitSample:
+        """The walk ``state`` at its time, for one instant: the keys of a trajectory
+        (see the class docstring) without the rows axis; ``t``, ``phase``, ``margin`` are floats
+        and ``walking`` a bool. Raises ``ValueError`` if a foot is out of reach (the message
+        gives the time) or for a state of another planner."""
+
+    def __reduce__(self) -> tuple[type["GaitPlanner"], tuple[Any, ...]]:
+        """Pickle support: rebuilt from its robot and parameters."""
 
     def __repr__(self) -> str: ...

@@ -14,6 +14,7 @@ use numpy::{
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
+use pyo3::types::PyDict;
 
 /// A `ValueError` with the given message.
 pub(crate) fn value_error(message: impl Display) -> PyErr {
@@ -194,6 +195,18 @@ where
     arrays
         .try_into()
         .map_err(|_| internal(&"wrong number of output arrays"))
+}
+
+/// A dict of named arrays (and other values).
+pub(crate) fn dict<'py>(
+    py: Python<'py>,
+    items: &[(&str, Bound<'py, PyAny>)],
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    for (key, value) in items {
+        dict.set_item(key, value)?;
+    }
+    Ok(dict)
 }
 
 /// A new C-ordered float64 array of zeros, like `PyArrayDyn::zeros` but raising

@@ -17,7 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::Robot;
-use crate::convert::{Input, outputs, parse_leg, value_error};
+use crate::convert::{Input, dict, outputs, parse_leg, value_error};
 
 /// The return type of the single-array methods.
 type Out<'py> = PyResult<Bound<'py, PyArrayDyn<f64>>>;
@@ -103,15 +103,6 @@ fn finite(what: &'static str, values: &[f64]) -> Result<(), DynError> {
 /// The values of an optional input, if given.
 fn data_of<'a>(input: &'a Option<Input<'_>>) -> PyResult<Option<&'a [f64]>> {
     input.as_ref().map(Input::data).transpose()
-}
-
-/// A dict of named arrays (and other values).
-fn dict<'py>(py: Python<'py>, items: &[(&str, Bound<'py, PyAny>)]) -> PyResult<Bound<'py, PyDict>> {
-    let dict = PyDict::new(py);
-    for (key, value) in items {
-        dict.set_item(key, value)?;
-    }
-    Ok(dict)
 }
 
 /// Newton-Euler dynamics of the floating-base hexapod (19 rigid bodies: the body and the
