@@ -1,18 +1,29 @@
 #!/usr/bin/env bash
 # Reproduces every number in BENCHMARKS.md in one sitting: the criterion benchmarks of the
-# Rust crates, then the Python scripts that time the bindings against numpy and Pinocchio on
-# the same work. Needs the .venv that scripts/test.sh creates (hexapod, numpy, pin installed).
+# Rust crates, Pinocchio (C++) on the dynamics, and the Python scripts that time the bindings
+# against numpy and Pinocchio and the QP solvers (quadprog, OSQP, proxsuite) on the same work.
+# Needs the .venv that scripts/test.sh creates; installs the reference solvers into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[ -x .venv/bin/python ] || { echo "run scripts/test.sh first: it creates .venv" >&2; exit 2; }
+PY=.venv/bin/python
+[ -x "$PY" ] || { echo "run scripts/test.sh first: it creates .venv" >&2; exit 2; }
+"$PY" -m pip install --quiet --disable-pip-version-check \
+    "osqp==1.1.3" "proxsuite==0.8.0" "quadprog==0.1.14" "scipy>=1.11"
 
 echo "## $(date -u +%Y-%m-%d) on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
-echo "### criterion (median-centred estimate, ns per call)"
-cargo bench -p hexapod-kin --bench kinematics -- --output-format bencher 2>/dev/null | grep '^test'
-cargo bench -p hexapod-dyn --bench dynamics -- --output-format bencher 2>/dev/null | grep '^test'
+for bench in "hexapod-kin kinematics" "hexapod-kin gait" "hexapod-dyn dynamics" "hexapod-dyn distribution"; do
+  set -- $bench
+  echo "### criterion: $1 --bench $2 (ns per call, criterion's central estimate)"
+  # The distribution benchmark also writes its instances for the QP reference script.
+  HEXAPOD_QP_INSTANCES="$PWD/target/qp-instances.json" \
+    cargo bench -p "$1" --bench "$2" -- --output-format bencher 2>/dev/null | grep '^test'
+done
+echo "### Pinocchio C++ on the dynamics"
+bash scripts/bench_pinocchio.sh
 echo "### Python: batch IK against numpy"
-.venv/bin/python scripts/bench_python_ik.py
-if [ -f scripts/bench_python_dynamics.py ]; then
-  echo "### Python: dynamics against Pinocchio"
-  .venv/bin/python scripts/bench_python_dynamics.py
-fi
+"$PY" scripts/bench_python_ik.py
+echo "### Python: dynamics against Pinocchio's Python bindings"
+"$PY" scripts/bench_python_dynamics.py
+echo "### QP references on the distributor's instances"
+env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "$PY" scripts/bench_qp_reference.py \
+    --instances target/qp-instances.json

@@ -30,8 +30,8 @@ include the Python call into each solver, a microsecond or so):
   initial guess from the equality-constrained problem (not from the previous answer).
   eps_abs = 1e-8.
 
-Usage: /tmp/hxvenv/bin/python scripts/bench_qp_reference.py [--repeats N] [--regenerate]
-Needs numpy, scipy, osqp, proxsuite, quadprog (pip install osqp proxsuite quadprog). Run
+Usage: .venv/bin/python scripts/bench_qp_reference.py [--repeats N] [--regenerate]
+Needs numpy, scipy, osqp, proxsuite, quadprog (scripts/bench.sh installs them and runs this). Run
 `cargo bench -p hexapod-dyn --bench distribution` first for the Rust column.
 """
 

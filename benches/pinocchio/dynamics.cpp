@@ -97,6 +97,8 @@ int main(int argc, char **argv) {
   Eigen::VectorXd ltau = pin::rnea(leg, leg_data, lq, lv, la);
   std::printf("| rnea_one_leg | %.0f |\n", median_ns([&] { keep(pin::rnea(leg, leg_data, lq, lv, la)); }));
   std::printf("| crba_one_leg | %.0f |\n", median_ns([&] { keep(pin::crba(leg, leg_data, lq, pin::Convention::WORLD)); }));
+  std::printf("| crba_one_leg (LOCAL convention) | %.0f |\n", median_ns([&] { keep(pin::crba(leg, leg_data, lq, pin::Convention::LOCAL)); }));
   std::printf("| forward_dynamics_one_leg (aba) | %.0f |\n", median_ns([&] { keep(pin::aba(leg, leg_data, lq, lv, ltau, pin::Convention::WORLD)); }));
+  std::printf("| forward_dynamics_one_leg (aba, LOCAL) | %.0f |\n", median_ns([&] { keep(pin::aba(leg, leg_data, lq, lv, ltau, pin::Convention::LOCAL)); }));
   return 0;
 }
