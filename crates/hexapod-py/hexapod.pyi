@@ -6,8 +6,9 @@ paper: 1 LF, 2 LM, 3 LR, 4 RR, 5 RM, 6 RF. Joint vectors hold 18 angles leg-majo
 coxa, femur, tibia, then leg 2, ...). Frames (ROS REP 103, z up): ``"hip"`` (a leg's hip
 frame), ``"body"`` (x forward, y left) and ``"world"`` (with the body at ``pose = [x, y, z,
 roll, pitch, yaw]``, R = Rz(yaw) Ry(pitch) Rx(roll)). ``Robot`` holds the kinematics,
-``Dynamics`` the Newton-Euler dynamics built from a ``Robot``, and ``Gait``, ``GaitPlanner``
-and ``GaitState`` the walking gaits and leg trajectories (the paper's tripod walk and others).
+``Dynamics`` the Newton-Euler dynamics built from a ``Robot``, ``Gait``, ``GaitPlanner``
+and ``GaitState`` the walking gaits and leg trajectories (the paper's tripod walk and others),
+and ``ForceDistributor`` the foot-force distribution (ground forces on the stance feet).
 """
 
 import os
@@ -21,6 +22,7 @@ __all__ = [
     "NUM_LEGS",
     "SINGULARITY_TOLERANCE",
     "Dynamics",
+    "ForceDistributor",
     "Gait",
     "GaitPlanner",
     "GaitState",
@@ -35,6 +37,22 @@ _BoolArray = numpy.typing.NDArray[numpy.bool_]
 _GaitName = Literal["tripod", "ripple", "wave", "tetrapod"]
 _Support = Literal["paper", "straight"]
 _LegPhase = Literal["stance", "swing"]
+_Status = Literal["solved", "almost_solved", "infeasible", "failed"]
+_Cause = Literal[
+    "too_few_stance_feet",
+    "ground_cannot_pull",
+    "com_outside_support_polygon",
+    "friction_too_low",
+    "normal_force_bounds",
+    "torque_limits",
+    "unclassified",
+    "max_iterations",
+    "max_time",
+    "numerical_error",
+    "insufficient_progress",
+    "other",
+]
+_Method = Literal["closed_form", "active_set", "conic", "checks"]
 
 __version__: str
 NUM_LEGS: int
@@ -939,5 +957,226 @@ class GaitPlanner:
 
     def __reduce__(self) -> tuple[type["GaitPlanner"], tuple[Any, ...]]:
         """Pickle support: rebuilt from its robot and parameters."""
+
+    def __repr__(self) -> str: ...
+
+class _CauseDetails(TypedDict, total=False):
+    """What an infeasibility cause carries (``ForceDistributor.solve``'s ``details``)."""
+
+    count: int
+    """``too_few_stance_feet``: the number of stance feet (0, 1 or 2)."""
+    normal_force: float
+    """``ground_cannot_pull``: the total normal force the request needs (N, <= 0)."""
+    distance: float
+    """``com_outside_support_polygon``: horizontal distance (m) of the needed centre of
+    pressure (the CoM's ground projection when quasi-static, else the zero-moment point) from
+    the support polygon."""
+    min_required_mu: float
+    """``friction_too_low``: a lower bound of the friction coefficient the request needs."""
+
+class _ForceSolution(TypedDict):
+    """Result of ``ForceDistributor.solve``."""
+
+    status: _Status
+    cause: Optional[_Cause]
+    details: _CauseDetails
+    forces: _Array
+    """(6, 3), N, world frame: the ground's force on each foot (zero unless solved)."""
+    torques: Optional[_Array]
+    """(6, 3), N.m: ``tau_i = -J_i^T f_i`` per leg, ``None`` without Jacobians."""
+    objective: float
+    iterations: int
+    method: _Method
+    solve_time: float
+
+class _RobotForceSolution(_ForceSolution):
+    """Result of ``ForceDistributor.solve_robot``: ``solve``'s, and the request's centre of
+    mass (3,), m, world, and mass (kg)."""
+
+    com: _Array
+    mass: float
+
+class _ForceBatch(TypedDict):
+    """Result of ``ForceDistributor.solve_batch``: int8 codes into ``STATUSES``, ``CAUSES``
+    (-1 for none) and ``METHODS``; forces and torques (N, 6, 3)."""
+
+    status: numpy.typing.NDArray[numpy.int8]
+    cause: numpy.typing.NDArray[numpy.int8]
+    method: numpy.typing.NDArray[numpy.int8]
+    forces: _Array
+    torques: Optional[_Array]
+    objective: _Array
+    iterations: numpy.typing.NDArray[numpy.int64]
+
+@final
+class ForceDistributor:
+    """The foot-force distributor: the ground forces on the stance feet that supply a desired
+    centroidal wrench at least cost, within friction cones, normal-force bounds and optional
+    joint-torque limits (an exact closed form and an active-set method, else a conic QP on
+    Clarabel, set up once and reused by every call).
+
+    For stance feet i at ``p_i`` (world, m), centre of mass ``c`` (world, m), mass ``m``
+    (kg), desired CoM acceleration ``a`` (m/s^2, world) and rate of the angular momentum about
+    the CoM ``dL/dt`` (N.m, world axes), it finds ``f_i`` (N, world frame, **the ground's
+    force on the foot**) minimizing ``sum w_i |f_i|^2`` (``objective="force"``) or
+    ``sum |J_i^T f_i|^2 + eps |f_i|^2`` (``"torque"``) subject to ``sum f_i = m (a + g e_z)``
+    (g = 9.81 m/s^2 along world -z), ``sum (p_i - c) x f_i = dL/dt``, the friction cone
+    ``|(f_x, f_y)| <= mu f_z`` about world z (``friction="cone"``) or the inscribed pyramid
+    ``|f_x|, |f_y| <= mu f_z / sqrt 2`` (``"pyramid"``), ``f_min <= f_z <= f_max`` and
+    optionally ``|(J_i^T f_i)_k| <= L_ik``. Swing feet carry exactly zero force.
+
+    The friction model, the problem's rows and the solver tuning are fixed at construction;
+    ``mu``, ``f_min``, ``f_max``, ``torque_limit`` and ``weights`` are defaults that every
+    call may override. Infeasible requests are not errors: ``status`` is ``"infeasible"``
+    with a ``cause`` and zero forces. Bad input raises ``ValueError`` (the Rust message).
+    """
+
+    STATUSES: list[_Status]
+    """Names of ``solve_batch``'s ``status`` codes (the code is the index)."""
+    CAUSES: list[_Cause]
+    """Names of ``solve_batch``'s ``cause`` codes (the code is the index; -1 for none)."""
+    METHODS: list[_Method]
+    """Names of ``solve_batch``'s ``method`` codes (the code is the index)."""
+
+    def __new__(
+        cls,
+        friction: Literal["cone", "pyramid"] = "cone",
+        objective: Literal["force", "torque"] = "force",
+        mu: float = 0.5,
+        f_min: float = 0.0,
+        f_max: Optional[float] = None,
+        torque_limit: Optional[_ArrayLike] = None,
+        weights: Optional[_ArrayLike] = None,
+        regularization: float = 1e-6,
+        *,
+        min_normal_force_rows: bool = True,
+        max_normal_force_rows: Optional[bool] = None,
+        torque_limit_rows: Optional[bool] = None,
+        tolerance: float = 1e-8,
+        max_iterations: int = 50,
+        fast_path: bool = True,
+        active_set: bool = True,
+        equilibrate: bool = False,
+        iterative_refinement: bool = False,
+    ) -> "ForceDistributor":
+        """Builds the distributor and its solver.
+
+        ``friction``: ``"cone"`` (exact second-order cone) or ``"pyramid"`` (inscribed,
+        ``mu / sqrt 2`` per axis). ``objective``: ``"force"`` (``sum w_i |f_i|^2``, N^2, with
+        ``weights`` (6,), default 1) or ``"torque"`` (``sum |J_i^T f_i|^2 + eps |f_i|^2``,
+        N^2.m^2, ``eps = regularization`` m^2; every call then needs ``jacobians``).
+        ``mu``, ``f_min`` (N), ``f_max`` (N or None), ``torque_limit`` (N.m: a float, (3,)
+        coxa/femur/tibia or (6, 3) per leg, e.g. ``robot.effort_limits.reshape(6, 3)``) and
+        ``weights`` are the defaults of every call. ``min_normal_force_rows``,
+        ``max_normal_force_rows`` and ``torque_limit_rows`` (default: whether ``f_max``,
+        ``torque_limit`` is given) build the rows that calls with ``f_min > 0``, ``f_max`` or
+        torque limits need. ``tolerance``, ``max_iterations``, ``fast_path``, ``active_set``,
+        ``equilibrate``, ``iterative_refinement``: the Rust ``DistributorSettings``. Raises
+        ``ValueError`` for unknown names and values the calls would refuse."""
+
+    @property
+    def friction(self) -> Literal["cone", "pyramid"]: ...
+    @property
+    def objective(self) -> Literal["force", "torque"]: ...
+    @property
+    def mu(self) -> float:
+        """The default friction coefficient."""
+
+    @property
+    def f_min(self) -> float:
+        """The default minimum normal force, N."""
+
+    @property
+    def f_max(self) -> Optional[float]:
+        """The default maximum normal force, N, or None."""
+
+    @property
+    def torque_limit(self) -> Optional[_Array]:
+        """The default torque limits, (6, 3), N.m, or None."""
+
+    @property
+    def weights(self) -> Optional[_Array]:
+        """The default force weights, (6,), or None for ``objective="torque"``."""
+
+    @property
+    def settings(self) -> dict[str, Any]:
+        """The construction settings (the Rust ``DistributorSettings`` fields)."""
+
+    def solve(
+        self,
+        feet: _ArrayLike,
+        stance: _ArrayLike,
+        com: _ArrayLike,
+        mass: float,
+        jacobians: Optional[_ArrayLike] = None,
+        com_acceleration: Optional[_ArrayLike] = (0.0, 0.0, 0.0),
+        momentum_rate: Optional[_ArrayLike] = (0.0, 0.0, 0.0),
+        mu: Optional[float] = None,
+        f_min: Optional[float] = None,
+        f_max: Optional[float] = None,
+        torque_limit: Optional[_ArrayLike] = None,
+        weights: Optional[_ArrayLike] = None,
+    ) -> _ForceSolution:
+        """Distributes one request over its stance feet.
+
+        ``feet`` (6, 3), m, world; ``stance`` (6,) bool (or 0/1; swing legs' entries are
+        ignored, NaN included); ``com`` (3,), m, world; ``mass`` kg; ``jacobians`` (6, 3, 3),
+        m/rad, the world-frame leg Jacobians (``robot.jacobians(q, "world", pose)``), needed
+        for ``objective="torque"``, torque limits and the returned torques;
+        ``com_acceleration`` (3,), m/s^2, world; ``momentum_rate`` (3,), N.m, the rate of the
+        angular momentum about the CoM (world axes); ``mu`` ... ``weights`` override the
+        constructor's.
+
+        Returns ``status``, ``cause`` (None when solved; see ``CAUSES``), ``details`` (the
+        cause's ``count``, ``normal_force`` N, ``distance`` m or ``min_required_mu``),
+        ``forces`` (6, 3) N, world, the ground's force on each foot; ``torques`` (6, 3) N.m
+        (coxa, femur, tibia), ``tau_i = -J_i^T f_i``: what each leg's servos must add to hold
+        ``f_i``, beyond the leg's own gravity and inertia (the joint part of
+        ``Dynamics.rnea`` with these foot forces minus without them), None without
+        ``jacobians``; ``objective`` (N^2 or N^2.m^2), ``iterations`` (Clarabel's),
+        ``method`` and ``solve_time`` (s)."""
+
+    def solve_robot(
+        self,
+        robot: Robot,
+        q: _ArrayLike,
+        pose: _ArrayLike,
+        stance: _ArrayLike,
+        com_acceleration: Optional[_ArrayLike] = (0.0, 0.0, 0.0),
+        momentum_rate: Optional[_ArrayLike] = (0.0, 0.0, 0.0),
+        mu: Optional[float] = None,
+        f_min: Optional[float] = None,
+        f_max: Optional[float] = None,
+        torque_limit: Optional[_ArrayLike] = None,
+        weights: Optional[_ArrayLike] = None,
+    ) -> _RobotForceSolution:
+        """``solve`` for ``robot`` at joint angles ``q`` (18,), rad, with the body at ``pose``
+        = [x, y, z, roll, pitch, yaw] (m, rad): feet, world-frame Jacobians, centre of mass
+        and mass from the model (the Rust ``ForceRequest::from_robot``). The result adds
+        ``com`` (3,) m, world, and ``mass`` kg."""
+
+    def solve_batch(
+        self,
+        feet: _ArrayLike,
+        stance: _ArrayLike,
+        com: _ArrayLike,
+        mass: float,
+        jacobians: Optional[_ArrayLike] = None,
+        com_acceleration: Optional[_ArrayLike] = (0.0, 0.0, 0.0),
+        momentum_rate: Optional[_ArrayLike] = (0.0, 0.0, 0.0),
+        mu: Optional[float] = None,
+        f_min: Optional[float] = None,
+        f_max: Optional[float] = None,
+        torque_limit: Optional[_ArrayLike] = None,
+        weights: Optional[_ArrayLike] = None,
+    ) -> _ForceBatch:
+        """N requests in one Rust loop without the GIL, row r as ``solve`` would give it.
+
+        ``feet`` (N, 6, 3); ``stance`` (N, 6) or (6,); ``com`` (N, 3) or (3,); ``mass`` a
+        float; ``jacobians`` (N, 6, 3, 3) or None; ``com_acceleration``, ``momentum_rate``
+        (N, 3) or (3,). Returns ``status``, ``cause``, ``method`` (N,) int8 codes (names in
+        ``STATUSES``, ``CAUSES`` with -1 for none, ``METHODS``), ``forces`` (N, 6, 3) N,
+        ``torques`` (N, 6, 3) N.m or None, ``objective`` (N,), ``iterations`` (N,) int64.
+        Bad values raise ``ValueError`` starting with ``"row r: "``."""
 
     def __repr__(self) -> str: ...

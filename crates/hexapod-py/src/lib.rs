@@ -2,18 +2,21 @@
 //! (`pip install ./crates/hexapod-py`).
 //!
 //! The module holds `Robot`, a read-only wrapper of [`hexapod_kin::Robot`], `Dynamics` (in
-//! [`dynamics`]), the Newton-Euler dynamics of [`hexapod_dyn`] built from a `Robot`, and the
-//! gait classes `Gait`, `GaitPlanner` and `GaitState` (in [`gait`]), the walking trajectories
-//! of [`hexapod_kin::GaitPlanner`]. Their methods take and return float64 numpy arrays (SI
-//! units, the frames and layouts of the Rust crates). Each kinematics and dynamics method has a
-//! single form (one configuration) and a batch form (a leading axis of N configurations) that
-//! runs in Rust without the GIL; the gait planner gives one instant or a whole trajectory
-//! (rows of instants, computed without the GIL). Every [`KinError`],
-//! [`hexapod_dyn::DynError`] and [`hexapod_kin::GaitError`] becomes a `ValueError` with the
-//! Rust message; wrong shapes, dtypes, legs and frames are `ValueError`s too. The type stubs
-//! are in `hexapod.pyi` beside `Cargo.toml`.
+//! [`dynamics`]), the Newton-Euler dynamics of [`hexapod_dyn`] built from a `Robot`, the gait
+//! classes `Gait`, `GaitPlanner` and `GaitState` (in [`gait`]), the walking trajectories of
+//! [`hexapod_kin::GaitPlanner`], and `ForceDistributor` (in [`distribution`]), the foot-force
+//! distributor of [`hexapod_dyn::ForceDistributor`]. Their methods take and return float64
+//! numpy arrays (SI units, the frames and layouts of the Rust crates). Each kinematics and
+//! dynamics method has a single form (one configuration) and a batch form (a leading axis of N
+//! configurations) that runs in Rust without the GIL; the gait planner gives one instant or a
+//! whole trajectory (rows of instants, computed without the GIL). Every [`KinError`],
+//! [`hexapod_dyn::DynError`], [`hexapod_kin::GaitError`] and
+//! [`hexapod_dyn::DistributionError`] becomes a `ValueError` with the Rust message; wrong
+//! shapes, dtypes, legs and frames are `ValueError`s too. The type stubs are in `hexapod.pyi`
+//! beside `Cargo.toml`.
 
 mod convert;
+mod distribution;
 mod dynamics;
 mod gait;
 
@@ -559,6 +562,7 @@ fn write_matrix(m: &nalgebra::Matrix3<f64>, out: &mut [f64]) {
 fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Robot>()?;
     m.add_class::<dynamics::Dynamics>()?;
+    m.add_class::<distribution::ForceDistributor>()?;
     m.add_class::<gait::Gait>()?;
     m.add_class::<gait::GaitPlanner>()?;
     m.add_class::<gait::GaitState>()?;
@@ -573,6 +577,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "NUM_LEGS",
             "SINGULARITY_TOLERANCE",
             "Dynamics",
+            "ForceDistributor",
             "Gait",
             "GaitPlanner",
             "GaitState",
