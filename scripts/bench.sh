@@ -14,10 +14,12 @@ echo "## $(date -u +%Y-%m-%d) on $(grep -m1 'model name' /proc/cpuinfo | cut -d:
 for bench in "hexapod-kin kinematics" "hexapod-kin gait" "hexapod-dyn dynamics" "hexapod-dyn distribution"; do
   set -- $bench
   echo "### criterion: $1 --bench $2 (ns per call, criterion's central estimate)"
-  # The distribution benchmark also writes its instances for the QP reference script.
-  HEXAPOD_QP_INSTANCES="$PWD/target/qp-instances.json" \
-    cargo bench -p "$1" --bench "$2" -- --output-format bencher 2>/dev/null | grep '^test'
+  cargo bench -p "$1" --bench "$2" -- --output-format bencher 2>/dev/null | grep '^test' || true
 done
+# The distribution benchmark, run with this variable, writes its instances (the exact numbers
+# it solves, with its answers) for the QP reference script instead of timing them.
+HEXAPOD_QP_INSTANCES="$PWD/target/qp-instances.json" \
+  cargo bench -p hexapod-dyn --bench distribution > /dev/null 2>&1
 echo "### Pinocchio C++ on the dynamics"
 bash scripts/bench_pinocchio.sh
 echo "### Python: batch IK against numpy"

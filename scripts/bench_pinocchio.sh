@@ -19,7 +19,7 @@ urdf = "assets/phantomx.urdf"
 pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer()).saveToText("target/pinocchio-bench/floating.txt")
 pin.buildModelFromUrdf(urdf).saveToText("target/pinocchio-bench/fixed.txt")
 PY
-g++ -O3 -march=native -DNDEBUG -std=c++17 \
+g++ -O3 -march=native -DNDEBUG -std=c++17 -w \
     -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
     -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
     -I"$PREFIX/include" -I"$PREFIX/include/eigen3" \
