@@ -121,13 +121,7 @@ impl RodLeg {
             g * (m2 * l2 * c2 + m3 * (2.0 * l2 * c2 + l3 * c23)) / 2.0,
             g * m3 * l3 * c23 / 2.0,
         );
-        #[rustfmt::skip]
-        let m = Matrix3::new(
-            m11, 0.0, 0.0,
-            0.0, m22, m23,
-            0.0, m23, m33,
-        );
-        (m, gravity)
+        (leg_mass_matrix_of(m11, m22, m23, m33), gravity)
     }
 
     /// `M` and `G` of Eq. 10 as printed in the paper, at angles `q` in this crate's convention
@@ -154,12 +148,18 @@ impl RodLeg {
             g * l2 * m2 * c2 / 2.0 + g * l2 * m3 * c2 + g * l3 * m3 * (t2 - t3).cos() / 2.0,
             g * l3 * m3 * (t2 - t3).cos() / 2.0,
         );
-        #[rustfmt::skip]
-        let m = Matrix3::new(
-            m11, 0.0, 0.0,
-            0.0, m22, m23,
-            0.0, m23, m33,
-        );
-        (m, gravity)
+        (leg_mass_matrix_of(m11, m22, m23, m33), gravity)
     }
+}
+
+/// The leg mass matrix from its four distinct entries: the coxa decouples from the femur and
+/// tibia (`m12 = m13 = 0`) in the paper's form.
+fn leg_mass_matrix_of(m11: f64, m22: f64, m23: f64, m33: f64) -> Matrix3<f64> {
+    #[rustfmt::skip]
+    let m = Matrix3::new(
+        m11, 0.0, 0.0,
+        0.0, m22, m23,
+        0.0, m23, m33,
+    );
+    m
 }
