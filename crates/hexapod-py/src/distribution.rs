@@ -10,7 +10,7 @@
 use std::sync::{Mutex, PoisonError};
 
 use hexapod_dyn::{
-    DEFAULT_TORQUE_REGULARIZATION, DistributionError, DistributionStatus, DistributorSettings,
+    DEFAULT_TORQUE_REGULARIZATION, DistributionStatus, DistributorSettings,
     ForceDistributor as DynDistributor, ForceRequest, ForceSolution, FrictionModel,
     InfeasibleCause, Objective, SolveMethod, SolverFailure,
 };
@@ -115,67 +115,6 @@ struct Limits {
 }
 
 impl Limits {
-    /// The checks of `ForceDistributor::solve` on these parameters, for every leg, with the
-    /// same errors: so that the constructor refuses what every call would.
-    fn check(&self) -> Result<(), DistributionError> {
-        let finite = |what, leg, value: f64| {
-            if value.is_finite() {
-                Ok(())
-            } else {
-                Err(DistributionError::NonFinite { what, leg, value })
-            }
-        };
-        if !(self.mu.is_finite() && self.mu > 0.0) {
-            return Err(DistributionError::BadFriction { mu: self.mu });
-        }
-        finite("the minimum normal force", None, self.f_min)?;
-        if self.f_min < 0.0 {
-            return Err(DistributionError::NegativeMinNormalForce { min: self.f_min });
-        }
-        if let Some(max) = self.f_max {
-            finite("the maximum normal force", None, max)?;
-            if max <= 0.0 || max < self.f_min {
-                return Err(DistributionError::MaxBelowMin {
-                    min: self.f_min,
-                    max,
-                });
-            }
-        }
-        if let Some(limits) = &self.torque_limits {
-            for leg in LegId::ALL {
-                let l = &limits[leg.index()];
-                for &v in l.iter() {
-                    finite("the torque limits", Some(leg), v)?;
-                }
-                if let Some(joint) = l.iter().position(|&v| v <= 0.0) {
-                    return Err(DistributionError::BadTorqueLimit {
-                        leg,
-                        joint,
-                        value: l[joint],
-                    });
-                }
-            }
-        }
-        match self.objective {
-            Objective::ForceNorm { weights } => {
-                for leg in LegId::ALL {
-                    let weight = weights[leg.index()];
-                    if !(weight.is_finite() && weight > 0.0) {
-                        return Err(DistributionError::BadWeight { leg, weight });
-                    }
-                }
-            }
-            Objective::JointTorque { regularization } => {
-                if !(regularization.is_finite() && regularization > 0.0) {
-                    return Err(DistributionError::BadRegularization {
-                        value: regularization,
-                    });
-                }
-            }
-        }
-        Ok(())
-    }
-
     /// Whether the request needs the leg Jacobians (torque objective or torque limits).
     fn needs_jacobians(&self) -> bool {
         self.torque_limits.is_some() || matches!(self.objective, Objective::JointTorque { .. })
@@ -562,25 +501,6 @@ impl ForceDistributor {
             torque_limits: torque_limit.map(parse_torque_limits).transpose()?,
             objective,
         };
-        defaults.check().map_err(value_error)?;
-        let not_configured = |constraint, setting| {
-            value_error(DistributionError::NotConfigured {
-                constraint,
-                setting,
-            })
-        };
-        if f_min > 0.0 && !min_normal_force_rows {
-            return Err(not_configured(
-                "min_normal_force > 0",
-                "min_normal_force_rows",
-            ));
-        }
-        if f_max.is_some() && max_normal_force_rows == Some(false) {
-            return Err(not_configured("max_normal_force", "max_normal_force_rows"));
-        }
-        if defaults.torque_limits.is_some() && torque_limit_rows == Some(false) {
-            return Err(not_configured("torque_limits", "torque_limit_rows"));
-        }
         let settings = DistributorSettings {
             friction,
             min_normal_force_rows,
@@ -593,6 +513,19 @@ impl ForceDistributor {
             iterative_refinement,
             active_set,
         };
+        // Refuse now what every call would: the defaults as a request on all six feet.
+        let zero = Vector3::zeros();
+        let all_feet = Self::request(
+            &defaults,
+            [true; NUM_LEGS],
+            [zero; NUM_LEGS],
+            [Matrix3::zeros(); NUM_LEGS],
+            zero,
+            1.0,
+            zero,
+            zero,
+        );
+        all_feet.validate(&settings).map_err(value_error)?;
         let inner = DynDistributor::new(settings.clone()).map_err(value_error)?;
         Ok(Self {
             inner: Mutex::new(inner),

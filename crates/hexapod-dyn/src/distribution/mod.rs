@@ -301,6 +301,108 @@ impl ForceRequest {
         }
     }
 
+    /// Checks this request against a distributor built with `settings`, as
+    /// [`ForceDistributor::solve`] does first (STYLE practice 5: once, at the boundary): finite
+    /// numbers, a positive mass and friction coefficient, consistent bounds, positive weights
+    /// and torque limits, and only the constraints `settings` built rows for.
+    pub fn validate(&self, settings: &DistributorSettings) -> Result<(), DistributionError> {
+        let r = self;
+        let finite = |what: &'static str, leg: Option<LegId>, values: &[f64]| match values
+            .iter()
+            .find(|v| !v.is_finite())
+        {
+            Some(&value) => Err(DistributionError::NonFinite { what, leg, value }),
+            None => Ok(()),
+        };
+        finite("the total mass", None, &[r.mass])?;
+        if r.mass <= 0.0 {
+            return Err(DistributionError::NonPositiveMass { mass: r.mass });
+        }
+        finite("the centre of mass", None, r.com.as_slice())?;
+        finite(
+            "the centre-of-mass acceleration",
+            None,
+            r.com_acceleration.as_slice(),
+        )?;
+        finite(
+            "the angular momentum rate",
+            None,
+            r.angular_momentum_rate.as_slice(),
+        )?;
+        for leg in LegId::ALL.into_iter().filter(|l| r.stance[l.index()]) {
+            let i = leg.index();
+            finite("the foot position", Some(leg), r.feet[i].as_slice())?;
+            finite("the leg Jacobian", Some(leg), r.jacobians[i].as_slice())?;
+        }
+        if !(r.friction.is_finite() && r.friction > 0.0) {
+            return Err(DistributionError::BadFriction { mu: r.friction });
+        }
+        finite("the minimum normal force", None, &[r.min_normal_force])?;
+        if r.min_normal_force < 0.0 {
+            return Err(DistributionError::NegativeMinNormalForce {
+                min: r.min_normal_force,
+            });
+        }
+        if r.min_normal_force > 0.0 && !settings.min_normal_force_rows {
+            return Err(DistributionError::NotConfigured {
+                constraint: "min_normal_force > 0",
+                setting: "min_normal_force_rows",
+            });
+        }
+        if let Some(max) = r.max_normal_force {
+            finite("the maximum normal force", None, &[max])?;
+            if max <= 0.0 || max < r.min_normal_force {
+                return Err(DistributionError::MaxBelowMin {
+                    min: r.min_normal_force,
+                    max,
+                });
+            }
+            if !settings.max_normal_force_rows {
+                return Err(DistributionError::NotConfigured {
+                    constraint: "max_normal_force",
+                    setting: "max_normal_force_rows",
+                });
+            }
+        }
+        if let Some(limits) = &r.torque_limits {
+            for leg in LegId::ALL.into_iter().filter(|l| r.stance[l.index()]) {
+                let l = &limits[leg.index()];
+                finite("the torque limits", Some(leg), l.as_slice())?;
+                if let Some(joint) = l.iter().position(|&v| v <= 0.0) {
+                    return Err(DistributionError::BadTorqueLimit {
+                        leg,
+                        joint,
+                        value: l[joint],
+                    });
+                }
+            }
+            if !settings.torque_limit_rows {
+                return Err(DistributionError::NotConfigured {
+                    constraint: "torque_limits",
+                    setting: "torque_limit_rows",
+                });
+            }
+        }
+        match r.objective {
+            Objective::ForceNorm { weights } => {
+                for leg in LegId::ALL.into_iter().filter(|l| r.stance[l.index()]) {
+                    let weight = weights[leg.index()];
+                    if !(weight.is_finite() && weight > 0.0) {
+                        return Err(DistributionError::BadWeight { leg, weight });
+                    }
+                }
+            }
+            Objective::JointTorque { regularization } => {
+                if !(regularization.is_finite() && regularization > 0.0) {
+                    return Err(DistributionError::BadRegularization {
+                        value: regularization,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// A quasi-static request for `robot` at joint angles `joints` (rad, leg-major) with its
     /// body at `pose`: feet and world-frame Jacobians from the kinematics, centre of mass and
     /// mass from the model's links ([`robot_com`], `Robot::total_mass`).
@@ -631,7 +733,7 @@ impl ForceDistributor {
     /// solve keeps internal timers, which make one small allocation per conic solve).
     pub fn solve(&mut self, request: &ForceRequest) -> Result<ForceSolution, DistributionError> {
         let start = Instant::now();
-        self.validate(request)?;
+        request.validate(&self.settings)?;
         let mut prepared = Prepared::new(request);
         let mut forces = [Vector3::zeros(); NUM_LEGS];
         if !prepared.min_norm(&mut forces) {
@@ -732,104 +834,6 @@ impl ForceDistributor {
             result.iterations,
             start,
         ))
-    }
-
-    /// Checks a request (STYLE practice 5: once, at the boundary).
-    fn validate(&self, r: &ForceRequest) -> Result<(), DistributionError> {
-        let finite = |what: &'static str, leg: Option<LegId>, values: &[f64]| match values
-            .iter()
-            .find(|v| !v.is_finite())
-        {
-            Some(&value) => Err(DistributionError::NonFinite { what, leg, value }),
-            None => Ok(()),
-        };
-        finite("the total mass", None, &[r.mass])?;
-        if r.mass <= 0.0 {
-            return Err(DistributionError::NonPositiveMass { mass: r.mass });
-        }
-        finite("the centre of mass", None, r.com.as_slice())?;
-        finite(
-            "the centre-of-mass acceleration",
-            None,
-            r.com_acceleration.as_slice(),
-        )?;
-        finite(
-            "the angular momentum rate",
-            None,
-            r.angular_momentum_rate.as_slice(),
-        )?;
-        for leg in LegId::ALL.into_iter().filter(|l| r.stance[l.index()]) {
-            let i = leg.index();
-            finite("the foot position", Some(leg), r.feet[i].as_slice())?;
-            finite("the leg Jacobian", Some(leg), r.jacobians[i].as_slice())?;
-        }
-        if !(r.friction.is_finite() && r.friction > 0.0) {
-            return Err(DistributionError::BadFriction { mu: r.friction });
-        }
-        finite("the minimum normal force", None, &[r.min_normal_force])?;
-        if r.min_normal_force < 0.0 {
-            return Err(DistributionError::NegativeMinNormalForce {
-                min: r.min_normal_force,
-            });
-        }
-        if r.min_normal_force > 0.0 && !self.settings.min_normal_force_rows {
-            return Err(DistributionError::NotConfigured {
-                constraint: "min_normal_force > 0",
-                setting: "min_normal_force_rows",
-            });
-        }
-        if let Some(max) = r.max_normal_force {
-            finite("the maximum normal force", None, &[max])?;
-            if max <= 0.0 || max < r.min_normal_force {
-                return Err(DistributionError::MaxBelowMin {
-                    min: r.min_normal_force,
-                    max,
-                });
-            }
-            if !self.settings.max_normal_force_rows {
-                return Err(DistributionError::NotConfigured {
-                    constraint: "max_normal_force",
-                    setting: "max_normal_force_rows",
-                });
-            }
-        }
-        if let Some(limits) = &r.torque_limits {
-            for leg in LegId::ALL.into_iter().filter(|l| r.stance[l.index()]) {
-                let l = &limits[leg.index()];
-                finite("the torque limits", Some(leg), l.as_slice())?;
-                if let Some(joint) = l.iter().position(|&v| v <= 0.0) {
-                    return Err(DistributionError::BadTorqueLimit {
-                        leg,
-                        joint,
-                        value: l[joint],
-                    });
-                }
-            }
-            if !self.settings.torque_limit_rows {
-                return Err(DistributionError::NotConfigured {
-                    constraint: "torque_limits",
-                    setting: "torque_limit_rows",
-                });
-            }
-        }
-        match r.objective {
-            Objective::ForceNorm { weights } => {
-                for leg in LegId::ALL.into_iter().filter(|l| r.stance[l.index()]) {
-                    let weight = weights[leg.index()];
-                    if !(weight.is_finite() && weight > 0.0) {
-                        return Err(DistributionError::BadWeight { leg, weight });
-                    }
-                }
-            }
-            Objective::JointTorque { regularization } => {
-                if !(regularization.is_finite() && regularization > 0.0) {
-                    return Err(DistributionError::BadRegularization {
-                        value: regularization,
-                    });
-                }
-            }
-        }
-        Ok(())
     }
 
     /// The friction coefficient of the rows: `mu`, or `mu / sqrt 2` for the pyramid.
