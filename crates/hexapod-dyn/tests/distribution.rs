@@ -4,9 +4,6 @@
 //! symmetric, and identical for an updated and a fresh solver; infeasible requests name their
 //! cause and bad input is a typed error; a call allocates nothing on the fast path.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use hexapod_dyn::{
     DistributionError, DistributionStatus, DistributorSettings, DynData, DynModel,
     ForceDistributor, ForceRequest, ForceSolution, FrictionModel, GRAVITY, InfeasibleCause,
@@ -16,35 +13,8 @@ use hexapod_kin::{BodyPose, LegId, NUM_LEGS, Robot};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 
-// ---------------------------------------------------------------------------------------------
-// A counting allocator (per thread, so that tests running in parallel do not disturb it).
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
+mod common;
+use common::allocations;
 
 // ---------------------------------------------------------------------------------------------
 // Fixtures.

@@ -10,6 +10,9 @@ use hexapod_kin::{JointVector, LegId, Robot};
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 
+mod common;
+use common::allocations;
+
 fn model() -> DynModel {
     DynModel::new(&Robot::phantomx())
 }
@@ -297,4 +300,34 @@ fn integration_keeps_a_unit_quaternion() {
     v[0] = 0.5;
     let moved = integrate(&model.neutral(), &v, 2.0);
     assert!((moved.fixed_rows::<3>(0) - Vector3::new(1.0, 0.0, 0.0)).amax() < 1e-15);
+}
+
+#[test]
+fn calls_allocate_nothing() {
+    let model = model();
+    let mut data = DynData::new(&model);
+    let joints = JointVector::from_fn(|i, _| 0.5 * (i as f64).sin());
+    let q = DynModel::configuration(
+        &Vector3::new(0.1, 0.0, 0.15),
+        &UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3),
+        &joints,
+    );
+    let v = Tangent::from_fn(|i, _| (i as f64).cos());
+    let a = Tangent::from_fn(|i, _| (0.5 * i as f64).sin());
+    let forces = [Vector3::new(0.5, -0.2, 4.0); 6];
+    let (lq, lv) = (Vector3::new(0.1, 0.2, -1.2), Vector3::new(0.3, -0.1, 0.2));
+    let before = allocations();
+    for _ in 0..3 {
+        rnea(&model, &mut data, &q, &v, &a).unwrap();
+        rnea_with_foot_forces(&model, &mut data, &q, &v, &a, &forces).unwrap();
+        crba(&model, &mut data, &q).unwrap();
+        forward_dynamics(&model, &mut data, &q, &v, &a, Some(&forces)).unwrap();
+        centroidal(&model, &mut data, &q, &v, &a).unwrap();
+        foot_jacobian(&model, &q, LegId::RightMiddle).unwrap();
+        leg_rnea(&model, LegId::LeftRear, &lq, &lv, &lv, None).unwrap();
+        leg_mass_matrix(&model, LegId::LeftRear, &lq).unwrap();
+        hexapod_dyn::leg_forward_dynamics(&model, LegId::LeftRear, &lq, &lv, &lv, None).unwrap();
+        std::hint::black_box(integrate(&q, &v, 1e-3));
+    }
+    assert_eq!(allocations() - before, 0);
 }
