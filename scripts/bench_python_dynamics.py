@@ -213,7 +213,8 @@ def main():
     print(
         "- The algorithms differ: pin.crba fills the upper triangle of M only, hexapod's "
         "mass_matrix the whole symmetric matrix; pin.aba is the O(n) articulated-body "
-        "algorithm, hexapod's forward_dynamics is RNEA + CRBA + a dense Cholesky solve."
+        "algorithm, hexapod's forward_dynamics is RNEA + CRBA + a solve on the mass matrix's "
+        "block structure."
     )
     for name, diff in agreement.items():
         print(f"- agreement over the {n:,} states, {name}: max relative difference {diff:.1e}")

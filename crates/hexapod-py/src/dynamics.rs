@@ -375,7 +375,8 @@ impl Dynamics {
     /// Forward dynamics: the acceleration ``a = M(q)^-1 (tau - h(q, v) + sum_k J_k(q)^T F_k)``
     /// (layout of ``v``, m/s^2 and rad/s^2) under the generalized forces ``tau`` (layout of
     /// ``rnea``'s result) and the optional ``foot_forces`` F (the ground's forces on the robot
-    /// at the feet, N, world frame). Solved by a Cholesky factorization of ``M``.
+    /// at the feet, N, world frame). Solved on the mass matrix's block structure (leg blocks,
+    /// then the base on the 6x6 Schur complement).
     ///
     /// Shapes: q (25,), v (24,), tau (24,), foot_forces (6, 3) -> (24,); q (N, 25), v (N, 24),
     /// tau (N, 24), foot_forces (N, 6, 3) -> (N, 24).
