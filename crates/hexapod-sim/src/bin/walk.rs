@@ -1,5 +1,6 @@
 //! `walk`: the project's main program. Until the simulation lands it loads the robot (the
-//! built-in PhantomX, or `--urdf PATH`) and prints its standing pose and a kinematics summary.
+//! built-in PhantomX, or `--urdf PATH`) and prints its standing pose, a kinematics summary and
+//! the static joint torques on six feet and on a tripod.
 
 use std::process::ExitCode;
 
@@ -7,7 +8,7 @@ use hexapod_kin::Robot;
 
 const USAGE: &str = "usage: walk [--urdf PATH]\n\n\
     Loads the hexapod (the built-in PhantomX AX-12 of assets/phantomx.urdf, or the URDF at PATH)\n\
-    and prints its standing pose and kinematics summary.";
+    and prints its standing pose, a kinematics summary and the static joint torques.";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
