@@ -16,7 +16,7 @@ fn leg_crba(leg: &LegModel, trig: &LegSinCos) -> (Matrix3<f64>, [Force; 3], Comp
     let x: [Transform; 3] = std::array::from_fn(|j| joint_transform(leg, j, trig[j]));
     let mut composite = leg.composites;
     for j in (1..3).rev() {
-        let up = composite[j].to_parent(&x[j]);
+        let up = to_parent(leg, j, &composite[j], &x[j], trig[j]);
         composite[j - 1] += up;
     }
     let mut block = Matrix3::zeros();
@@ -32,6 +32,25 @@ fn leg_crba(leg: &LegModel, trig: &LegSinCos) -> (Matrix3<f64>, [Force; 3], Comp
         coupling[j] = x[0].force_to_parent(&f);
     }
     (block, coupling, composite[0], x[0])
+}
+
+/// `composite` of body `j` seen from its parent, through its pose `x` at the joint angle of
+/// sine and cosine `(s, c)`: about z alone where the joint's placement turns only about z.
+#[inline]
+fn to_parent(
+    leg: &LegModel,
+    j: usize,
+    composite: &Composite,
+    x: &Transform,
+    (s, c): (f64, f64),
+) -> Composite {
+    match leg.placement_yaw[j] {
+        // Placement Rz(a) times joint Rz(q): one turn by a + q.
+        Some((sa, ca)) => {
+            composite.to_parent_about_z((sa * c + ca * s, ca * c - sa * s), &x.translation)
+        }
+        None => composite.to_parent(x),
+    }
 }
 
 /// The mass matrix `M(q)` (NV x NV, symmetric positive definite; base rows and columns in the
@@ -56,7 +75,7 @@ pub fn crba<'a>(
             m.fixed_view_mut::<1, 6>(at + j, 0)
                 .copy_from(&column.transpose());
         }
-        base += composite.to_parent(&coxa);
+        base += to_parent(leg, 0, &composite, &coxa, trig[0]);
     }
     m.fixed_view_mut::<6, 6>(0, 0).copy_from(&base.matrix());
     Ok(&data.mass_matrix)

@@ -35,6 +35,9 @@ pub(crate) struct LegModel {
     pub(crate) links: [RigidInertia; 3],
     /// The same about each link frame's origin, as the mass-matrix recursion uses them.
     pub(crate) composites: [Composite; 3],
+    /// For each joint whose placement turns only about z (the coxa's mounting yaw, the
+    /// tibia's identity), the sine and cosine of that turn: its link then turns about z alone.
+    pub(crate) placement_yaw: [Option<(f64, f64)>; 3],
     /// Foot point in the tibia frame (m).
     pub(crate) foot: Vector3<f64>,
 }
@@ -63,6 +66,7 @@ impl DynModel {
             let links = leg.links.each_ref().map(|l| rigid(&l.inertial));
             LegModel {
                 composites: links.each_ref().map(Composite::from_rigid),
+                placement_yaw: leg.joints.each_ref().map(|j| z_turn(&j.origin.rotation)),
                 tree: leg
                     .joints
                     .each_ref()
@@ -130,6 +134,19 @@ impl DynModel {
         }
         Ok(())
     }
+}
+
+/// The sine and cosine of `rotation` if it turns about z only (exactly), else `None`.
+fn z_turn(rotation: &UnitQuaternion<f64>) -> Option<(f64, f64)> {
+    let m = rotation.to_rotation_matrix().into_inner();
+    let (c, s) = (m[(0, 0)], m[(1, 0)]);
+    #[rustfmt::skip]
+    let about_z = nalgebra::Matrix3::new(
+        c,   -s,  0.0,
+        s,    c,  0.0,
+        0.0, 0.0, 1.0,
+    );
+    (m == about_z).then_some((s, c))
 }
 
 /// Checks that every value is finite.

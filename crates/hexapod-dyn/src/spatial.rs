@@ -204,40 +204,73 @@ impl Composite {
     }
 
     /// The same bodies seen from the parent of `x` (`x` the pose of this frame in the parent):
-    /// rotated into parent axes, then moved to the parent's origin by the parallel-axis rule
-    /// `I_P = I_O + m (|p|^2 1 - p p^T) + 2 (p.h) 1 - p h^T - h p^T`.
+    /// rotated into parent axes, then moved to the parent's origin.
     #[inline]
     pub fn to_parent(&self, x: &Transform) -> Self {
         let r = &x.rotation;
-        let p = &x.translation;
-        let m = self.mass;
-        let h = r * self.first_moment;
         // R I R^T, symmetric: B = R I, then the six distinct entries of B R^T.
         let b = r * self.inertia;
         let dot = |i: usize, j: usize| {
             b[(i, 0)] * r[(j, 0)] + b[(i, 1)] * r[(j, 1)] + b[(i, 2)] * r[(j, 2)]
         };
-        let diagonal = m * p.norm_squared() + 2.0 * p.dot(&h);
-        let shift = |i: usize, j: usize| -m * p[i] * p[j] - p[i] * h[j] - h[i] * p[j];
-        let (xx, yy, zz) = (
-            dot(0, 0) + diagonal + shift(0, 0),
-            dot(1, 1) + diagonal + shift(1, 1),
-            dot(2, 2) + diagonal + shift(2, 2),
+        #[rustfmt::skip]
+        let inertia = Matrix3::new(
+            dot(0, 0), dot(0, 1), dot(0, 2),
+            dot(0, 1), dot(1, 1), dot(1, 2),
+            dot(0, 2), dot(1, 2), dot(2, 2),
         );
-        let (xy, xz, yz) = (
-            dot(0, 1) + shift(0, 1),
-            dot(0, 2) + shift(0, 2),
-            dot(1, 2) + shift(1, 2),
+        Self {
+            mass: self.mass,
+            first_moment: r * self.first_moment,
+            inertia,
+        }
+        .shifted(&x.translation)
+    }
+
+    /// [`Composite::to_parent`] for a frame turned about the parent's z axis by the angle whose
+    /// sine and cosine are `(s, c)` and placed at `p`: the rotation touches five entries.
+    #[inline]
+    pub fn to_parent_about_z(&self, (s, c): (f64, f64), p: &Vector3<f64>) -> Self {
+        let i = &self.inertia;
+        let h = &self.first_moment;
+        let (xx, yy, xy) = (i[(0, 0)], i[(1, 1)], i[(0, 1)]);
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        let rxx = cc * xx - 2.0 * cs * xy + ss * yy;
+        let ryy = ss * xx + 2.0 * cs * xy + cc * yy;
+        let rxy = cs * (xx - yy) + (cc - ss) * xy;
+        let rxz = c * i[(0, 2)] - s * i[(1, 2)];
+        let ryz = s * i[(0, 2)] + c * i[(1, 2)];
+        #[rustfmt::skip]
+        let inertia = Matrix3::new(
+            rxx, rxy, rxz,
+            rxy, ryy, ryz,
+            rxz, ryz, i[(2, 2)],
         );
+        let first_moment = Vector3::new(c * h.x - s * h.y, s * h.x + c * h.y, h.z);
+        Self {
+            mass: self.mass,
+            first_moment,
+            inertia,
+        }
+        .shifted(p)
+    }
+
+    /// The same bodies about the point `-p` of this frame's axes (the parent's origin, for a
+    /// frame at `p`), by the parallel-axis rule
+    /// `I_P = I_O + m (|p|^2 1 - p p^T) + 2 (p.h) 1 - p h^T - h p^T`.
+    #[inline]
+    fn shifted(&self, p: &Vector3<f64>) -> Self {
+        let m = self.mass;
+        let h = &self.first_moment;
+        let diagonal = m * p.norm_squared() + 2.0 * p.dot(h);
+        let shift = Matrix3::from_diagonal_element(diagonal)
+            - m * p * p.transpose()
+            - p * h.transpose()
+            - h * p.transpose();
         Self {
             mass: m,
             first_moment: h + m * p,
-            #[rustfmt::skip]
-            inertia: Matrix3::new(
-                xx, xy, xz,
-                xy, yy, yz,
-                xz, yz, zz,
-            ),
+            inertia: self.inertia + shift,
         }
     }
 
