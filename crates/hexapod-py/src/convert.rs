@@ -155,6 +155,33 @@ where
     Ok(array)
 }
 
+/// One result of shape `row_shape`, or with `batch` one per row (shape `[rows, row_shape..]`,
+/// filled without the GIL), written row by row by `one(r, out)`; in a batch, a failing row's
+/// error names the row.
+pub(crate) fn per_row<'py, F>(
+    py: Python<'py>,
+    batch: bool,
+    rows: usize,
+    row_shape: &[usize],
+    one: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: Fn(usize, &mut [f64]) -> Result<(), KinError> + Sync,
+{
+    let len: usize = row_shape.iter().product();
+    let shape: Vec<usize> = batch
+        .then_some(rows)
+        .into_iter()
+        .chain(row_shape.iter().copied())
+        .collect();
+    output(py, &shape, batch, |out| {
+        for (r, o) in out.chunks_exact_mut(len).enumerate() {
+            one(r, o).map_err(|e| if batch { in_batch(r, e) } else { e })?;
+        }
+        Ok(())
+    })
+}
+
 /// New float64 arrays of the given `shapes` whose C-ordered buffers are filled together by
 /// `fill` (one pass computing several results); with `detach`, `fill` runs without the GIL.
 /// An error of `fill` becomes a `ValueError` with its message.
@@ -335,7 +362,7 @@ fn non_finite_angle(leg: LegId, joint: usize, value: f64) -> KinError {
 }
 
 /// Wraps an error of row `row` of a batch.
-pub(crate) fn in_batch(row: usize, error: KinError) -> KinError {
+fn in_batch(row: usize, error: KinError) -> KinError {
     KinError::InBatch {
         row,
         source: Box::new(error),

@@ -32,7 +32,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::convert::{
-    FrameArg, Input, check_joint_vector, check_leg_angles, in_batch, output, parse_leg,
+    FrameArg, Input, check_joint_vector, check_leg_angles, output, parse_leg, per_row,
     pose_from_slice, value_error,
 };
 
@@ -222,30 +222,19 @@ impl Robot {
     ) -> Out<'py> {
         let frame = FrameArg::parse(frame, pose)?;
         let (q, form) = Input::with_shape(q, "q", &[&[Some(NUM_JOINTS)], &[N, Some(NUM_JOINTS)]])?;
-        let data = q.data()?;
+        let (rows, _) = q.data()?.as_chunks::<NUM_JOINTS>();
         let robot = &self.inner;
-        let one = |q: &[f64; NUM_JOINTS], out: &mut [[f64; 3]]| -> Result<(), KinError> {
-            check_joint_vector(q)?;
-            let feet = robot.feet_positions(&JointVector::from_column_slice(q), frame.get());
-            for (o, f) in out.iter_mut().zip(&feet) {
-                *o = (*f).into();
+        per_row(py, form == 1, rows.len(), &[NUM_LEGS, 3], |r, out| {
+            check_joint_vector(&rows[r])?;
+            let q = JointVector::from_column_slice(&rows[r]);
+            for (o, f) in out
+                .chunks_exact_mut(3)
+                .zip(&robot.feet_positions(&q, frame.get()))
+            {
+                o.copy_from_slice(f.as_slice());
             }
             Ok(())
-        };
-        let (rows, _) = data.as_chunks::<NUM_JOINTS>();
-        if form == 0 {
-            output(py, &[NUM_LEGS, 3], false, |out| {
-                one(&rows[0], out.as_chunks_mut::<3>().0)
-            })
-        } else {
-            output(py, &[rows.len(), NUM_LEGS, 3], true, |out| {
-                let (out, _) = out.as_chunks_mut::<3>();
-                for (r, (q, o)) in rows.iter().zip(out.chunks_exact_mut(NUM_LEGS)).enumerate() {
-                    one(q, o).map_err(|e| in_batch(r, e))?;
-                }
-                Ok(())
-            })
-        }
+        })
     }
 
     /// Forward kinematics of one leg: the foot position (m) for its joint angles ``q`` =
@@ -268,23 +257,10 @@ impl Robot {
         let (q, form) = Input::with_shape(q, "q", &[&[Some(3)], &[N, Some(3)]])?;
         let (rows, _) = q.data()?.as_chunks::<3>();
         let robot = &self.inner;
-        let one = |q: &[f64; 3], out: &mut [f64; 3]| -> Result<(), KinError> {
-            check_leg_angles(leg, q)?;
-            *out = robot
-                .foot_position(leg, &Vector3::from(*q), frame.get())
-                .into();
-            Ok(())
-        };
-        let shape = if form == 0 {
-            vec![3]
-        } else {
-            vec![rows.len(), 3]
-        };
-        output(py, &shape, form == 1, |out| {
-            let (out, _) = out.as_chunks_mut::<3>();
-            for (r, (q, o)) in rows.iter().zip(out).enumerate() {
-                one(q, o).map_err(|e| if form == 1 { in_batch(r, e) } else { e })?;
-            }
+        per_row(py, form == 1, rows.len(), &[3], |r, out| {
+            check_leg_angles(leg, &rows[r])?;
+            let foot = robot.foot_position(leg, &Vector3::from(rows[r]), frame.get());
+            out.copy_from_slice(foot.as_slice());
             Ok(())
         })
     }
@@ -389,10 +365,8 @@ impl Robot {
             out.copy_from_slice(robot.body_ik(&pose, &feet)?.as_slice());
             Ok(())
         };
-        if pose_form == 0 && feet_form == 0 {
-            return output(py, &[NUM_JOINTS], false, |out| one(0, out));
-        }
         let rows = match (pose_form, feet_form) {
+            (0, 0) => 1,
             (1, 1) if poses.len() * NUM_LEGS != targets.len() => {
                 return Err(value_error(format!(
                     "pose (N, 6) and feet_world (N, 6, 3) must have the same N, got {} and {}",
@@ -403,12 +377,13 @@ impl Robot {
             (1, _) => poses.len(),
             _ => targets.len() / NUM_LEGS,
         };
-        output(py, &[rows, NUM_JOINTS], true, |out| {
-            for (r, o) in out.chunks_exact_mut(NUM_JOINTS).enumerate() {
-                one(r, o).map_err(|e| in_batch(r, e))?;
-            }
-            Ok(())
-        })
+        per_row(
+            py,
+            pose_form == 1 || feet_form == 1,
+            rows,
+            &[NUM_JOINTS],
+            one,
+        )
     }
 
     /// Jacobian of one leg's foot position with respect to its joint angles ``q`` = (coxa,
@@ -432,17 +407,12 @@ impl Robot {
         let (q, form) = Input::with_shape(q, "q", &[&[Some(3)], &[N, Some(3)]])?;
         let (rows, _) = q.data()?.as_chunks::<3>();
         let robot = &self.inner;
-        let shape = if form == 0 {
-            vec![3, 3]
-        } else {
-            vec![rows.len(), 3, 3]
-        };
-        output(py, &shape, form == 1, |out| {
-            for (r, (q, o)) in rows.iter().zip(out.chunks_exact_mut(9)).enumerate() {
-                check_leg_angles(leg, q).map_err(|e| if form == 1 { in_batch(r, e) } else { e })?;
-                let j = robot.leg_jacobian(leg, &Vector3::from(*q), frame.get());
-                write_matrix(&j, o);
-            }
+        per_row(py, form == 1, rows.len(), &[3, 3], |r, out| {
+            check_leg_angles(leg, &rows[r])?;
+            write_matrix(
+                &robot.leg_jacobian(leg, &Vector3::from(rows[r]), frame.get()),
+                out,
+            );
             Ok(())
         })
     }
@@ -465,23 +435,14 @@ impl Robot {
         let (q, form) = Input::with_shape(q, "q", &[&[Some(NUM_JOINTS)], &[N, Some(NUM_JOINTS)]])?;
         let (rows, _) = q.data()?.as_chunks::<NUM_JOINTS>();
         let robot = &self.inner;
-        let shape = if form == 0 {
-            vec![NUM_LEGS, 3, 3]
-        } else {
-            vec![rows.len(), NUM_LEGS, 3, 3]
-        };
-        output(py, &shape, form == 1, |out| {
-            for (r, (q, o)) in rows
-                .iter()
-                .zip(out.chunks_exact_mut(9 * NUM_LEGS))
-                .enumerate()
-            {
-                check_joint_vector(q).map_err(|e| if form == 1 { in_batch(r, e) } else { e })?;
-                let (legs, _) = q.as_chunks::<3>();
-                for ((leg, q), o) in LegId::ALL.iter().zip(legs).zip(o.chunks_exact_mut(9)) {
-                    let j = robot.leg_jacobian(*leg, &Vector3::from(*q), frame.get());
-                    write_matrix(&j, o);
-                }
+        per_row(py, form == 1, rows.len(), &[NUM_LEGS, 3, 3], |r, out| {
+            check_joint_vector(&rows[r])?;
+            let (legs, _) = rows[r].as_chunks::<3>();
+            for ((leg, q), o) in LegId::ALL.iter().zip(legs).zip(out.chunks_exact_mut(9)) {
+                write_matrix(
+                    &robot.leg_jacobian(*leg, &Vector3::from(*q), frame.get()),
+                    o,
+                );
             }
             Ok(())
         })
@@ -517,19 +478,9 @@ impl Robot {
         let (angles, _) = q.data()?.as_chunks::<3>();
         let (velocities, _) = v.data()?.as_chunks::<3>();
         let robot = &self.inner;
-        let shape = if form == 0 {
-            vec![3]
-        } else {
-            vec![angles.len(), 3]
-        };
-        output(py, &shape, form == 1, |out| {
-            let (out, _) = out.as_chunks_mut::<3>();
-            for (r, ((q, v), o)) in angles.iter().zip(velocities).zip(out).enumerate() {
-                let rates = robot
-                    .leg_joint_rates(leg, &Vector3::from(*q), &Vector3::from(*v), frame.get())
-                    .map_err(|e| if form == 1 { in_batch(r, e) } else { e })?;
-                *o = rates.into();
-            }
+        per_row(py, form == 1, angles.len(), &[3], |r, out| {
+            let (q, v) = (Vector3::from(angles[r]), Vector3::from(velocities[r]));
+            out.copy_from_slice(robot.leg_joint_rates(leg, &q, &v, frame.get())?.as_slice());
             Ok(())
         })
     }
