@@ -23,18 +23,6 @@ pub struct Force {
 }
 
 impl Motion {
-    /// The motion `[linear; angular]` as a 6-vector.
-    pub fn to_vector(self) -> Vector6<f64> {
-        Vector6::new(
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-        )
-    }
-
     /// Spatial cross product for motions, `self x m`.
     #[inline]
     pub fn cross_motion(&self, m: &Motion) -> Motion {
