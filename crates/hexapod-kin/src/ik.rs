@@ -106,19 +106,25 @@ pub(crate) struct ToHip {
 }
 
 impl ToHip {
+    /// The change from `frame` to the hip frame of `leg`.
     pub(crate) fn new(leg: &Leg, frame: Frame) -> Self {
-        let body = Some((leg.hip_position, leg.hip_cos, leg.hip_sin));
+        Self::for_leg(leg, frame, Self::world_part(frame))
+    }
+
+    /// The world-to-body part of a change from `frame` (`None` unless [`Frame::World`]), to be
+    /// shared by the legs of one query.
+    fn world_part(frame: Frame) -> Option<([[f64; 3]; 3], Vector3<f64>)> {
         match frame {
-            Frame::Hip => Self {
-                world: None,
-                body: None,
-            },
-            Frame::Body => Self { world: None, body },
-            Frame::World(pose) => Self {
-                world: Some(world_to_body_parts(pose)),
-                body,
-            },
+            Frame::World(pose) => Some(world_to_body_parts(pose)),
+            Frame::Hip | Frame::Body => None,
         }
+    }
+
+    /// The change from `frame` to the hip frame of `leg`, with its world part computed already.
+    fn for_leg(leg: &Leg, frame: Frame, world: Option<([[f64; 3]; 3], Vector3<f64>)>) -> Self {
+        let body =
+            (!matches!(frame, Frame::Hip)).then_some((leg.hip_position, leg.hip_cos, leg.hip_sin));
+        Self { world, body }
     }
 
     /// The point `p` (m, in the query frame) in the hip frame, lane by lane.
@@ -236,9 +242,11 @@ impl Robot {
         }
         check_frame(frame)?;
         let legs = self.legs();
+        // The body pose's rotation matrix once for the six legs.
+        let world = ToHip::world_part(frame);
         let hip: [Vector3<f64>; NUM_LEGS] = std::array::from_fn(|i| {
             let t = &targets[i];
-            Vector3::from(ToHip::new(&legs[i], frame).apply([t.x, t.y, t.z]))
+            Vector3::from(ToHip::for_leg(&legs[i], frame, world).apply([t.x, t.y, t.z]))
         });
         // Lanes 0-5 hold legs 1-6; lanes 6 and 7 repeat legs 1 and 2 and are discarded.
         let lane_leg = |lane: usize| lane % NUM_LEGS;
