@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
 # Reproduces every number in BENCHMARKS.md in one sitting: the criterion benchmarks of the
 # Rust crates, Pinocchio (C++) on the dynamics, and the Python scripts that time the bindings
-# against numpy and Pinocchio and the QP solvers (quadprog, OSQP, proxsuite) on the same work.
-# Needs the .venv that scripts/test.sh creates; installs the reference solvers into it.
+# against numpy and Pinocchio and the QP solvers (quadprog, OSQP, proxsuite) on the same work,
+# and MuJoCo running the simulation's walk (the reference for crates/hexapod-sim).
+# Needs the .venv that scripts/test.sh creates; installs the reference solvers and MuJoCo into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
 [ -x "$PY" ] || { echo "run scripts/test.sh first: it creates .venv" >&2; exit 2; }
 "$PY" -m pip install --quiet --disable-pip-version-check \
     "osqp==1.1.3" "proxsuite==0.8.0" "quadprog==0.1.14" "scipy>=1.11"
+# MuJoCo 4.0.1 (it pins mujoco-core 4.0.1), the newest that installed on 2026-12-13: mujoco
+# 4.1.0 requires mujoco-core 4.1.0, which pip could not find.
+"$PY" -m pip install --quiet --disable-pip-version-check "mujoco==4.0.1"
 
 echo "## $(date -u +%Y-%m-%d) on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
 for bench in "hexapod-kin kinematics" "hexapod-kin gait" "hexapod-dyn dynamics" "hexapod-dyn distribution"; do
@@ -29,3 +33,5 @@ echo "### Python: dynamics against Pinocchio's Python bindings"
 echo "### QP references on the distributor's instances"
 env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "$PY" scripts/bench_qp_reference.py \
     --instances target/qp-instances.json
+echo "### MuJoCo reference for the simulation: the paper's walk, 10 s of 1 ms steps"
+"$PY" scripts/bench_mujoco.py --json target/mujoco-reference.json

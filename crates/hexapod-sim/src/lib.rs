@@ -1,6 +1,20 @@
-//! Simulation of the hexapod and the `walk` program. The Rapier world, servo model and logs
-//! are the next steps of the workspace (see the project's issues); for now `walk` reports the
-//! robot model and its standing pose, computed by [`hexapod_kin`].
+//! Simulation of the hexapod on Rapier and the `walk` program.
+//!
+//! - [`Simulation`] (module `world`): the robot from its URDF as one reduced-coordinate
+//!   multibody (free base and 18 revolute joints), a ground ([`Terrain`]), AX-12 servos
+//!   ([`servo`]) and the [`Sensors`] read after every step.
+//! - [`rollout`]: a walk of the gait engine run natively, with the force distributor's and
+//!   the Newton-Euler cross-checks, returned as time series.
+//! - [`standing_report`]: the standing pose and its static torques, without simulation.
+
+mod config;
+pub mod rollout;
+pub mod servo;
+mod world;
+
+pub use config::{SimConfig, SimError, Terrain};
+pub use servo::{Drive, Servo, ServoModel};
+pub use world::{FootContact, Sensors, Simulation};
 
 use std::fmt::Write;
 

@@ -1,0 +1,531 @@
+//! A walk run natively: the gait engine's joint targets fed to the servos at every step, from
+//! the robot settled on the ground in its standing pose, with two cross-checks each step:
+//!
+//! - the force distributor's quasi-static prediction of the ground forces for the feet that
+//!   are down (`hexapod_dyn::ForceDistributor`), beside the measured ones;
+//! - the Newton-Euler joint torques of the measured motion with the measured foot forces (the
+//!   paper's Eq. 11, `hexapod_dyn::rnea_with_foot_forces`), beside the applied ones.
+
+use std::ops::ControlFlow;
+
+use hexapod_dyn::{
+    DistributorSettings, DynData, DynModel, ForceDistributor, ForceRequest, NV, Tangent,
+    leg_jacobians, rnea_with_foot_forces,
+};
+use hexapod_kin::{
+    BodyPose, GaitParams, GaitPlanner, GaitSample, JointVector, LegPhase, NUM_LEGS, Robot,
+    WalkCommand,
+};
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::{Sensors, SimConfig, SimError, Simulation};
+
+/// A walk experiment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkConfig {
+    /// The simulated world.
+    pub sim: SimConfig,
+    /// The gait.
+    pub gait: GaitParams,
+    /// The command, given at the start of the walk (the planner blends it in over its ramp
+    /// time). `None`: straight ahead at the largest speed the step length allows.
+    pub command: Option<WalkCommand>,
+    /// Walking time (s, >= 0).
+    pub duration: f64,
+    /// Standing time before the walk (s, >= 0), for the robot to settle on its feet.
+    pub settle_time: f64,
+    /// Add the Newton-Euler torques of the planned motion, with the distributor's forces, to
+    /// the servos' duty (computed-torque feed-forward).
+    pub feedforward: bool,
+    /// Run the distributor and Newton-Euler cross-checks every step.
+    pub cross_checks: bool,
+}
+
+impl WalkConfig {
+    /// The paper's experiment: tripod, step length 40 mm, step height 30 mm, step time 2 s, 41
+    /// samples, `Paper` support, straight ahead at the largest speed, 10 s on level ground,
+    /// after 0.5 s of settling; cross-checks and feed-forward on (without it the servos'
+    /// compliance lets the body sag 2 mm and the swing feet scuff: 76 % of the distance
+    /// instead of 81 %).
+    pub fn paper() -> Self {
+        Self {
+            sim: SimConfig::default(),
+            gait: GaitParams::paper(),
+            command: None,
+            duration: 10.0,
+            settle_time: 0.5,
+            feedforward: true,
+            cross_checks: true,
+        }
+    }
+}
+
+impl Default for WalkConfig {
+    /// [`WalkConfig::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+/// One step of a walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkSample {
+    /// What the sensors read at the end of the step (time from the start of the walk).
+    pub sensors: Sensors,
+    /// The joint targets of the step (rad).
+    pub target: JointVector,
+    /// The feed-forward torques added to the duty (N.m; zero without feed-forward).
+    pub feedforward: JointVector,
+    /// Which legs the gait has in stance.
+    pub stance: [bool; NUM_LEGS],
+    /// Gait cycle phase in `[0, 1)`.
+    pub cycle_phase: f64,
+    /// The planned body position (m, world frame; the planner's ground is the simulation's
+    /// start height, so compare x and y).
+    pub planned_position: Vector3<f64>,
+    /// The distributor's prediction of the ground force on each foot (N, world frame) for
+    /// the feet in contact at the start of the step, quasi-static; `None` without
+    /// cross-checks or when the distributor finds no forces (fewer than three feet down, the
+    /// centre of mass outside their polygon...).
+    pub predicted_forces: Option<[Vector3<f64>; NUM_LEGS]>,
+    /// The Newton-Euler joint torques (N.m) of the step's motion with the measured foot
+    /// forces: `rnea(q, v, (v' - v) / dt) - J^T F` at the start state `(q, v)`; `None`
+    /// without cross-checks.
+    pub newton_euler_torque: Option<JointVector>,
+}
+
+/// A whole walk.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkSeries {
+    /// The configuration it ran.
+    pub config: WalkConfig,
+    /// The command it walked (the resolved [`WalkConfig::command`]).
+    pub command: WalkCommand,
+    /// The robot's weight (N).
+    pub weight: f64,
+    /// The sensors at the end of the settling, where the walk starts.
+    pub start: Sensors,
+    /// One sample per step of the walk.
+    pub samples: Vec<WalkSample>,
+    /// Whether the caller stopped the walk before its end.
+    pub interrupted: bool,
+}
+
+/// What a rollout tells its observer after each step.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress<'a> {
+    /// The step just done.
+    pub sample: &'a WalkSample,
+    /// Steps done and steps in all.
+    pub step: usize,
+    /// See `step`.
+    pub steps: usize,
+}
+
+/// The simulation state in the dynamic model's layout: configuration and velocity.
+fn model_state(s: &Sensors) -> (hexapod_dyn::Configuration, Tangent) {
+    let q = DynModel::configuration(&s.base_position, &s.base_orientation, &s.q);
+    let to_base = s.base_orientation.inverse();
+    let mut v = Tangent::zeros();
+    v.fixed_rows_mut::<3>(0)
+        .copy_from(&(to_base * s.base_linear_velocity));
+    v.fixed_rows_mut::<3>(3)
+        .copy_from(&(to_base * s.base_angular_velocity));
+    v.fixed_rows_mut::<18>(6).copy_from(&s.dq);
+    (q, v)
+}
+
+/// The two cross-checks and the feed-forward, with their workspaces allocated once.
+struct Checks {
+    model: DynModel,
+    data: DynData,
+    distributor: ForceDistributor,
+    friction: f64,
+}
+
+impl Checks {
+    fn new(robot: &Robot, config: &SimConfig) -> Result<Self, SimError> {
+        let model = DynModel::new(robot).with_gravity(Vector3::new(0.0, 0.0, -config.gravity));
+        let data = DynData::new(&model);
+        let distributor = ForceDistributor::new(DistributorSettings::default())
+            .map_err(|e| SimError::Geometry(format!("force distributor: {e}")))?;
+        Ok(Self {
+            model,
+            data,
+            distributor,
+            friction: config.friction,
+        })
+    }
+
+    /// The distributor's quasi-static forces for the feet `stance` at the state `s`.
+    fn predict(
+        &mut self,
+        s: &Sensors,
+        stance: [bool; NUM_LEGS],
+    ) -> Option<[Vector3<f64>; NUM_LEGS]> {
+        let pose = BodyPose {
+            position: s.base_position,
+            rotation: s.base_orientation,
+        };
+        let robot = self.model.robot();
+        let request = ForceRequest::quasi_static(
+            stance,
+            s.feet.map(|f| f.position),
+            leg_jacobians(robot, &s.q, &pose),
+            s.com,
+            robot.total_mass(),
+            self.friction.max(1e-3),
+        );
+        match self.distributor.solve(&request) {
+            Ok(solution) if solution.is_solved() => Some(solution.forces),
+            _ => None,
+        }
+    }
+
+    /// Newton-Euler joint torques of the step from `before` to `after` (the start state and
+    /// the end velocity), with the measured foot forces of `after`.
+    fn newton_euler(&mut self, before: &Sensors, after: &Sensors, dt: f64) -> Option<JointVector> {
+        let (q, v) = model_state(before);
+        let (_, v_next) = model_state(after);
+        // Pinocchio's free-flyer acceleration is the rate of the base-frame components.
+        let a: Tangent = (v_next - v) / dt;
+        let forces = after.feet.map(|f| f.force());
+        let tau = rnea_with_foot_forces(&self.model, &mut self.data, &q, &v, &a, &forces).ok()?;
+        let mut tau = tau.fixed_rows::<18>(NV - 18).into_owned();
+        // The recursion applies each force at the foot centre; the ground applies it at the
+        // contact point. The difference is a moment on the tibia, felt by the leg's joints.
+        let pose = BodyPose {
+            position: before.base_position,
+            rotation: before.base_orientation,
+        };
+        for (leg, foot) in self.model.robot().legs().iter().zip(&after.feet) {
+            let moment = (foot.contact_point - foot.position).cross(&foot.force());
+            let i = 3 * leg.id.index();
+            let frames = leg.link_frames(&before.q.fixed_rows::<3>(i).into_owned());
+            for (k, frame) in frames.iter().take(3).enumerate() {
+                let axis = pose.rotation * (frame.rotation * leg.joints[k].axis.into_inner());
+                tau[i + k] -= axis.dot(&moment);
+            }
+        }
+        Some(tau)
+    }
+
+    /// Feed-forward torques: the Newton-Euler torques of the planned joint motion from the
+    /// measured base state, with the predicted foot forces.
+    fn feedforward(
+        &mut self,
+        s: &Sensors,
+        plan: &GaitSample,
+        forces: &[Vector3<f64>; NUM_LEGS],
+    ) -> Option<JointVector> {
+        let mut planned = *s;
+        planned.q = plan.q;
+        planned.dq = plan.dq;
+        let (q, v) = model_state(&planned);
+        let mut a = Tangent::zeros();
+        a.fixed_rows_mut::<18>(6).copy_from(&plan.ddq);
+        let tau = rnea_with_foot_forces(&self.model, &mut self.data, &q, &v, &a, forces).ok()?;
+        Some(tau.fixed_rows::<18>(NV - 18).into_owned())
+    }
+}
+
+/// Runs the walk `config` on `robot`: builds the world, settles the robot standing for
+/// `settle_time`, then walks for `duration`, calling `observe` after every step (return
+/// `ControlFlow::Break` to stop early: the series so far is returned, marked interrupted).
+/// Everything is checked before the first step.
+pub fn rollout(
+    robot: &Robot,
+    config: &WalkConfig,
+    mut observe: impl FnMut(Progress<'_>) -> ControlFlow<()>,
+) -> Result<WalkSeries, SimError> {
+    for (name, value) in [
+        ("duration", config.duration),
+        ("settle_time", config.settle_time),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(SimError::BadDuration { name, value });
+        }
+    }
+    config.sim.validate()?;
+    let planner = GaitPlanner::new(robot, config.gait)?;
+    let command = config
+        .command
+        .unwrap_or_else(|| WalkCommand::forward(planner.max_forward_speed()));
+    planner.check_command(&command)?;
+    let mut sim = Simulation::new(robot, config.sim)?;
+    let mut checks = if config.cross_checks || config.feedforward {
+        Some(Checks::new(robot, &config.sim)?)
+    } else {
+        None
+    };
+
+    let mut state = planner.standing();
+    let mut plan = GaitSample::default();
+    planner.evaluate(&state, &mut plan)?;
+    sim.hold(&plan.q, config.settle_time)?;
+    let start = *sim.sensors();
+    let settle_steps = sim.steps();
+    planner.set_command(&mut state, command)?;
+
+    let dt = config.sim.time_step;
+    let steps = (config.duration / dt).round() as usize;
+    let mut samples = Vec::with_capacity(steps);
+    let mut interrupted = false;
+    for step in 1..=steps {
+        let lag = step as f64 * dt - state.time();
+        planner.advance(&mut state, lag)?;
+        planner.evaluate(&state, &mut plan)?;
+        let before = *sim.sensors();
+        let contacts = before.contacts();
+        let predicted = match &mut checks {
+            Some(checks) if config.cross_checks || config.feedforward => {
+                checks.predict(&before, contacts)
+            }
+            _ => None,
+        };
+        let feedforward = match (&mut checks, &predicted) {
+            (Some(checks), Some(forces)) if config.feedforward => checks
+                .feedforward(&before, &plan, forces)
+                .unwrap_or_else(JointVector::zeros),
+            _ => JointVector::zeros(),
+        };
+        let after = *sim.step(&plan.q, config.feedforward.then_some(&feedforward))?;
+        let newton_euler_torque = match &mut checks {
+            Some(checks) if config.cross_checks => checks.newton_euler(&before, &after, dt),
+            _ => None,
+        };
+        let mut sensors = after;
+        sensors.time = (sim.steps() - settle_steps) as f64 * dt;
+        samples.push(WalkSample {
+            sensors,
+            target: plan.q,
+            feedforward,
+            stance: plan.phases.map(|p| p == LegPhase::Stance),
+            cycle_phase: plan.cycle_phase,
+            planned_position: plan.body_pose.position,
+            predicted_forces: predicted.filter(|_| config.cross_checks),
+            newton_euler_torque,
+        });
+        let progress = Progress {
+            sample: samples.last().expect("a sample was just pushed"),
+            step,
+            steps,
+        };
+        if observe(progress).is_break() {
+            interrupted = true;
+            break;
+        }
+    }
+    Ok(WalkSeries {
+        config: *config,
+        command,
+        weight: robot.total_mass() * config.sim.gravity,
+        start,
+        samples,
+        interrupted,
+    })
+}
+
+/// Runs many walks on the available cores (one thread per core, each taking the next walk
+/// in turn): results in the order of `configs`.
+pub fn rollout_batch(robot: &Robot, configs: &[WalkConfig]) -> Vec<Result<WalkSeries, SimError>> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(configs.len().max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut results: Vec<Option<Result<WalkSeries, SimError>>> =
+        (0..configs.len()).map(|_| None).collect();
+    let slots = std::sync::Mutex::new(&mut results);
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(config) = configs.get(i) else { break };
+                    let result = rollout(robot, config, |_| ControlFlow::Continue(()));
+                    slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(result);
+                }
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(|r| r.expect("every walk was run"))
+        .collect()
+}
+
+/// The rotation of the base relative to its start, as roll, pitch and yaw (rad).
+pub fn base_rpy(s: &Sensors) -> (f64, f64, f64) {
+    let q: UnitQuaternion<f64> = s.base_orientation;
+    q.euler_angles()
+}
+
+/// The figures of merit of a walk: what the paper reports and what the cross-checks give.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkSummary {
+    /// Steps summarized.
+    pub steps: usize,
+    /// Walked time (s).
+    pub duration: f64,
+    /// Distance the base moved in the ground plane (m), and the planner's distance for the
+    /// same time.
+    pub distance: f64,
+    /// See `distance` (m).
+    pub planned_distance: f64,
+    /// The robot's weight (N).
+    pub weight: f64,
+    /// Fraction of the steps where the feet on the ground are exactly the legs the gait has
+    /// in stance (the rest are load transfers, with lifting or landing feet still loaded).
+    pub matched_fraction: f64,
+    /// Mean, over the matched steps, of the sum of the stance legs' normal forces over the
+    /// weight.
+    pub stance_sum_ratio: f64,
+    /// Fraction of the matched steps where that sum is within 5 % of the weight.
+    pub stance_sum_within_5_percent: f64,
+    /// Mean normal force (N) on the legs the gait has in swing, per step, over all steps.
+    pub swing_force: f64,
+    /// Each leg's mean normal force (N) while the gait has it in stance.
+    pub stance_normal_force: [f64; NUM_LEGS],
+    /// The largest `|torque|` (N.m) of each joint, leg-major.
+    pub peak_torque: JointVector,
+    /// Mean horizontal speed (m/s) of the feet in contact: slip.
+    pub slip_speed: f64,
+    /// Range of the base height (m): lowest and highest.
+    pub height_range: (f64, f64),
+    /// Ranges (rad) of the base roll and pitch: lowest and highest.
+    pub roll_range: (f64, f64),
+    /// See `roll_range`.
+    pub pitch_range: (f64, f64),
+    /// RMS difference (N) between the distributor's and the measured normal forces of the
+    /// stance feet, over the matched steps with a prediction (three feet down for a tripod:
+    /// statically determinate), and the number of those steps.
+    pub distributor_normal_rms: f64,
+    /// See `distributor_normal_rms`.
+    pub distributor_steps: usize,
+    /// RMS (N) of the measured normal forces over the same feet and steps, for scale.
+    pub measured_normal_rms: f64,
+    /// RMS difference (N.m) between the Newton-Euler and the applied joint torques, and the
+    /// RMS of the applied torques, over the steps with the check.
+    pub newton_euler_rms: f64,
+    /// See `newton_euler_rms`.
+    pub applied_torque_rms: f64,
+}
+
+impl WalkSeries {
+    /// The figures of merit of this walk.
+    pub fn summary(&self) -> WalkSummary {
+        let n = self.samples.len().max(1) as f64;
+        let end = self.samples.last().map_or(&self.start, |s| &s.sensors);
+        let planned_end = self
+            .samples
+            .last()
+            .map_or(Vector3::zeros(), |s| s.planned_position);
+        let weight = self.weight;
+        let mut stance_sum = 0.0;
+        let mut within = 0usize;
+        let mut matched = 0usize;
+        let mut swing = 0.0;
+        let mut leg_sum = [0.0; NUM_LEGS];
+        let mut leg_count = [0usize; NUM_LEGS];
+        let mut peak = JointVector::zeros();
+        let (mut slip, mut slip_count) = (0.0, 0usize);
+        let mut height = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut roll = height;
+        let mut pitch = height;
+        let (mut dist_sq, mut meas_sq, mut dist_n, mut dist_steps) = (0.0, 0.0, 0usize, 0usize);
+        let (mut ne_sq, mut tau_sq, mut ne_n) = (0.0, 0.0, 0usize);
+        let widen = |r: &mut (f64, f64), x: f64| *r = (r.0.min(x), r.1.max(x));
+        for s in &self.samples {
+            let sensors = &s.sensors;
+            let mut sum = 0.0;
+            for (i, foot) in sensors.feet.iter().enumerate() {
+                let fz = foot.normal_force.norm();
+                if s.stance[i] {
+                    sum += fz;
+                    leg_sum[i] += fz;
+                    leg_count[i] += 1;
+                } else {
+                    swing += fz;
+                }
+                if foot.in_contact {
+                    slip += (self.foot_velocity(s, i)).xy().norm();
+                    slip_count += 1;
+                }
+            }
+            let is_matched = sensors.contacts() == s.stance;
+            if is_matched {
+                matched += 1;
+                stance_sum += sum / weight;
+                if (sum / weight - 1.0).abs() <= 0.05 {
+                    within += 1;
+                }
+            }
+            for j in 0..peak.len() {
+                peak[j] = peak[j].max(sensors.torque[j].abs());
+            }
+            let (r, p, _) = base_rpy(sensors);
+            widen(&mut height, sensors.base_position.z);
+            widen(&mut roll, r);
+            widen(&mut pitch, p);
+            if let (true, Some(predicted)) = (is_matched, &s.predicted_forces) {
+                dist_steps += 1;
+                for (i, foot) in sensors.feet.iter().enumerate() {
+                    if foot.in_contact {
+                        dist_sq += (predicted[i].z - foot.normal_force.z).powi(2);
+                        meas_sq += foot.normal_force.z.powi(2);
+                        dist_n += 1;
+                    }
+                }
+            }
+            if let Some(ne) = &s.newton_euler_torque {
+                ne_sq += (ne - sensors.torque).norm_squared();
+                tau_sq += sensors.torque.norm_squared();
+                ne_n += ne.len();
+            }
+        }
+        let rms = |sq: f64, n: usize| {
+            if n > 0 {
+                (sq / n as f64).sqrt()
+            } else {
+                f64::NAN
+            }
+        };
+        WalkSummary {
+            steps: self.samples.len(),
+            duration: end.time,
+            distance: (end.base_position - self.start.base_position).xy().norm(),
+            planned_distance: planned_end.xy().norm(),
+            weight,
+            matched_fraction: matched as f64 / n,
+            stance_sum_ratio: stance_sum / matched.max(1) as f64,
+            stance_sum_within_5_percent: within as f64 / matched.max(1) as f64,
+            swing_force: swing / n,
+            stance_normal_force: std::array::from_fn(|i| leg_sum[i] / leg_count[i].max(1) as f64),
+            peak_torque: peak,
+            slip_speed: if slip_count > 0 {
+                slip / slip_count as f64
+            } else {
+                0.0
+            },
+            height_range: height,
+            roll_range: roll,
+            pitch_range: pitch,
+            distributor_normal_rms: rms(dist_sq, dist_n),
+            distributor_steps: dist_steps,
+            measured_normal_rms: rms(meas_sq, dist_n),
+            newton_euler_rms: rms(ne_sq, ne_n),
+            applied_torque_rms: rms(tau_sq, ne_n),
+        }
+    }
+
+    /// World velocity (m/s) of foot `i` over the step of `sample`, by finite difference.
+    fn foot_velocity(&self, sample: &WalkSample, i: usize) -> Vector3<f64> {
+        let dt = self.config.sim.time_step;
+        let index = ((sample.sensors.time / dt).round() as usize).saturating_sub(1);
+        let previous = match index.checked_sub(1) {
+            Some(k) => &self.samples[k].sensors,
+            None => &self.start,
+        };
+        (sample.sensors.feet[i].position - previous.feet[i].position) / dt
+    }
+}

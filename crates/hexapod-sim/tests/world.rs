@@ -1,0 +1,164 @@
+//! The Rapier world against the kinematics and statics it is built from, its terrains and its
+//! errors.
+
+use std::ops::ControlFlow;
+
+use hexapod_kin::{JointVector, LegId, NUM_JOINTS, Robot};
+use hexapod_sim::rollout::{WalkConfig, rollout};
+use hexapod_sim::{SimConfig, SimError, Simulation, Terrain};
+use nalgebra::{Isometry3, Vector3};
+
+/// Link poses of the multibody equal the kinematics at the simulated joint angles: zero
+/// joint drift, whatever the motion.
+#[test]
+fn links_follow_the_kinematics_exactly() {
+    let robot = Robot::phantomx();
+    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
+    let stand = robot.standing_pose();
+    let mut worst: f64 = 0.0;
+    for k in 0..400 {
+        // Swing the joints around the standing pose.
+        let t = k as f64 * 1e-3;
+        let targets = JointVector::from_fn(|j, _| stand[j] + 0.3 * (7.0 * t + j as f64).sin());
+        let s = *sim.step(&targets, None).unwrap();
+        let base = Isometry3::from_parts(s.base_position.into(), s.base_orientation);
+        for leg in LegId::ALL {
+            let q = s.q.fixed_rows::<3>(3 * leg.index()).into_owned();
+            let frames = robot.leg(leg).link_frames(&q);
+            for (k, frame) in frames.iter().take(3).enumerate() {
+                let error = (sim.link_pose(leg, k).translation.vector
+                    - (base * frame).translation.vector)
+                    .norm();
+                worst = worst.max(error);
+            }
+        }
+    }
+    assert!(worst < 1e-9, "{worst}");
+}
+
+#[test]
+fn on_a_slope_friction_holds_the_robot_uphill() {
+    let robot = Robot::phantomx();
+    let angle: f64 = 0.15;
+    let config = SimConfig {
+        terrain: Terrain::Slope { angle },
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::new(&robot, config).unwrap();
+    let s = *sim.hold(&robot.standing_pose(), 1.5).unwrap();
+    let weight = robot.total_mass() * config.gravity;
+    let total: Vector3<f64> = s.feet.iter().map(|f| f.force()).sum();
+    // The ground holds the weight: straight up in all, normal and friction parts split by
+    // the slope.
+    assert!(
+        (total - Vector3::new(0.0, 0.0, weight)).norm() < 0.01 * weight,
+        "{total}"
+    );
+    let normal: Vector3<f64> = s.feet.iter().map(|f| f.normal_force).sum();
+    let friction: Vector3<f64> = s.feet.iter().map(|f| f.friction_force).sum();
+    assert!((normal.norm() - weight * angle.cos()).abs() < 0.01 * weight);
+    assert!((friction.norm() - weight * angle.sin()).abs() < 0.01 * weight);
+    // Uphill is +x.
+    assert!(friction.x > 0.0, "{friction}");
+}
+
+#[test]
+fn rough_terrain_is_walkable_and_set_by_its_seed() {
+    let robot = Robot::phantomx();
+    let walk = |seed| {
+        let config = WalkConfig {
+            duration: 2.0,
+            sim: SimConfig {
+                terrain: Terrain::Rough {
+                    amplitude: 0.005,
+                    cell: 0.05,
+                    size: 2.0,
+                    seed,
+                },
+                ..SimConfig::default()
+            },
+            ..WalkConfig::paper()
+        };
+        rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap()
+    };
+    let (a, b, c) = (walk(1), walk(1), walk(2));
+    assert_eq!(a.samples, b.samples);
+    assert_ne!(a.samples, c.samples);
+    let s = a.summary();
+    assert!(s.distance > 0.5 * s.planned_distance, "{s:?}");
+}
+
+#[test]
+fn a_divergence_is_reported_with_its_step_and_time() {
+    // Frictionless steep slope, strong gravity: the robot slides away ever faster.
+    let robot = Robot::phantomx();
+    let config = SimConfig {
+        terrain: Terrain::Slope { angle: 0.5 },
+        friction: 0.0,
+        gravity: 100.0,
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::new(&robot, config).unwrap();
+    let error = sim.hold(&robot.standing_pose(), 5.0).unwrap_err();
+    let SimError::Diverged { step, time, reason } = &error else {
+        panic!("{error}");
+    };
+    assert!(*step > 0 && *time > 0.0, "{error}");
+    assert!(reason.contains("m/s"), "{error}");
+    assert!(error.to_string().starts_with("simulation diverged at step"));
+}
+
+#[test]
+fn bad_inputs_are_typed_errors() {
+    let robot = Robot::phantomx();
+    let bad = SimConfig {
+        time_step: -1.0,
+        ..SimConfig::default()
+    };
+    assert!(matches!(
+        Simulation::new(&robot, bad),
+        Err(SimError::OutOfRange {
+            name: "time_step",
+            ..
+        })
+    ));
+    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
+    let mut targets = robot.standing_pose();
+    targets[4] = f64::NAN;
+    let error = sim.step(&targets, None).unwrap_err();
+    assert!(
+        matches!(error, SimError::BadJointInput { joint: 4, .. }),
+        "{error}"
+    );
+    targets[4] = 10.0;
+    assert!(sim.step(&targets, None).is_err());
+    let ff = JointVector::from_element(f64::INFINITY);
+    assert!(sim.step(&robot.standing_pose(), Some(&ff)).is_err());
+    assert!(sim.hold(&robot.standing_pose(), f64::NAN).is_err());
+    assert_eq!(sim.steps(), 0, "nothing was stepped");
+    let walk = WalkConfig {
+        duration: -1.0,
+        ..WalkConfig::paper()
+    };
+    let error = rollout(&robot, &walk, |_| ControlFlow::Continue(())).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "duration = -1 s is not allowed (finite and >= 0)"
+    );
+    assert_eq!(NUM_JOINTS, 18);
+}
+
+#[test]
+fn an_observer_can_stop_a_walk() {
+    let robot = Robot::phantomx();
+    let series = rollout(&robot, &WalkConfig::paper(), |p| {
+        if p.step == 100 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+    .unwrap();
+    assert!(series.interrupted);
+    assert_eq!(series.samples.len(), 100);
+}
