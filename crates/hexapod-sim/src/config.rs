@@ -42,7 +42,7 @@ pub struct SimConfig {
     /// Restitution of foot and ground (in `[0, 1]`). Default 0.
     pub restitution: f64,
     /// Projected Gauss-Seidel iterations of the contact solver per step (in `[1, 50]`).
-    /// Default 4: fewer let the standing robot creep and shift its weight (BENCHMARKS.md).
+    /// Default 2: one lets the contact forces alternate from step to step (BENCHMARKS.md).
     pub solver_iterations: usize,
     /// The ground.
     pub terrain: Terrain,
@@ -57,7 +57,7 @@ impl Default for SimConfig {
             gravity: hexapod_dyn::GRAVITY,
             friction: 0.8,
             restitution: 0.0,
-            solver_iterations: 4,
+            solver_iterations: 2,
             terrain: Terrain::Flat,
             servo: ServoModel::default(),
         }

@@ -384,7 +384,8 @@ pub struct WalkSummary {
     pub stance_sum_within_5_percent: f64,
     /// Mean normal force (N) on the legs the gait has in swing, per step, over all steps.
     pub swing_force: f64,
-    /// Each leg's mean normal force (N) while the gait has it in stance.
+    /// Each leg's mean normal force (N) while the gait has it in stance, over the matched
+    /// steps.
     pub stance_normal_force: [f64; NUM_LEGS],
     /// The largest `|torque|` (N.m) of each joint, leg-major.
     pub peak_torque: JointVector,
@@ -437,13 +438,16 @@ impl WalkSeries {
         let widen = |r: &mut (f64, f64), x: f64| *r = (r.0.min(x), r.1.max(x));
         for s in &self.samples {
             let sensors = &s.sensors;
+            let is_matched = sensors.contacts() == s.stance;
             let mut sum = 0.0;
             for (i, foot) in sensors.feet.iter().enumerate() {
                 let fz = foot.normal_force.norm();
                 if s.stance[i] {
                     sum += fz;
-                    leg_sum[i] += fz;
-                    leg_count[i] += 1;
+                    if is_matched {
+                        leg_sum[i] += fz;
+                        leg_count[i] += 1;
+                    }
                 } else {
                     swing += fz;
                 }
@@ -452,7 +456,6 @@ impl WalkSeries {
                     slip_count += 1;
                 }
             }
-            let is_matched = sensors.contacts() == s.stance;
             if is_matched {
                 matched += 1;
                 stance_sum += sum / weight;
@@ -527,5 +530,82 @@ impl WalkSeries {
             None => &self.start,
         };
         (sample.sensors.feet[i].position - previous.feet[i].position) / dt
+    }
+}
+
+impl WalkSummary {
+    /// A plain-text table of this summary, for people: the paper's figures of merit beside
+    /// what they are compared with.
+    pub fn table(&self) -> String {
+        use std::fmt::Write;
+        let mut out = String::new();
+        let w = &mut out;
+        let deg = f64::to_degrees;
+        // Writing to a String cannot fail.
+        let _ = writeln!(w, "walk of {:.2} s ({} steps):", self.duration, self.steps);
+        let _ = writeln!(
+            w,
+            "  distance                 {:.4} m of {:.4} m planned ({:.0} %)",
+            self.distance,
+            self.planned_distance,
+            100.0 * self.distance / self.planned_distance.max(1e-12)
+        );
+        let _ = writeln!(
+            w,
+            "  one tripod down          {:.0} % of the steps; its normal forces sum to {:.3} x the weight ({:.2} N), within 5 % on {:.0} % of them",
+            100.0 * self.matched_fraction,
+            self.stance_sum_ratio,
+            self.weight,
+            100.0 * self.stance_sum_within_5_percent
+        );
+        let _ = writeln!(
+            w,
+            "  swing feet               {:.2} N on average (load transfers at lift-off and touch-down)",
+            self.swing_force
+        );
+        let _ = write!(w, "  stance normal force (N)  ");
+        for (leg, f) in hexapod_kin::LegId::ALL.iter().zip(self.stance_normal_force) {
+            let _ = write!(w, "  {}: {f:.2}", leg.number());
+        }
+        let _ = writeln!(w, "  (mean while one tripod is down)");
+        let _ = write!(w, "  peak |torque| (N.m)      coxa/femur/tibia:");
+        for leg in hexapod_kin::LegId::ALL {
+            let i = 3 * leg.index();
+            let _ = write!(
+                w,
+                "  {}: {:.2}/{:.2}/{:.2}",
+                leg.number(),
+                self.peak_torque[i],
+                self.peak_torque[i + 1],
+                self.peak_torque[i + 2]
+            );
+        }
+        let _ = writeln!(w, "  (AX-12 stall torque 1.50)");
+        let _ = writeln!(
+            w,
+            "  foot slip                {:.2} mm/s mean horizontal speed of the feet down",
+            1e3 * self.slip_speed
+        );
+        let _ = writeln!(
+            w,
+            "  body height              {:.4} .. {:.4} m; roll {:.2} .. {:.2} deg; pitch {:.2} .. {:.2} deg",
+            self.height_range.0,
+            self.height_range.1,
+            deg(self.roll_range.0),
+            deg(self.roll_range.1),
+            deg(self.pitch_range.0),
+            deg(self.pitch_range.1)
+        );
+        let _ = writeln!(
+            w,
+            "  distributor - measured   {:.3} N RMS on the tripod's normal forces (RMS of the forces {:.2} N, {} steps)",
+            self.distributor_normal_rms, self.measured_normal_rms, self.distributor_steps
+        );
+        let _ = writeln!(
+            w,
+            "  Newton-Euler - applied   {:.4} N.m RMS (RMS of the applied torques {:.3} N.m)",
+            self.newton_euler_rms, self.applied_torque_rms
+        );
+        out
     }
 }

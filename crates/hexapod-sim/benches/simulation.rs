@@ -1,0 +1,51 @@
+//! Steps per second of the simulation on the paper's walk (10 s of 1 ms steps), alone and
+//! with the sensors' cross-checks, and one step of the standing robot. MuJoCo's time for the
+//! same walk comes from `scripts/bench_mujoco.py`, in the same sitting (`scripts/bench.sh`).
+
+use std::hint::black_box;
+use std::ops::ControlFlow;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use hexapod_kin::Robot;
+use hexapod_sim::rollout::{WalkConfig, rollout};
+use hexapod_sim::{SimConfig, Simulation};
+
+fn walks(c: &mut Criterion) {
+    let robot = Robot::phantomx();
+    let mut group = c.benchmark_group("paper_walk_10s");
+    group.sample_size(10);
+    let variants = [
+        ("sim_alone", false, false),
+        ("with_cross_checks", true, false),
+        ("with_cross_checks_and_feedforward", true, true),
+    ];
+    for (name, cross_checks, feedforward) in variants {
+        let config = WalkConfig {
+            cross_checks,
+            feedforward,
+            // Time the walk, not the settling.
+            settle_time: 0.0,
+            ..WalkConfig::paper()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let series = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
+                black_box(series.samples.len())
+            })
+        });
+    }
+    group.finish();
+}
+
+fn standing_step(c: &mut Criterion) {
+    let robot = Robot::phantomx();
+    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
+    let targets = robot.standing_pose();
+    sim.hold(&targets, 0.5).unwrap();
+    c.bench_function("standing_step", |b| {
+        b.iter(|| black_box(sim.step(&targets, None).unwrap().com))
+    });
+}
+
+criterion_group!(benches, walks, standing_step);
+criterion_main!(benches);
