@@ -8,19 +8,37 @@ use std::ops::ControlFlow;
 use criterion::{Criterion, criterion_group, criterion_main};
 use hexapod_kin::Robot;
 use hexapod_sim::rollout::{WalkConfig, rollout};
-use hexapod_sim::{SimConfig, Simulation};
+use hexapod_sim::{Articulation, SimConfig, Simulation};
 
 fn walks(c: &mut Criterion) {
     let robot = Robot::phantomx();
     let mut group = c.benchmark_group("paper_walk_10s");
     group.sample_size(10);
+    let legs = SimConfig {
+        articulation: Articulation::LegMultibodies,
+        solver_iterations: 4,
+        ..SimConfig::default()
+    };
     let variants = [
-        ("sim_alone", false, false),
-        ("with_cross_checks", true, false),
-        ("with_cross_checks_and_feedforward", true, true),
+        ("sim_alone", SimConfig::default(), false, false),
+        ("with_cross_checks", SimConfig::default(), true, false),
+        (
+            "with_cross_checks_and_feedforward",
+            SimConfig::default(),
+            true,
+            true,
+        ),
+        ("leg_multibodies_sim_alone", legs, false, false),
+        (
+            "leg_multibodies_with_cross_checks_and_feedforward",
+            legs,
+            true,
+            true,
+        ),
     ];
-    for (name, cross_checks, feedforward) in variants {
+    for (name, sim, cross_checks, feedforward) in variants {
         let config = WalkConfig {
+            sim,
             cross_checks,
             feedforward,
             // Time the walk, not the settling.

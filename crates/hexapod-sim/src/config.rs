@@ -30,6 +30,20 @@ pub enum Terrain {
     },
 }
 
+/// How the robot's joints are simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Articulation {
+    /// The whole robot as one reduced-coordinate multibody (free base and 18 revolute
+    /// joints): exact joints, all servos integrated implicitly.
+    #[default]
+    Multibody,
+    /// Each leg a reduced-coordinate multibody (coxa, femur, tibia; femur and tibia joints
+    /// exact, servos implicit) fixed to the body by an impulse revolute joint at the hip, which
+    /// the contact solver holds together and whose servo is applied explicitly. Faster: six
+    /// 8-dof mass matrices instead of one of 24 dofs (BENCHMARKS.md).
+    LegMultibodies,
+}
+
 /// Settings of the simulated world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
@@ -48,6 +62,8 @@ pub struct SimConfig {
     pub terrain: Terrain,
     /// The servo model of every joint.
     pub servo: ServoModel,
+    /// How the joints are simulated.
+    pub articulation: Articulation,
 }
 
 impl Default for SimConfig {
@@ -60,6 +76,7 @@ impl Default for SimConfig {
             solver_iterations: 2,
             terrain: Terrain::Flat,
             servo: ServoModel::default(),
+            articulation: Articulation::default(),
         }
     }
 }

@@ -12,7 +12,7 @@ pub mod rollout;
 pub mod servo;
 mod world;
 
-pub use config::{SimConfig, SimError, Terrain};
+pub use config::{Articulation, SimConfig, SimError, Terrain};
 pub use servo::{Drive, Servo, ServoModel};
 pub use world::{FootContact, Sensors, Simulation};
 

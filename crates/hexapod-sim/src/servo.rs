@@ -95,6 +95,12 @@ pub enum Drive {
         /// Torque (N.m), `±tau_stall`.
         torque: f64,
     },
+    /// The whole law evaluated at the start of the step and applied as a constant torque,
+    /// damping included: for a joint outside a multibody (an impulse hip).
+    Explicit {
+        /// Torque (N.m).
+        torque: f64,
+    },
 }
 
 impl Servo {
@@ -114,6 +120,15 @@ impl Servo {
         }
     }
 
+    /// The explicit drive from angle `q` (rad) and rate `rate` (rad/s) towards `target`
+    /// (rad) with feed-forward `feedforward` (N.m): `tau_stall u - D w`.
+    pub fn explicit(&self, q: f64, rate: f64, target: f64, feedforward: f64) -> Drive {
+        let duty = (self.stiffness * (target - q) + feedforward) / self.stall_torque;
+        Drive::Explicit {
+            torque: self.stall_torque * duty.clamp(-1.0, 1.0) - self.damping * rate,
+        }
+    }
+
     /// The torque (N.m) the joint received over a step of `dt` s that started at angle `q`
     /// (rad) under `drive` and ended at joint rate `rate` (rad/s): the implicit update
     /// evaluates the spring and damper at the end-of-step rate.
@@ -123,6 +138,7 @@ impl Servo {
                 stiffness * (rest - q) - (stiffness * dt + self.damping) * rate
             }
             Drive::Constant { torque } => torque - self.damping * rate,
+            Drive::Explicit { torque } => torque,
         }
     }
 }
@@ -185,5 +201,15 @@ mod tests {
         // The spring at its rest angle and still gives nothing.
         let spring = s.drive(0.3, 0.3, 0.0);
         assert_eq!(s.applied_torque(spring, 0.3, 0.0, 1e-3), 0.0);
+        // The explicit law is the same line.
+        let slope = ServoModel::default().compliance_slope;
+        assert_eq!(
+            s.explicit(0.0, 6.178, 2.0 * slope, 0.0),
+            Drive::Explicit { torque: 0.0 }
+        );
+        let Drive::Explicit { torque } = s.explicit(0.0, 1.0, 0.5 * slope, 0.0) else {
+            unreachable!()
+        };
+        assert!((torque - (0.75 - s.damping)).abs() < 1e-12);
     }
 }

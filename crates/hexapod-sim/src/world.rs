@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 use rapier3d_f64::parry::utils::Array2;
 use rapier3d_f64::prelude::*;
 
-use crate::config::{SimConfig, SimError, Terrain};
+use crate::config::{Articulation, SimConfig, SimError, Terrain};
 use crate::servo::{Drive, Servo};
 
 /// Collision group of the ground.
@@ -105,6 +105,48 @@ impl Sensors {
     }
 }
 
+/// Where a joint lives in the Rapier world.
+#[derive(Debug, Clone, Copy)]
+enum JointKind {
+    /// A multibody joint: its multibody, link id and index in the generalized velocity.
+    Reduced {
+        multibody: MultibodyIndex,
+        link: usize,
+        dof: usize,
+    },
+    /// An impulse joint between two rigid bodies.
+    Impulse,
+}
+
+/// One revolute joint of the robot in the Rapier world.
+#[derive(Debug, Clone, Copy)]
+struct SimJoint {
+    kind: JointKind,
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+    /// The joint frame in the parent (x along the axis) and in the child.
+    frame1: Pose,
+    frame2: Pose,
+    /// The axis in the child link frame.
+    axis: Vector,
+}
+
+impl SimJoint {
+    /// Angle (rad) and rate (rad/s) of an impulse joint, from its bodies' poses and
+    /// velocities: the turn about x between its two frames.
+    fn impulse_state(&self, bodies: &RigidBodySet) -> (f64, f64) {
+        let (parent, child) = (&bodies[self.parent], &bodies[self.child]);
+        let relative = (*parent.position() * self.frame1).rotation.inverse()
+            * (*child.position() * self.frame2).rotation;
+        let angle = 2.0 * relative.x.atan2(relative.w);
+        let axis = *child.rotation() * self.axis;
+        (
+            (angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI,
+            axis.dot(child.angvel() - parent.angvel()),
+        )
+    }
+}
+
 /// The simulated robot and its world: built once from a [`Robot`] and a [`SimConfig`],
 /// stepped with joint targets, read through [`Simulation::sensors`].
 pub struct Simulation {
@@ -114,13 +156,8 @@ pub struct Simulation {
     base: RigidBodyHandle,
     /// Coxa, femur and tibia bodies of each leg.
     links: [[RigidBodyHandle; 3]; NUM_LEGS],
-    /// Each joint's link id in the multibody (leg-major).
-    joint_links: [usize; NUM_JOINTS],
-    /// Each joint's index in the multibody's generalized velocity (leg-major).
-    joint_dofs: [usize; NUM_JOINTS],
-    /// Each joint's axis in its child link frame.
-    joint_axes: [Vector3<f64>; NUM_JOINTS],
-    multibody: MultibodyIndex,
+    /// The joints, leg-major.
+    joints: [SimJoint; NUM_JOINTS],
     ground: ColliderHandle,
     feet: [ColliderHandle; NUM_LEGS],
     servos: [Servo; NUM_JOINTS],
@@ -366,9 +403,10 @@ impl Simulation {
 
         let servo_model = config.servo;
         let mut links = [[base; 3]; NUM_LEGS];
-        let mut joint_axes = [Vector3::z(); NUM_JOINTS];
         let mut servos = [servo_model.servo(&robot.legs()[0].joints[0].limits); NUM_JOINTS];
         let mut feet = [ground; NUM_LEGS];
+        let mut joints = Vec::with_capacity(NUM_JOINTS);
+        let mut on_impulse_joints = [false; NUM_JOINTS];
         for (leg, foot_shape) in robot.legs().iter().zip(foot_shapes) {
             let i = leg.id.index();
             let q = q0.fixed_rows::<3>(3 * i).into_owned();
@@ -384,23 +422,35 @@ impl Simulation {
                 );
                 // Rapier turns a revolute joint about the x axis of its frames: align x with
                 // the URDF axis in both, the parent's frame placed by the joint's origin.
-                let axis_frame = Pose::from_rotation(Rotation::from_rotation_arc(
-                    Vector::X,
-                    to_vec(&joint.axis),
-                ));
+                let axis = to_vec(&joint.axis);
+                let axis_frame = Pose::from_rotation(Rotation::from_rotation_arc(Vector::X, axis));
+                let frame1 = to_pose(&joint.origin) * axis_frame;
                 let generic = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-                    .local_frame1(to_pose(&joint.origin) * axis_frame)
+                    .local_frame1(frame1)
                     .local_frame2(axis_frame)
                     .contacts_enabled(false)
                     .build();
-                world
-                    .multibody_joints
-                    .insert(parent, link, generic, true)
-                    .ok_or_else(|| {
-                        SimError::Geometry(format!("joint '{}' closes a loop", joint.name))
-                    })?;
+                let on_impulse_hip = k == 0 && config.articulation == Articulation::LegMultibodies;
+                if on_impulse_hip {
+                    on_impulse_joints[3 * i + k] = true;
+                    world.impulse_joints.insert(parent, link, generic, true);
+                } else {
+                    world
+                        .multibody_joints
+                        .insert(parent, link, generic, true)
+                        .ok_or_else(|| {
+                            SimError::Geometry(format!("joint '{}' closes a loop", joint.name))
+                        })?;
+                }
+                joints.push(SimJoint {
+                    kind: JointKind::Impulse,
+                    parent,
+                    child: link,
+                    frame1,
+                    frame2: axis_frame,
+                    axis,
+                });
                 links[i][k] = link;
-                joint_axes[3 * i + k] = joint.axis.into_inner();
                 servos[3 * i + k] = servo_model.servo(&joint.limits);
                 parent = link;
             }
@@ -422,50 +472,55 @@ impl Simulation {
                 &mut world.bodies,
             );
         }
+        let mut joints: [SimJoint; NUM_JOINTS] = joints
+            .try_into()
+            .map_err(|_| SimError::Geometry("the robot does not have 18 joints".into()))?;
 
-        // Joint coordinates: the standing pose; damping and armature of the servos.
-        let link_id = |world: &PhysicsWorld, body| {
-            world
-                .multibody_joints
-                .rigid_body_link(body)
-                .copied()
-                .ok_or_else(|| SimError::Geometry("a leg link is not in the multibody".into()))
-        };
-        let root = link_id(&world, base)?;
-        let mut joint_links = [0; NUM_JOINTS];
-        for (j, body) in links.iter().flatten().enumerate() {
-            let id = link_id(&world, *body)?;
-            if id.multibody != root.multibody {
-                return Err(SimError::Geometry(
-                    "the legs are not on one multibody".into(),
-                ));
+        // Multibody joints: where they are, the standing pose, and the servos' damping and
+        // armature; the roots' free joints take the bodies' poses.
+        let mut multibodies: Vec<MultibodyIndex> = Vec::new();
+        for (j, joint) in joints.iter_mut().enumerate() {
+            if on_impulse_joints[j] {
+                continue;
             }
-            joint_links[j] = id.id;
-        }
-        let multibody = root.multibody;
-        let mb = world
-            .multibody_joints
-            .get_multibody_mut(multibody)
-            .ok_or_else(|| SimError::Geometry("no multibody".into()))?;
-        let mut joint_dofs = [0; NUM_JOINTS];
-        let mut displacement = vec![0.0; mb.ndofs()];
-        for j in 0..NUM_JOINTS {
-            let dof = mb
-                .link(joint_links[j])
-                .map(|l| l.assembly_id())
-                .ok_or_else(|| SimError::Geometry("missing multibody link".into()))?;
-            joint_dofs[j] = dof;
+            let Some(id) = world.multibody_joints.rigid_body_link(joint.child).copied() else {
+                return Err(SimError::Geometry(
+                    "a leg link is not in a multibody".into(),
+                ));
+            };
+            let mb = world
+                .multibody_joints
+                .get_multibody_mut(id.multibody)
+                .ok_or_else(|| SimError::Geometry("no multibody".into()))?;
+            let link = mb
+                .link(id.id)
+                .filter(|l| !l.is_root())
+                .ok_or_else(|| SimError::Geometry("a joint is a multibody's root".into()))?;
+            let dof = link.assembly_id();
+            joint.kind = JointKind::Reduced {
+                multibody: id.multibody,
+                link: id.id,
+                dof,
+            };
+            if !multibodies.contains(&id.multibody) {
+                multibodies.push(id.multibody);
+                mb.damping_mut().fill(0.0);
+                mb.armature_mut().fill(0.0);
+            }
+            let mut displacement = vec![0.0; mb.ndofs()];
             displacement[dof] = q0[j];
+            mb.apply_displacements(&displacement);
+            mb.damping_mut()[dof] = servos[j].damping;
+            mb.armature_mut()[dof] = servo_model.armature;
         }
-        mb.apply_displacements(&displacement);
-        mb.damping_mut().fill(0.0);
-        mb.armature_mut().fill(0.0);
-        for j in 0..NUM_JOINTS {
-            mb.damping_mut()[joint_dofs[j]] = servos[j].damping;
-            mb.armature_mut()[joint_dofs[j]] = servo_model.armature;
+        for index in &multibodies {
+            let mb = world
+                .multibody_joints
+                .get_multibody_mut(*index)
+                .ok_or_else(|| SimError::Geometry("no multibody".into()))?;
+            mb.forward_kinematics(&world.bodies, true);
+            mb.update_rigid_bodies(&mut world.bodies, true);
         }
-        mb.forward_kinematics(&world.bodies, true);
-        mb.update_rigid_bodies(&mut world.bodies, true);
 
         let mut sim = Simulation {
             robot: robot.clone(),
@@ -473,10 +528,7 @@ impl Simulation {
             world,
             base,
             links,
-            joint_links,
-            joint_dofs,
-            joint_axes,
-            multibody,
+            joints,
             ground,
             feet,
             servos,
@@ -525,6 +577,20 @@ impl Simulation {
         &self.world
     }
 
+    /// The largest gap (m) between the two sides of a joint: zero for multibody joints, the
+    /// constraint solver's error for impulse hips ([`Articulation::LegMultibodies`]).
+    pub fn joint_error(&self) -> f64 {
+        let bodies = &self.world.bodies;
+        self.joints
+            .iter()
+            .map(|j| {
+                let a = (*bodies[j.parent].position() * j.frame1).translation;
+                let b = (*bodies[j.child].position() * j.frame2).translation;
+                (a - b).length()
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
     pub fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
         let pose = self.world.bodies[self.links[leg.index()][k.min(2)]].position();
@@ -569,37 +635,37 @@ impl Simulation {
         for body in [self.base].iter().chain(self.links.iter().flatten()) {
             self.world.bodies[*body].reset_torques(false);
         }
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-            .expect("the robot's multibody exists for the simulation's lifetime");
-        for j in 0..NUM_JOINTS {
+        for (j, joint) in self.joints.iter().enumerate() {
             let ff = feedforward.map_or(0.0, |f| f[j]);
-            let drive = self.servos[j].drive(self.start_q[j], targets[j], ff);
-            self.drives[j] = drive;
-            let link = mb
-                .link_mut(self.joint_links[j])
-                .expect("joint links were found at build time");
-            match drive {
-                Drive::Spring { stiffness, rest } => {
-                    link.joint.set_spring(REVOLUTE_AXIS, stiffness, rest);
-                }
-                Drive::Constant { torque } => {
-                    link.joint.set_spring(REVOLUTE_AXIS, 0.0, 0.0);
-                    // A torque pair about the joint axis: exactly the generalized force
-                    // `torque` on this joint and nothing on any other.
-                    let (leg, k) = (j / 3, j % 3);
-                    let child = self.links[leg][k];
-                    let parent = if k == 0 {
-                        self.base
-                    } else {
-                        self.links[leg][k - 1]
+            let servo = &self.servos[j];
+            let (q, target) = (self.start_q[j], targets[j]);
+            let drive = match joint.kind {
+                JointKind::Reduced {
+                    multibody, link, ..
+                } => {
+                    let drive = servo.drive(q, target, ff);
+                    let (stiffness, rest) = match drive {
+                        Drive::Spring { stiffness, rest } => (stiffness, rest),
+                        _ => (0.0, 0.0),
                     };
-                    let axis = *self.world.bodies[child].rotation() * to_vec(&self.joint_axes[j]);
-                    self.world.bodies[child].add_torque(axis * torque, false);
-                    self.world.bodies[parent].add_torque(-axis * torque, false);
+                    self.world
+                        .multibody_joints
+                        .get_multibody_mut(multibody)
+                        .and_then(|mb| mb.link_mut(link))
+                        .expect("the robot's multibodies live as long as the simulation")
+                        .joint
+                        .set_spring(REVOLUTE_AXIS, stiffness, rest);
+                    drive
                 }
+                JointKind::Impulse => servo.explicit(q, self.start_dq[j], target, ff),
+            };
+            self.drives[j] = drive;
+            if let Drive::Constant { torque } | Drive::Explicit { torque } = drive {
+                // A torque pair about the joint axis: exactly the generalized force `torque`
+                // on this joint and nothing on any other.
+                let axis = *self.world.bodies[joint.child].rotation() * joint.axis;
+                self.world.bodies[joint.child].add_torque(axis * torque, false);
+                self.world.bodies[joint.parent].add_torque(-axis * torque, false);
             }
         }
 
@@ -660,20 +726,27 @@ impl Simulation {
     fn read_sensors(&mut self, after_step: bool) {
         let dt = self.config.time_step;
         let bodies = &self.world.bodies;
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody(self.multibody)
-            .expect("the robot's multibody exists for the simulation's lifetime");
-        let velocity = mb.generalized_velocity();
         let s = &mut self.sensors;
-        for j in 0..NUM_JOINTS {
-            let link = mb
-                .link(self.joint_links[j])
-                .expect("joint links were found at build time");
-            let dof = self.joint_dofs[j];
-            s.q[j] = link.joint.coords()[REVOLUTE_AXIS];
-            s.dq[j] = velocity[dof];
+        for (j, joint) in self.joints.iter().enumerate() {
+            (s.q[j], s.dq[j]) = match joint.kind {
+                JointKind::Reduced {
+                    multibody,
+                    link,
+                    dof,
+                } => {
+                    let mb = self
+                        .world
+                        .multibody_joints
+                        .get_multibody(multibody)
+                        .expect("the robot's multibodies live as long as the simulation");
+                    let link = mb.link(link).expect("joint links were found at build time");
+                    (
+                        link.joint.coords()[REVOLUTE_AXIS],
+                        mb.generalized_velocity()[dof],
+                    )
+                }
+                JointKind::Impulse => joint.impulse_state(bodies),
+            };
             s.torque[j] = if after_step {
                 // The implicit spring and damper act at the end-of-step rate: the multibody
                 // answers contact impulses with the same augmented mass.

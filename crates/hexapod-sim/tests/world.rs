@@ -5,7 +5,7 @@ use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, Robot};
 use hexapod_sim::rollout::{WalkConfig, rollout};
-use hexapod_sim::{SimConfig, SimError, Simulation, Terrain};
+use hexapod_sim::{Articulation, SimConfig, SimError, Simulation, Terrain};
 use nalgebra::{Isometry3, Vector3};
 
 /// Link poses of the multibody equal the kinematics at the simulated joint angles: zero
@@ -161,4 +161,35 @@ fn an_observer_can_stop_a_walk() {
     .unwrap();
     assert!(series.interrupted);
     assert_eq!(series.samples.len(), 100);
+}
+
+/// The faster layout (each leg a multibody on an impulse hip) keeps its hips together within
+/// 0.1 mm through a walk, and its torques stay those of the rigid robot's dynamics.
+#[test]
+fn leg_multibodies_hold_their_hips_within_a_tenth_of_a_millimetre() {
+    let robot = Robot::phantomx();
+    let config = WalkConfig {
+        duration: 3.0,
+        sim: SimConfig {
+            articulation: Articulation::LegMultibodies,
+            solver_iterations: 4,
+            ..SimConfig::default()
+        },
+        ..WalkConfig::paper()
+    };
+    let series = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
+    let mut sim = Simulation::new(&robot, config.sim).unwrap();
+    let mut worst: f64 = 0.0;
+    for sample in &series.samples {
+        sim.step(&sample.target, Some(&sample.feedforward)).unwrap();
+        worst = worst.max(sim.joint_error());
+    }
+    assert!(worst > 0.0 && worst < 1e-4, "{worst}");
+    let s = series.summary();
+    assert!(
+        (s.stance_sum_ratio - 1.0).abs() < 0.05,
+        "{}",
+        s.stance_sum_ratio
+    );
+    assert!(s.newton_euler_rms < 0.1 * s.applied_torque_rms, "{s:?}");
 }
