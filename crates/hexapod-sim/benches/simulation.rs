@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hexapod_kin::Robot;
-use hexapod_sim::rollout::{WalkConfig, rollout};
+use hexapod_sim::rollout::{WalkConfig, rollout, rollout_batch};
 use hexapod_sim::{Articulation, SimConfig, Simulation};
 
 fn walks(c: &mut Criterion) {
@@ -55,6 +55,31 @@ fn walks(c: &mut Criterion) {
     group.finish();
 }
 
+/// Throughput of `rollout_batch`: four 2 s walks, on one thread and on every core.
+fn batch(c: &mut Criterion) {
+    let robot = Robot::phantomx();
+    let configs = [WalkConfig {
+        duration: 2.0,
+        settle_time: 0.0,
+        cross_checks: false,
+        feedforward: false,
+        ..WalkConfig::paper()
+    }; 4];
+    let mut group = c.benchmark_group("four_2s_walks");
+    group.sample_size(10);
+    group.bench_function("one_after_another", |b| {
+        b.iter(|| {
+            for config in &configs {
+                black_box(rollout(&robot, config, |_| ControlFlow::Continue(())).unwrap());
+            }
+        })
+    });
+    group.bench_function("rollout_batch", |b| {
+        b.iter(|| black_box(rollout_batch(&robot, &configs)))
+    });
+    group.finish();
+}
+
 fn standing_step(c: &mut Criterion) {
     let robot = Robot::phantomx();
     let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
@@ -65,5 +90,5 @@ fn standing_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, walks, standing_step);
+criterion_group!(benches, walks, batch, standing_step);
 criterion_main!(benches);
