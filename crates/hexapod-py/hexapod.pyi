@@ -1,5 +1,5 @@
-"""Kinematics and dynamics of the PhantomX AX-12 hexapod (Rust hexapod-kin and hexapod-dyn),
-with numpy arrays.
+"""Kinematics, dynamics and simulation of the PhantomX AX-12 hexapod (Rust hexapod-kin,
+hexapod-dyn and hexapod-sim), with numpy arrays.
 
 SI units (m, rad, kg, s) and float64 arrays throughout. Legs are numbered 1..6 as in the
 paper: 1 LF, 2 LM, 3 LR, 4 RR, 5 RM, 6 RF. Joint vectors hold 18 angles leg-major (leg 1
@@ -8,7 +8,9 @@ frame), ``"body"`` (x forward, y left) and ``"world"`` (with the body at ``pose 
 roll, pitch, yaw]``, R = Rz(yaw) Ry(pitch) Rx(roll)). ``Robot`` holds the kinematics,
 ``Dynamics`` the Newton-Euler dynamics built from a ``Robot``, ``Gait``, ``GaitPlanner``
 and ``GaitState`` the walking gaits and leg trajectories (the paper's tripod walk and others),
-and ``ForceDistributor`` the foot-force distribution (ground forces on the stance feet).
+``ForceDistributor`` the foot-force distribution (ground forces on the stance feet), and
+``Simulation``, ``rollout`` and ``rollout_batch`` the multibody simulation on Rapier with AX-12
+servos and ground contact (stepped from Python, or whole walks of the gait engine run natively).
 """
 
 import os
@@ -27,6 +29,9 @@ __all__ = [
     "GaitPlanner",
     "GaitState",
     "Robot",
+    "Simulation",
+    "rollout",
+    "rollout_batch",
     "__version__",
 ]
 
@@ -53,6 +58,7 @@ _Cause = Literal[
     "other",
 ]
 _Method = Literal["closed_form", "active_set", "conic", "checks"]
+_Articulation = Literal["multibody", "leg_multibodies"]
 
 __version__: str
 NUM_LEGS: int
@@ -1180,3 +1186,349 @@ class ForceDistributor:
         Bad values raise ``ValueError`` starting with ``"row r: "``."""
 
     def __repr__(self) -> str: ...
+
+class _FlatTerrain(TypedDict):
+    """Level ground, the plane z = 0 (the same as ``"flat"``)."""
+
+    kind: Literal["flat"]
+
+class _SlopeTerrain(TypedDict):
+    """A plane through the origin that rises along world +x by ``angle`` (rad, in
+    [-0.5, 0.5]): uphill ahead of the robot for a positive angle."""
+
+    kind: Literal["slope"]
+    angle: float
+
+class _RoughTerrainFields(TypedDict):
+    kind: Literal["rough"]
+    amplitude: float
+    cell: float
+    size: float
+
+class _RoughTerrain(_RoughTerrainFields, total=False):
+    """A heightfield of ``size`` x ``size`` m (in [0.5, 50]) centred on the origin, grid
+    spacing ``cell`` m (in [0.01, 1], at most 2000 cells a side), heights drawn uniformly in
+    [-amplitude, amplitude] m (``amplitude`` in [0, 0.05]) from the int ``seed`` (in
+    [0, 2**64), default 0); the cell under the start is level at 0."""
+
+    seed: int
+
+_Terrain = Union[Literal["flat"], _FlatTerrain, _SlopeTerrain, _RoughTerrain]
+
+class _SimConfig(TypedDict, total=False):
+    """The settings of the simulated world: the keywords of ``Simulation`` (see its
+    docstring), as ``Simulation.config`` gives them."""
+
+    time_step: float
+    gravity: float
+    friction: float
+    restitution: float
+    solver_iterations: int
+    terrain: _Terrain
+    compliance_slope: float
+    armature: float
+    articulation: _Articulation
+
+class _WalkConfig(_SimConfig, total=False):
+    """One walk of ``rollout_batch``: the keywords of ``rollout``."""
+
+    duration: float
+    settle_time: float
+    gait: Union[_GaitName, Gait, None]
+    step_length: float
+    step_height: float
+    step_time: float
+    samples: Optional[int]
+    support: _Support
+    ramp_time: Optional[float]
+    neutral_feet: Optional[_ArrayLike]
+    command: Optional[_ArrayLike]
+    feedforward: bool
+    cross_checks: bool
+
+class _Sensors(TypedDict):
+    """What the sensors read after a step (``Simulation.sensors``; see its docstring)."""
+
+    time: float
+    q: _Array
+    dq: _Array
+    torque: _Array
+    normal_force: _Array
+    friction_force: _Array
+    foot_position: _Array
+    contact_point: _Array
+    contact: _BoolArray
+    base_position: _Array
+    base_orientation: _Array
+    base_linear_velocity: _Array
+    base_angular_velocity: _Array
+    com: _Array
+
+class _WalkSummary(TypedDict):
+    """The figures of merit of a walk (the Rust ``WalkSummary``)."""
+
+    steps: int
+    """Steps summarized."""
+    duration: float
+    """Walked time (s)."""
+    distance: float
+    """Distance the base moved in the ground plane (m)."""
+    planned_distance: float
+    """The planner's distance for the same time (m)."""
+    weight: float
+    """The robot's weight (N)."""
+    matched_fraction: float
+    """Fraction of the steps where the feet on the ground are exactly the legs the gait has
+    in stance (the rest are load transfers)."""
+    stance_sum_ratio: float
+    """Mean, over the matched steps, of the sum of the stance legs' normal forces over the
+    weight."""
+    stance_sum_within_5_percent: float
+    """Fraction of the matched steps where that sum is within 5 % of the weight."""
+    swing_force: float
+    """Mean normal force (N) on the legs the gait has in swing, per step."""
+    stance_normal_force: _Array
+    """Each leg's mean normal force (N) while the gait has it in stance, (6,)."""
+    peak_torque: _Array
+    """The largest ``|torque|`` (N.m) of each joint, (18,), leg-major."""
+    slip_speed: float
+    """Mean horizontal speed (m/s) of the feet in contact."""
+    height_range: tuple[float, float]
+    """Lowest and highest base height (m)."""
+    roll_range: tuple[float, float]
+    """Lowest and highest base roll (rad)."""
+    pitch_range: tuple[float, float]
+    """Lowest and highest base pitch (rad)."""
+    distributor_normal_rms: float
+    """RMS difference (N) between the distributor's and the measured normal forces of the
+    stance feet, over the matched steps with a prediction (NaN without any)."""
+    distributor_steps: int
+    """The number of those steps."""
+    measured_normal_rms: float
+    """RMS (N) of the measured normal forces over the same feet and steps, for scale."""
+    newton_euler_rms: float
+    """RMS difference (N.m) between the Newton-Euler and the applied joint torques, over the
+    steps with the check (NaN without cross-checks)."""
+    applied_torque_rms: float
+    """RMS (N.m) of the applied torques over the same steps."""
+
+class _Rollout(TypedDict):
+    """The result of ``rollout``: one row per step of the walk (see its docstring)."""
+
+    time: _Array
+    q: _Array
+    dq: _Array
+    torque: _Array
+    normal_force: _Array
+    friction_force: _Array
+    foot_position: _Array
+    contact_point: _Array
+    contact: _BoolArray
+    base_position: _Array
+    base_orientation: _Array
+    base_linear_velocity: _Array
+    base_angular_velocity: _Array
+    com: _Array
+    target: _Array
+    feedforward: _Array
+    newton_euler_torque: _Array
+    predicted_force: _Array
+    stance: _BoolArray
+    cycle_phase: _Array
+    planned_position: _Array
+    summary: _WalkSummary
+    weight: float
+    command: tuple[float, float, float]
+    start: _Sensors
+
+@final
+class Simulation:
+    """The simulated robot and its world (Rapier, the Rust ``hexapod_sim::Simulation``): the
+    robot from its URDF as one reduced-coordinate multibody (a free base and the 18 revolute
+    joints), an AX-12 position servo on each joint, and the ground.
+
+    ``Simulation(robot=None, **config)`` builds the world with ``robot`` (default: the
+    built-in PhantomX) in its standing pose, level above the origin facing +x, its feet just
+    clear of the ground, at rest, at t = 0. The settings are keyword arguments (``rollout``
+    takes the same ones):
+
+    * ``time_step`` (s, in [1e-4, 1e-2]; default 1e-3), ``gravity`` (m/s^2 along world -z,
+      in [0, 100]; 9.81), ``friction`` (Coulomb coefficient of foot and ground, in [0, 10];
+      0.8), ``restitution`` (in [0, 1]; 0), ``solver_iterations`` (contact-solver iterations
+      per step, an int in [1, 50]; 2).
+    * ``terrain``: ``"flat"`` (default: the plane z = 0); ``{"kind": "slope", "angle": a}``,
+      a plane through the origin rising along world +x by ``a`` rad (in [-0.5, 0.5]); or
+      ``{"kind": "rough", "amplitude": a, "cell": c, "size": s, "seed": n}``, a heightfield
+      of ``s`` x ``s`` m (in [0.5, 50]) centred on the origin, grid spacing ``c`` m (in
+      [0.01, 1]), heights uniform in [-a, a] m (``a`` in [0, 0.05]) drawn from the int
+      ``seed`` (default 0), level under the start.
+    * The servos: ``compliance_slope`` (rad, in [1e-6, 10]: the position error at which the
+      duty saturates; default the AX-12's 32 position units, 0.1638 rad) and ``armature``
+      (kg.m^2 added to each joint, in [0, 1]; 0).
+    * ``articulation``: ``"multibody"`` (default: the whole robot one multibody, exact
+      joints, every servo implicit) or ``"leg_multibodies"`` (each leg a multibody on an
+      impulse hip joint held by the contact solver, its servo explicit: about twice as fast,
+      the hips apart by up to ``joint_error``).
+
+    ``step(targets)`` advances one time step with the servos driving towards the joint
+    targets, ``hold(targets, duration)`` many (without the GIL), ``sensors()`` reads the
+    state after the last step. Joint vectors are (18,) leg-major (rad, N.m); the world frame
+    is z up. Bad settings, targets outside the joint limits, NaN and a simulation that
+    diverges raise ``ValueError`` with the Rust message, an unknown keyword ``TypeError``.
+    Not picklable; while ``hold`` runs, a call from another thread raises ``RuntimeError``
+    (already borrowed).
+    """
+
+    def __new__(
+        cls,
+        robot: Optional[Robot] = None,
+        *,
+        time_step: float = 1e-3,
+        gravity: float = 9.81,
+        friction: float = 0.8,
+        restitution: float = 0.0,
+        solver_iterations: int = 2,
+        terrain: _Terrain = "flat",
+        compliance_slope: float = 0.16378456323700455,
+        armature: float = 0.0,
+        articulation: _Articulation = "multibody",
+    ) -> "Simulation":
+        """Builds the world (see the class docstring for the keywords). Raises
+        ``ValueError`` naming the first setting out of its range, or for a robot whose
+        geometry cannot be simulated (mesh collision shapes, a foot without its sphere);
+        ``TypeError`` for an unknown keyword or a value of the wrong type."""
+
+    def step(self, targets: _ArrayLike, feedforward: Optional[_ArrayLike] = None) -> None:
+        """Advances one time step (``time_step`` s) with the servos driving towards
+        ``targets`` (18,) (rad, leg-major; within the joints' URDF limits), adding
+        ``feedforward`` (18,) torques (N.m) to their duty if given. Afterwards ``sensors()``
+        holds the state at the end of the step.
+
+        Raises ``ValueError`` for a wrong shape, a target outside its joint's limits or NaN,
+        a non-finite feed-forward torque (before stepping), and if the simulation diverged (a
+        state that is not finite, the base more than 100 m from the origin or faster than
+        20 m/s; after the step)."""
+
+    def hold(self, targets: _ArrayLike, duration: float) -> None:
+        """Runs ``duration`` s (rounded to whole steps) holding ``targets`` (18,) (rad),
+        without feed-forward and without the GIL.
+
+        Raises ``ValueError`` as ``step`` does (at the step where it happens), and for a
+        negative or non-finite ``duration`` or one of more than a million steps."""
+
+    def sensors(self) -> _Sensors:
+        """What the sensors read after the last step (at rest before the first), as a dict:
+
+        * ``time`` (``float``, s); ``q``, ``dq`` (18,): joint angles and rates (rad, rad/s);
+          ``torque`` (18,): the torque each servo applied over the step (N.m).
+        * Per foot, world frame: ``normal_force``, ``friction_force`` (6, 3): the normal and
+          friction parts of the ground's force on the foot over the step (N);
+          ``foot_position`` (6, 3): the centre of the foot sphere (m); ``contact_point``
+          (6, 3): where the ground force acts (m; the foot centre when not in contact);
+          ``contact`` (6,) bool: whether the foot touched the ground.
+        * ``base_position`` (3,) m and ``base_orientation`` (4,), the quaternion (x, y, z, w)
+          of the base (base to world); ``base_linear_velocity`` (3,) m/s (of the base
+          frame's origin) and ``base_angular_velocity`` (3,) rad/s, world frame; ``com``
+          (3,) m, the robot's centre of mass."""
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+
+    @property
+    def steps(self) -> int:
+        """Steps done."""
+
+    @property
+    def joint_error(self) -> float:
+        """The largest gap between the two sides of a joint (m): 0 with
+        ``articulation="multibody"``, the constraint solver's error at the impulse hips with
+        ``"leg_multibodies"``."""
+
+    @property
+    def config(self) -> _SimConfig:
+        """The settings the world was built with, as the keywords of the constructor (a new
+        dict: ``Simulation(robot, **sim.config)`` builds the same world)."""
+
+    @property
+    def robot(self) -> Robot:
+        """The robot simulated (a new copy at each access)."""
+
+    def __repr__(self) -> str: ...
+
+def rollout(
+    robot: Optional[Robot] = None,
+    *,
+    duration: float = 10.0,
+    settle_time: float = 0.5,
+    gait: Union[_GaitName, Gait, None] = "tripod",
+    step_length: float = 0.04,
+    step_height: float = 0.03,
+    step_time: float = 2.0,
+    samples: Optional[int] = 41,
+    support: _Support = "paper",
+    ramp_time: Optional[float] = None,
+    neutral_feet: Optional[_ArrayLike] = None,
+    command: Optional[_ArrayLike] = None,
+    feedforward: bool = True,
+    cross_checks: bool = True,
+    time_step: float = 1e-3,
+    gravity: float = 9.81,
+    friction: float = 0.8,
+    restitution: float = 0.0,
+    solver_iterations: int = 2,
+    terrain: _Terrain = "flat",
+    compliance_slope: float = 0.16378456323700455,
+    armature: float = 0.0,
+    articulation: _Articulation = "multibody",
+) -> _Rollout:
+    """Runs a walk of the gait engine in the simulation and records it: builds the world
+    (the keywords of ``Simulation``), settles the robot standing for ``settle_time`` s, then
+    walks for ``duration`` s, the planner's joint targets given to the servos at every step.
+    Computed in Rust without the GIL.
+
+    ``robot``: a ``Robot`` (default: the built-in PhantomX). The walk: ``duration`` (s,
+    default 10), ``settle_time`` (s, default 0.5), ``command`` (``(forward, sideways,
+    yaw_rate)``, m/s, m/s, rad/s, body frame, given at the start and blended in over the
+    ramp time; default ``None``: straight ahead at the planner's largest forward speed),
+    ``feedforward`` (default ``True``: add the Newton-Euler torques of the planned motion,
+    with the distributor's forces, to the servos' duty), ``cross_checks`` (default ``True``:
+    the force distributor's prediction and the Newton-Euler torques every step). The gait:
+    ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
+    ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's
+    walk).
+
+    Returns a dict of arrays with one row per step of the walk (N steps, ``time`` from the
+    start of the walk, the end of each step): the keys of ``Simulation.sensors()`` with a
+    rows axis; ``target``, ``feedforward`` (N, 18): the joint targets (rad) and feed-forward
+    torques (N.m; zero without feed-forward); ``newton_euler_torque`` (N, 18): the joint
+    torques of the measured motion with the measured foot forces (N.m; NaN rows without
+    cross-checks); ``predicted_force`` (N, 6, 3): the distributor's quasi-static ground
+    forces for the feet in contact at the start of the step (N, world frame; NaN where it
+    has none); ``stance`` (N, 6) bool: the legs the gait has in stance; ``cycle_phase``
+    (N,); ``planned_position`` (N, 3): the planned body position (m, world frame; its ground
+    is the start height, so compare x and y). Besides: ``summary``, the walk's figures of
+    merit (a dict of ``int``, ``float``, ``(low, high)`` tuples and arrays), ``weight`` (N),
+    ``command`` (the command walked), ``start`` (the sensors at the end of the settling).
+
+    Raises ``ValueError`` with the Rust message for a bad setting (durations negative or
+    not finite, the world's ranges, the planner's parameters, a command it does not allow),
+    for more than a million steps, and if the simulation diverges; ``TypeError`` for an
+    unknown keyword.
+    """
+
+def rollout_batch(
+    configs: Sequence[_WalkConfig], robot: Optional[Robot] = None
+) -> list[_Rollout]:
+    """Runs many walks on the available cores (the Rust ``rollout_batch``, one thread per
+    core, without the GIL): ``configs`` is a list of dicts of ``rollout``'s keyword
+    arguments, one per walk, on the one ``robot`` (default: the built-in PhantomX). Returns
+    the list of their ``rollout`` dicts, in order; each equals what ``rollout(robot,
+    **config)`` gives.
+
+    Raises the error of the first failing config, its message prefixed by ``"configs[i]:
+    "``: an unknown keyword, a value of the wrong type or form (an unknown terrain, gait or
+    support...) or more than a million steps before anything runs, an error of the rollout
+    (``ValueError``) after all have run; ``ValueError`` for more than a million steps in
+    all.
+    """

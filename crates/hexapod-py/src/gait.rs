@@ -595,6 +595,62 @@ fn parse_neutral(neutral: Option<&Bound<'_, PyAny>>) -> PyResult<Option<[Vector3
     })))
 }
 
+/// The walking parameters as `GaitPlanner(...)` takes them, parsed; the simulation's walks
+/// (`hexapod.rollout`) take the same ones.
+pub(crate) struct GaitArgs {
+    /// The parameters for hexapod-kin.
+    pub(crate) params: GaitParams,
+    /// The `samples` given, when negative (passed on as 0, see [`parse_samples`]).
+    negative_samples: Option<i64>,
+}
+
+impl GaitArgs {
+    /// Parses the arguments (see `GaitPlanner.__new__`; `None`: the default). The values are
+    /// checked by the planner, not here.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn parse(
+        gait: Option<&Bound<'_, PyAny>>,
+        step_length: f64,
+        step_height: f64,
+        step_time: f64,
+        samples: Option<&Bound<'_, PyAny>>,
+        support: &str,
+        ramp_time: Option<f64>,
+        neutral_feet: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let gait = parse_gait(gait)?;
+        let support = parse_support(support)?;
+        let (samples, negative_samples) = parse_samples(samples)?;
+        let params = GaitParams {
+            gait,
+            step_length,
+            step_height,
+            step_time,
+            samples,
+            support,
+            ramp_time: ramp_time.unwrap_or(step_time),
+            neutral_feet: parse_neutral(neutral_feet)?,
+        };
+        Ok(Self {
+            params,
+            negative_samples,
+        })
+    }
+
+    /// The message of an error of the planner built from these parameters, with a negative
+    /// `samples` reported as given.
+    pub(crate) fn message(&self, error: &GaitError) -> String {
+        match (error, self.negative_samples) {
+            (GaitError::TooFewSamples { .. }, Some(given)) => {
+                error
+                    .to_string()
+                    .replacen("samples = 0", &format!("samples = {given}"), 1)
+            }
+            _ => error.to_string(),
+        }
+    }
+}
+
 /// The sampling of a steady trajectory: a grid from 0 every `dt` s, or given times.
 enum Times {
     Grid(f64),
@@ -740,37 +796,25 @@ impl GaitPlanner {
         ramp_time: Option<f64>,
         neutral_feet: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let gait = parse_gait(gait)?;
-        let support = parse_support(support)?;
-        let (samples, negative) = parse_samples(samples)?;
-        let params = GaitParams {
+        let args = GaitArgs::parse(
             gait,
             step_length,
             step_height,
             step_time,
             samples,
             support,
-            ramp_time: ramp_time.unwrap_or(step_time),
-            neutral_feet: parse_neutral(neutral_feet)?,
-        };
+            ramp_time,
+            neutral_feet,
+        )?;
         let robot = match robot {
             Some(robot) => robot.inner.clone(),
             None => hexapod_kin::Robot::phantomx(),
         };
-        match KinGaitPlanner::new(&robot, params) {
-            Ok(planner) => Ok(Self {
+        KinGaitPlanner::new(&robot, args.params)
+            .map(|planner| Self {
                 inner: Arc::new(planner),
-            }),
-            Err(error @ GaitError::TooFewSamples { .. }) if negative.is_some() => {
-                let given = negative.unwrap_or_default();
-                Err(value_error(error.to_string().replacen(
-                    "samples = 0",
-                    &format!("samples = {given}"),
-                    1,
-                )))
-            }
-            Err(error) => Err(gait_error(error)),
-        }
+            })
+            .map_err(|error| value_error(args.message(&error)))
     }
 
     /// The robot model (a ``Robot``; a new copy at each access).

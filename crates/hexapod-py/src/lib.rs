@@ -4,21 +4,24 @@
 //! The module holds `Robot`, a read-only wrapper of [`hexapod_kin::Robot`], `Dynamics` (in
 //! [`dynamics`]), the Newton-Euler dynamics of [`hexapod_dyn`] built from a `Robot`, the gait
 //! classes `Gait`, `GaitPlanner` and `GaitState` (in [`gait`]), the walking trajectories of
-//! [`hexapod_kin::GaitPlanner`], and `ForceDistributor` (in [`distribution`]), the foot-force
-//! distributor of [`hexapod_dyn::ForceDistributor`]. Their methods take and return float64
-//! numpy arrays (SI units, the frames and layouts of the Rust crates). Each kinematics and
-//! dynamics method has a single form (one configuration) and a batch form (a leading axis of N
-//! configurations) that runs in Rust without the GIL; the gait planner gives one instant or a
-//! whole trajectory (rows of instants, computed without the GIL). Every [`KinError`],
-//! [`hexapod_dyn::DynError`], [`hexapod_kin::GaitError`] and
-//! [`hexapod_dyn::DistributionError`] becomes a `ValueError` with the Rust message; wrong
-//! shapes, dtypes, legs and frames are `ValueError`s too. The type stubs are in `hexapod.pyi`
-//! beside `Cargo.toml`.
+//! [`hexapod_kin::GaitPlanner`], `ForceDistributor` (in [`distribution`]), the foot-force
+//! distributor of [`hexapod_dyn::ForceDistributor`], and `Simulation`, `rollout` and
+//! `rollout_batch` (in [`sim`]), the Rapier simulation of [`hexapod_sim`] stepped from Python
+//! and its walks run natively. Their methods take and return float64 numpy arrays (SI units,
+//! the frames and layouts of the Rust crates). Each kinematics and dynamics method has a
+//! single form (one configuration) and a batch form (a leading axis of N configurations) that
+//! runs in Rust without the GIL; the gait planner gives one instant or a whole trajectory
+//! (rows of instants, computed without the GIL); long simulations run without the GIL too.
+//! Every [`KinError`], [`hexapod_dyn::DynError`], [`hexapod_kin::GaitError`],
+//! [`hexapod_dyn::DistributionError`] and [`hexapod_sim::SimError`] becomes a `ValueError`
+//! with the Rust message; wrong shapes, dtypes, legs and frames are `ValueError`s too. The
+//! type stubs are in `hexapod.pyi` beside `Cargo.toml`.
 
 mod convert;
 mod distribution;
 mod dynamics;
 mod gait;
+mod sim;
 
 use std::path::PathBuf;
 
@@ -507,8 +510,8 @@ fn write_matrix(m: &nalgebra::Matrix3<f64>, out: &mut [f64]) {
     }
 }
 
-/// Kinematics and dynamics of the PhantomX AX-12 hexapod (Rust, hexapod-kin and hexapod-dyn),
-/// with numpy arrays.
+/// Kinematics, dynamics and simulation of the PhantomX AX-12 hexapod (Rust, hexapod-kin,
+/// hexapod-dyn and hexapod-sim), with numpy arrays.
 #[pymodule]
 fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Robot>()?;
@@ -517,6 +520,9 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<gait::Gait>()?;
     m.add_class::<gait::GaitPlanner>()?;
     m.add_class::<gait::GaitState>()?;
+    m.add_class::<sim::Simulation>()?;
+    m.add_function(wrap_pyfunction!(sim::rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::rollout_batch, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("NUM_LEGS", NUM_LEGS)?;
     m.add("NUM_JOINTS", NUM_JOINTS)?;
@@ -533,6 +539,9 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "GaitPlanner",
             "GaitState",
             "Robot",
+            "Simulation",
+            "rollout",
+            "rollout_batch",
             "__version__",
         ],
     )?;

@@ -7,6 +7,7 @@ use std::ops::ControlFlow;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hexapod_kin::Robot;
+use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
 use hexapod_sim::rollout::{WalkConfig, rollout, rollout_batch};
 use hexapod_sim::{Articulation, SimConfig, Simulation};
 
@@ -51,6 +52,29 @@ fn walks(c: &mut Criterion) {
                 black_box(series.samples.len())
             })
         });
+    }
+    // The default walk again, logging every step to an MCAP file as `walk` does.
+    let config = WalkConfig {
+        settle_time: 0.0,
+        ..WalkConfig::paper()
+    };
+    let path = std::env::temp_dir().join("hexapod-bench-walk.mcap");
+    group.bench_function("with_cross_checks_feedforward_and_log", |b| {
+        b.iter(|| {
+            let rates = LogRates::from_hz(1e-3, 250.0, 50.0).unwrap();
+            let log = WalkLog::create(&path, &robot, &serde_json::json!({}), rates).unwrap();
+            let mut log = BackgroundLog::spawn(log);
+            let series = rollout(&robot, &config, |p| {
+                assert!(log.write(p.sample));
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+            black_box(log.finish(&serde_json::json!({})).unwrap());
+            black_box(series.samples.len())
+        })
+    });
+    if let Ok(meta) = std::fs::metadata(&path) {
+        eprintln!("log of the 10 s walk: {} bytes", meta.len());
     }
     group.finish();
 }

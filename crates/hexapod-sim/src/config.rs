@@ -177,6 +177,19 @@ pub enum SimError {
     /// The gait engine refused its parameters or command.
     #[error("gait: {0}")]
     Gait(#[from] hexapod_kin::GaitError),
+    /// A setting that names no known choice.
+    #[error("{name} = {value:?} is not one of: {allowed}")]
+    UnknownChoice {
+        /// The setting.
+        name: &'static str,
+        /// Its value.
+        value: String,
+        /// The choices.
+        allowed: String,
+    },
+    /// A configuration file or URDF that cannot be read.
+    #[error("{0}")]
+    Config(String),
     /// A duration that is not a finite, non-negative number of seconds.
     #[error("{name} = {value} s is not allowed (finite and >= 0)")]
     BadDuration {

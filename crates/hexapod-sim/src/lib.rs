@@ -8,7 +8,10 @@
 //! - [`standing_report`]: the standing pose and its static torques, without simulation.
 
 mod config;
+pub mod log;
+pub mod plots;
 pub mod rollout;
+pub mod run;
 pub mod servo;
 mod world;
 

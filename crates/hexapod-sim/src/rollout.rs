@@ -229,15 +229,16 @@ impl Checks {
     }
 }
 
-/// Runs the walk `config` on `robot`: builds the world, settles the robot standing for
-/// `settle_time`, then walks for `duration`, calling `observe` after every step (return
-/// `ControlFlow::Break` to stop early: the series so far is returned, marked interrupted).
-/// Everything is checked before the first step.
-pub fn rollout(
+/// Checks the walk `config` on `robot` without running it: durations, the world, the gait
+/// and the command. Returns the command it resolves to.
+pub fn check(robot: &Robot, config: &WalkConfig) -> Result<WalkCommand, SimError> {
+    planner_and_command(robot, config).map(|(_, command)| command)
+}
+
+fn planner_and_command(
     robot: &Robot,
     config: &WalkConfig,
-    mut observe: impl FnMut(Progress<'_>) -> ControlFlow<()>,
-) -> Result<WalkSeries, SimError> {
+) -> Result<(GaitPlanner, WalkCommand), SimError> {
     for (name, value) in [
         ("duration", config.duration),
         ("settle_time", config.settle_time),
@@ -252,6 +253,34 @@ pub fn rollout(
         .command
         .unwrap_or_else(|| WalkCommand::forward(planner.max_forward_speed()));
     planner.check_command(&command)?;
+    Ok((planner, command))
+}
+
+/// Runs the walk `config` on `robot`: builds the world, settles the robot standing for
+/// `settle_time`, then walks for `duration`, calling `observe` after every step (return
+/// `ControlFlow::Break` to stop early: the series so far is returned, marked interrupted).
+/// Everything is checked before the first step; an error during the walk (a divergence) is
+/// returned as it is, the series lost: [`rollout_keeping_partial`] keeps it.
+pub fn rollout(
+    robot: &Robot,
+    config: &WalkConfig,
+    observe: impl FnMut(Progress<'_>) -> ControlFlow<()>,
+) -> Result<WalkSeries, SimError> {
+    match rollout_keeping_partial(robot, config, observe)? {
+        (series, None) => Ok(series),
+        (_, Some(error)) => Err(error),
+    }
+}
+
+/// [`rollout`], keeping the series when an error stops the walk midway: `Err` only for what
+/// the checks before the first step refuse; otherwise the series up to the last good step
+/// and the error that ended it, if any.
+pub fn rollout_keeping_partial(
+    robot: &Robot,
+    config: &WalkConfig,
+    mut observe: impl FnMut(Progress<'_>) -> ControlFlow<()>,
+) -> Result<(WalkSeries, Option<SimError>), SimError> {
+    let (planner, command) = planner_and_command(robot, config)?;
     let mut sim = Simulation::new(robot, config.sim)?;
     let mut checks = if config.cross_checks || config.feedforward {
         Some(Checks::new(robot, &config.sim)?)
@@ -271,41 +300,49 @@ pub fn rollout(
     let steps = (config.duration / dt).round() as usize;
     let mut samples = Vec::with_capacity(steps);
     let mut interrupted = false;
+    let mut failure = None;
     for step in 1..=steps {
-        let lag = step as f64 * dt - state.time();
-        planner.advance(&mut state, lag)?;
-        planner.evaluate(&state, &mut plan)?;
-        let before = *sim.sensors();
-        let contacts = before.contacts();
-        let predicted = match &mut checks {
-            Some(checks) if config.cross_checks || config.feedforward => {
-                checks.predict(&before, contacts)
+        let mut advance = || -> Result<WalkSample, SimError> {
+            let lag = step as f64 * dt - state.time();
+            planner.advance(&mut state, lag)?;
+            planner.evaluate(&state, &mut plan)?;
+            let before = *sim.sensors();
+            let contacts = before.contacts();
+            let predicted = match &mut checks {
+                Some(checks) => checks.predict(&before, contacts),
+                None => None,
+            };
+            let feedforward = match (&mut checks, &predicted) {
+                (Some(checks), Some(forces)) if config.feedforward => checks
+                    .feedforward(&before, &plan, forces)
+                    .unwrap_or_else(JointVector::zeros),
+                _ => JointVector::zeros(),
+            };
+            let after = *sim.step(&plan.q, config.feedforward.then_some(&feedforward))?;
+            let newton_euler_torque = match &mut checks {
+                Some(checks) if config.cross_checks => checks.newton_euler(&before, &after, dt),
+                _ => None,
+            };
+            let mut sensors = after;
+            sensors.time = (sim.steps() - settle_steps) as f64 * dt;
+            Ok(WalkSample {
+                sensors,
+                target: plan.q,
+                feedforward,
+                stance: plan.phases.map(|p| p == LegPhase::Stance),
+                cycle_phase: plan.cycle_phase,
+                planned_position: plan.body_pose.position,
+                predicted_forces: predicted.filter(|_| config.cross_checks),
+                newton_euler_torque,
+            })
+        };
+        match advance() {
+            Ok(sample) => samples.push(sample),
+            Err(error) => {
+                failure = Some(error);
+                break;
             }
-            _ => None,
-        };
-        let feedforward = match (&mut checks, &predicted) {
-            (Some(checks), Some(forces)) if config.feedforward => checks
-                .feedforward(&before, &plan, forces)
-                .unwrap_or_else(JointVector::zeros),
-            _ => JointVector::zeros(),
-        };
-        let after = *sim.step(&plan.q, config.feedforward.then_some(&feedforward))?;
-        let newton_euler_torque = match &mut checks {
-            Some(checks) if config.cross_checks => checks.newton_euler(&before, &after, dt),
-            _ => None,
-        };
-        let mut sensors = after;
-        sensors.time = (sim.steps() - settle_steps) as f64 * dt;
-        samples.push(WalkSample {
-            sensors,
-            target: plan.q,
-            feedforward,
-            stance: plan.phases.map(|p| p == LegPhase::Stance),
-            cycle_phase: plan.cycle_phase,
-            planned_position: plan.body_pose.position,
-            predicted_forces: predicted.filter(|_| config.cross_checks),
-            newton_euler_torque,
-        });
+        }
         let progress = Progress {
             sample: samples.last().expect("a sample was just pushed"),
             step,
@@ -316,14 +353,15 @@ pub fn rollout(
             break;
         }
     }
-    Ok(WalkSeries {
+    let series = WalkSeries {
         config: *config,
         command,
         weight: robot.total_mass() * config.sim.gravity,
         start,
         samples,
         interrupted,
-    })
+    };
+    Ok((series, failure))
 }
 
 /// Runs many walks on the available cores (one thread per core, each taking the next walk

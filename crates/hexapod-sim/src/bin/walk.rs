@@ -1,88 +1,300 @@
-//! `walk`: the project's main program. It loads the robot (the built-in PhantomX, or
-//! `--urdf PATH`), prints its standing pose and static joint torques, then simulates the
-//! paper's experiment (tripod, 40 mm step, 30 mm height, 2 s step time, 10 s on level ground)
-//! on Rapier and prints the walk's figures of merit.
+//! `walk`: the project's main program. With no arguments it simulates the paper's experiment
+//! (tripod, 40 mm steps, 30 mm high, 2 s step time, 10 s on level ground) on the built-in
+//! PhantomX and writes an MCAP log, a report (JSON and Markdown) and the paper's figures.
 
-use std::io::Write;
+use std::io::IsTerminal;
 use std::ops::ControlFlow;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use hexapod_kin::Robot;
-use hexapod_sim::rollout::{WalkConfig, rollout};
+use clap::Parser;
+use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
+use hexapod_sim::rollout::{self, rollout_keeping_partial};
+use hexapod_sim::run::{RunConfig, RunOutcome};
+use indicatif::{ProgressBar, ProgressStyle};
 
-const USAGE: &str = "usage: walk [--urdf PATH]\n\n\
-    Loads the hexapod (the built-in PhantomX AX-12 of assets/phantomx.urdf, or the URDF at PATH),\n\
-    prints its standing pose, a kinematics summary and the static joint torques, then simulates\n\
-    the paper's 10 s tripod walk on Rapier and prints its contact forces, torques and\n\
-    cross-checks.\n\n\
-    Exit codes: 0 success, 2 bad input, 1 the simulation failed.";
+/// Exit code for bad input: flags, configuration, URDF, output paths.
+const BAD_INPUT: u8 = 2;
+/// Exit code for a simulation that failed (diverged); its log and report are written.
+const FAILED: u8 = 1;
+/// Exit code for a run stopped by Ctrl-C; its log and report are written.
+const INTERRUPTED: u8 = 130;
+
+/// Simulate a hexapod walk on Rapier and write its log, report and figures.
+///
+/// With no arguments: the paper's experiment (tripod, 40 mm steps, 30 mm high, 2 s step
+/// time, 10 s on level ground) on the built-in PhantomX AX-12, writing walk.mcap (open it in
+/// Foxglove with assets/foxglove-layout.json), walk-report/report.{json,md} and the figures
+/// in walk-plots/. Settings come from the defaults, then --config FILE (TOML; see
+/// --print-config for every key), then the flags. Exit codes: 0 done, 1 the simulation
+/// failed (its log and report are still written), 2 bad input, 130 stopped by Ctrl-C (log and
+/// report written).
+#[derive(Debug, Parser)]
+#[command(name = "walk", version)]
+struct Args {
+    /// TOML file with the settings (flags override it).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Print the effective configuration as TOML and exit.
+    #[arg(long)]
+    print_config: bool,
+    /// Walking time (s).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Gait: tripod, ripple, wave or tetrapod.
+    #[arg(long)]
+    gait: Option<String>,
+    /// Step length (m).
+    #[arg(long)]
+    step_length: Option<f64>,
+    /// Step height (m).
+    #[arg(long)]
+    step_height: Option<f64>,
+    /// Step time (s): one gait cycle.
+    #[arg(long)]
+    step_time: Option<f64>,
+    /// Samples per step time of the gait tables.
+    #[arg(long)]
+    samples: Option<usize>,
+    /// Stance support: paper (coxa only) or straight (feet fixed on the ground).
+    #[arg(long)]
+    support: Option<String>,
+    /// Forward speed (m/s; default: the largest the step length allows).
+    #[arg(long, allow_hyphen_values = true)]
+    forward: Option<f64>,
+    /// Sideways speed (m/s, left positive).
+    #[arg(long, allow_hyphen_values = true)]
+    sideways: Option<f64>,
+    /// Yaw rate (rad/s, counter-clockwise positive).
+    #[arg(long, allow_hyphen_values = true)]
+    yaw_rate: Option<f64>,
+    /// Time step (s).
+    #[arg(long)]
+    time_step: Option<f64>,
+    /// Friction coefficient of foot and ground.
+    #[arg(long)]
+    friction: Option<f64>,
+    /// Terrain: flat, slope or rough.
+    #[arg(long)]
+    terrain: Option<String>,
+    /// Slope angle (rad) for --terrain slope.
+    #[arg(long, allow_hyphen_values = true)]
+    slope: Option<f64>,
+    /// Joints: multibody (exact) or leg-multibodies (faster, impulse hips).
+    #[arg(long)]
+    articulation: Option<String>,
+    /// Seed of the rough terrain.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// A URDF of the same structure instead of the built-in PhantomX.
+    #[arg(long, value_name = "PATH")]
+    urdf: Option<PathBuf>,
+    /// The MCAP log to write.
+    #[arg(long, short, value_name = "PATH")]
+    output: Option<PathBuf>,
+    /// Directory of the report.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
+    /// Directory of the figures.
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+    /// Rate (Hz) of the log's numeric topics.
+    #[arg(long, value_name = "HZ")]
+    log_rate: Option<f64>,
+    /// Print the standing pose and its static joint torques, and exit.
+    #[arg(long)]
+    statics: bool,
+}
+
+impl Args {
+    /// The defaults, then the file, then the flags.
+    fn config(&self) -> Result<RunConfig, String> {
+        let mut c = match &self.config {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| format!("config {}: {e}", path.display()))?;
+                RunConfig::from_toml(&text)
+                    .map_err(|e| format!("config {}: {e}", path.display()))?
+            }
+            None => RunConfig::default(),
+        };
+        macro_rules! set {
+            ($($flag:ident => $($field:ident).+),* $(,)?) => {
+                $(if let Some(value) = &self.$flag { c.$($field).+ = value.clone().into(); })*
+            };
+        }
+        set!(
+            duration => duration, gait => gait.gait, step_length => gait.step_length,
+            step_height => gait.step_height, step_time => gait.step_time,
+            samples => gait.samples, support => gait.support,
+            sideways => command.sideways, yaw_rate => command.yaw_rate,
+            time_step => sim.time_step, friction => sim.friction, terrain => sim.terrain,
+            slope => sim.slope, articulation => sim.articulation, seed => seed,
+            output => output.log, report => output.report, plots => output.plots,
+            log_rate => output.log_rate,
+        );
+        if let Some(forward) = self.forward {
+            c.command.forward = Some(forward);
+        }
+        if let Some(urdf) = &self.urdf {
+            c.urdf = Some(urdf.clone());
+        }
+        Ok(c)
+    }
+}
+
+fn fail(message: impl std::fmt::Display) -> ExitCode {
+    eprintln!("walk: {message}");
+    ExitCode::from(BAD_INPUT)
+}
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let robot = match args
-        .iter()
-        .map(String::as_str)
-        .collect::<Vec<_>>()
-        .as_slice()
-    {
-        [] => Robot::phantomx(),
-        ["--help" | "-h"] => {
-            println!("{USAGE}");
+    let args = match Args::try_parse() {
+        Ok(args) => args,
+        Err(e) if !e.use_stderr() => {
+            let _ = e.print();
             return ExitCode::SUCCESS;
         }
-        ["--urdf", path] => match Robot::from_urdf_file(path) {
-            Ok(robot) => robot,
-            Err(e) => {
-                eprintln!("walk: {e}");
-                return ExitCode::from(2);
-            }
-        },
-        _ => {
-            eprintln!("walk: unexpected arguments {args:?}\n\n{USAGE}");
-            return ExitCode::from(2);
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(BAD_INPUT);
         }
     };
-    print!("{}", hexapod_sim::standing_report(&robot));
+    let config = match args.config() {
+        Ok(config) => config,
+        Err(e) => return fail(e),
+    };
+    if args.print_config {
+        print!("{}", config.to_toml());
+        return ExitCode::SUCCESS;
+    }
+    // Everything is checked before anything is written.
+    let robot = match config.robot() {
+        Ok(robot) => robot,
+        Err(e) => return fail(e),
+    };
+    if args.statics {
+        print!("{}", hexapod_sim::standing_report(&robot));
+        return ExitCode::SUCCESS;
+    }
+    let walk = match config.walk_config() {
+        Ok(walk) => walk,
+        Err(e) => return fail(e),
+    };
+    let command = match rollout::check(&robot, &walk) {
+        Ok(command) => command,
+        Err(e) => return fail(e),
+    };
+    let rates = match LogRates::from_hz(
+        walk.sim.time_step,
+        config.output.log_rate,
+        config.output.scene_rate,
+    ) {
+        Ok(rates) => rates,
+        Err(e) => return fail(e),
+    };
+    let mut log = match WalkLog::create(&config.output.log, &robot, &config.to_json(), rates) {
+        Ok(log) => BackgroundLog::spawn(log),
+        Err(e) => return fail(e),
+    };
 
-    let config = WalkConfig::paper();
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // Without a handler Ctrl-C would kill the run and leave only the partial log.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let bar = if std::io::stderr().is_terminal() {
+        ProgressBar::new((walk.duration / walk.sim.time_step).round() as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {msg}").expect("the progress template is valid"),
+    );
     let started = Instant::now();
-    let mut shown = usize::MAX;
-    let result = rollout(&robot, &config, |p| {
-        // Progress on stderr, every tenth of the walk.
-        let tenth = 10 * p.step / p.steps.max(1);
-        if tenth != shown {
-            shown = tenth;
-            let elapsed = started.elapsed().as_secs_f64();
-            eprint!(
-                "\rsimulating: {:5.2} s of {:.2} s, {:.1}x real time ",
-                p.sample.sensors.time,
-                config.duration,
-                p.sample.sensors.time / elapsed.max(1e-9)
-            );
-            let _ = std::io::stderr().flush();
+    let mut log_failed = false;
+    let result = rollout_keeping_partial(&robot, &walk, |p| {
+        if !log.write(p.sample) {
+            // The log's thread stopped on an error, which `finish` returns.
+            log_failed = true;
+            return ControlFlow::Break(());
         }
-        ControlFlow::Continue(())
+        if p.step % 100 == 0 || p.step == p.steps {
+            let t = p.sample.sensors.time;
+            bar.set_position(p.step as u64);
+            bar.set_message(format!(
+                "{t:.2} / {:.2} s simulated, {:.1}x real time",
+                walk.duration,
+                t / started.elapsed().as_secs_f64().max(1e-9)
+            ));
+        }
+        if stop.load(Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     });
-    eprintln!();
-    let series = match result {
-        Ok(series) => series,
-        Err(e @ hexapod_sim::SimError::Diverged { .. }) => {
-            eprintln!("walk: {e}");
-            return ExitCode::from(1);
-        }
+    bar.finish_and_clear();
+    let wall_time = started.elapsed().as_secs_f64();
+    let (series, error) = match result {
+        Ok(result) => result,
+        Err(e) => return fail(e),
+    };
+    let error = error
+        .map(|e| e.to_string())
+        .or_else(|| log_failed.then(|| "the log stopped on a write error (below)".to_string()));
+    let outcome = RunOutcome {
+        summary: series.summary(),
+        command,
+        wall_time,
+        interrupted: series.interrupted && !log_failed,
+        error: error.clone(),
+    };
+    let mut status = match (&error, outcome.interrupted) {
+        (Some(_), _) => FAILED,
+        (None, true) => INTERRUPTED,
+        (None, false) => 0,
+    };
+    match log.finish(&outcome.to_json()) {
+        Ok(path) => println!("log: {}", path.display()),
         Err(e) => {
             eprintln!("walk: {e}");
-            return ExitCode::from(2);
+            status = FAILED;
         }
-    };
-    let wall = started.elapsed().as_secs_f64();
-    println!("\n{}", series.summary().table());
+    }
+    match outcome.write(&config.output.report) {
+        Ok([json, md]) => println!("report: {} and {}", json.display(), md.display()),
+        Err(e) => {
+            eprintln!("walk: report {}: {e}", config.output.report.display());
+            status = FAILED;
+        }
+    }
+    match hexapod_sim::plots::write_figures(&series, &config.output.plots) {
+        Ok(figures) => println!(
+            "figures: {} in {}",
+            figures.len(),
+            config.output.plots.display()
+        ),
+        Err(e) => {
+            eprintln!("walk: {e}");
+            status = FAILED;
+        }
+    }
+    println!("\n{}", outcome.summary.table());
     println!(
-        "wall time {wall:.2} s for {:.1} s simulated ({:.1}x real time, {:.0} steps/s with settling and cross-checks)",
-        config.settle_time + config.duration,
-        (config.settle_time + config.duration) / wall,
-        (config.settle_time + config.duration) / config.sim.time_step / wall
+        "wall time {wall_time:.2} s for {:.2} s walked ({:.1}x real time)",
+        outcome.summary.duration,
+        outcome.summary.duration / wall_time.max(1e-9)
     );
-    ExitCode::SUCCESS
+    if let Some(error) = &error {
+        eprintln!("walk: {error}");
+    }
+    if outcome.interrupted {
+        eprintln!("walk: stopped by Ctrl-C; the log and report hold the walk so far");
+    }
+    ExitCode::from(status)
 }

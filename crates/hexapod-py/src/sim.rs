@@ -1,0 +1,1127 @@
+//! The simulation: `Simulation`, the Rapier world of [`hexapod_sim`] stepped from Python, and
+//! `rollout` and `rollout_batch`, walks of the gait engine run natively
+//! ([`hexapod_sim::rollout`]), with numpy arrays.
+//!
+//! The world's settings are keyword arguments, the same for all three ([`SIM_KEYWORDS`]),
+//! parsed into a [`SimConfig`] by [`sim_config`] alone; a walk takes those, its own and the
+//! gait planner's ([`WalkArgs::parse`], which reuses `GaitPlanner`'s parsing), and a batch one
+//! dict of them per walk. Long runs (`hold`, `rollout`, `rollout_batch`) release the GIL, and
+//! their time series are copied out of the Rust samples without it. Every [`SimError`]
+//! becomes a `ValueError` with the Rust message (in a batch, prefixed by `"configs[i]: "`).
+
+use std::ops::ControlFlow;
+
+use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
+use hexapod_sim::rollout::{WalkConfig, WalkSample, WalkSeries, WalkSummary};
+use hexapod_sim::{
+    Articulation, FootContact, Sensors, ServoModel, SimConfig, SimError,
+    Simulation as SimSimulation, Terrain,
+};
+use nalgebra::Vector3;
+use numpy::ndarray::{Array1, ArrayD, IxDyn};
+use numpy::{Element, IntoPyArray};
+use pyo3::IntoPyObjectExt;
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyInt, PyList, PyString};
+
+use crate::Robot;
+use crate::convert::{Input, dict, value_error};
+use crate::gait::GaitArgs;
+
+/// Most steps one call may take: `hold`'s, a rollout's settling, a rollout's walk, and a
+/// batch's walks in all. A recorded step holds about 3.5 kB until the call returns, and
+/// 10^6 steps take a couple of minutes; longer runs are refused with a `ValueError` before
+/// anything runs.
+const MAX_STEPS: usize = 1_000_000;
+
+/// The keyword arguments of the simulated world, in the order of [`SimConfig`]'s fields.
+const SIM_KEYWORDS: [&str; 9] = [
+    "time_step",
+    "gravity",
+    "friction",
+    "restitution",
+    "solver_iterations",
+    "terrain",
+    "compliance_slope",
+    "armature",
+    "articulation",
+];
+
+/// The keyword arguments of a walk besides the world's: the walk's and the gait planner's.
+const WALK_KEYWORDS: [&str; 13] = [
+    "duration",
+    "settle_time",
+    "gait",
+    "step_length",
+    "step_height",
+    "step_time",
+    "samples",
+    "support",
+    "ramp_time",
+    "neutral_feet",
+    "command",
+    "feedforward",
+    "cross_checks",
+];
+
+/// The name of the type of `value`.
+fn type_name(value: &Bound<'_, PyAny>) -> String {
+    value
+        .get_type()
+        .name()
+        .map_or_else(|_| "?".to_owned(), |n| n.to_string())
+}
+
+/// `repr(value)`.
+fn repr(value: &Bound<'_, PyAny>) -> String {
+    value
+        .repr()
+        .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+}
+
+/// A `TypeError`: `name` must be `expected`.
+fn wrong_type(name: &str, expected: &str, value: &Bound<'_, PyAny>) -> PyErr {
+    PyTypeError::new_err(format!(
+        "{name} must be {expected}, got {}",
+        type_name(value)
+    ))
+}
+
+// ------------------------------------------------------------------------------- settings
+
+/// Keyword arguments (or a dict of them) taken key by key; the keys left at the end are
+/// unknown.
+struct Options<'py> {
+    /// The keys not taken yet (a copy of the caller's dict).
+    items: Bound<'py, PyDict>,
+    /// Prefix of the names in the messages (`"terrain."` for the fields of a terrain).
+    prefix: &'static str,
+}
+
+impl<'py> Options<'py> {
+    /// A copy of `items` (`None`: no keywords).
+    fn new(
+        py: Python<'py>,
+        items: Option<&Bound<'py, PyDict>>,
+        prefix: &'static str,
+    ) -> PyResult<Self> {
+        let items = match items {
+            Some(items) => items.copy()?,
+            None => PyDict::new(py),
+        };
+        Ok(Self { items, prefix })
+    }
+
+    /// Removes `key` and returns its value, if given.
+    fn take(&self, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let value = self.items.get_item(key)?;
+        if value.is_some() {
+            self.items.del_item(key)?;
+        }
+        Ok(value)
+    }
+
+    /// [`Options::take`], `None` standing for not given (the keywords whose default is `None`).
+    fn optional(&self, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        Ok(self.take(key)?.filter(|value| !value.is_none()))
+    }
+
+    /// A float (any real number), if given.
+    fn float(&self, key: &str) -> PyResult<Option<f64>> {
+        self.take(key)?
+            .map(|value| {
+                value
+                    .extract::<f64>()
+                    .map_err(|_| wrong_type(&format!("{}{key}", self.prefix), "a float", &value))
+            })
+            .transpose()
+    }
+
+    /// A bool, if given.
+    fn flag(&self, key: &str) -> PyResult<Option<bool>> {
+        self.take(key)?
+            .map(|value| {
+                value
+                    .extract::<bool>()
+                    .map_err(|_| wrong_type(&format!("{}{key}", self.prefix), "a bool", &value))
+            })
+            .transpose()
+    }
+
+    /// A str, if given.
+    fn string(&self, key: &str) -> PyResult<Option<String>> {
+        self.take(key)?
+            .map(|value| {
+                value
+                    .extract::<String>()
+                    .map_err(|_| wrong_type(&format!("{}{key}", self.prefix), "a str", &value))
+            })
+            .transpose()
+    }
+
+    /// A key not taken, if any.
+    fn left(&self) -> Option<Bound<'py, PyAny>> {
+        self.items.keys().iter().next()
+    }
+
+    /// Refuses the keys not taken: `TypeError` as Python gives for a call of `function`
+    /// with an unknown keyword, listing `keywords`.
+    fn finish(self, function: &str, keywords: &[&[&str]]) -> PyResult<()> {
+        match self.left() {
+            None => Ok(()),
+            Some(key) => Err(PyTypeError::new_err(format!(
+                "{function} got an unexpected keyword argument {} (the keywords are {})",
+                repr(&key),
+                keywords.concat().join(", ")
+            ))),
+        }
+    }
+}
+
+/// The simulated world from the keywords [`SIM_KEYWORDS`], taken from `options`; the ones
+/// not given keep [`SimConfig::default`]. The values are checked by the simulation.
+fn sim_config(options: &Options<'_>) -> PyResult<SimConfig> {
+    let mut config = SimConfig::default();
+    let set = |field: &mut f64, key: &str| -> PyResult<()> {
+        if let Some(value) = options.float(key)? {
+            *field = value;
+        }
+        Ok(())
+    };
+    set(&mut config.time_step, "time_step")?;
+    set(&mut config.gravity, "gravity")?;
+    set(&mut config.friction, "friction")?;
+    set(&mut config.restitution, "restitution")?;
+    if let Some(value) = options.take("solver_iterations")? {
+        config.solver_iterations = solver_iterations(&value)?;
+    }
+    if let Some(value) = options.take("terrain")? {
+        config.terrain = parse_terrain(&value)?;
+    }
+    set(&mut config.servo.compliance_slope, "compliance_slope")?;
+    set(&mut config.servo.armature, "armature")?;
+    if let Some(articulation) = options.string("articulation")? {
+        config.articulation = parse_articulation(&articulation)?;
+    }
+    Ok(config)
+}
+
+/// The names of the articulations, as the `articulation` keyword takes them.
+fn articulation_name(articulation: Articulation) -> &'static str {
+    match articulation {
+        Articulation::Multibody => "multibody",
+        Articulation::LegMultibodies => "leg_multibodies",
+    }
+}
+
+/// The `articulation` keyword.
+fn parse_articulation(name: &str) -> PyResult<Articulation> {
+    [Articulation::Multibody, Articulation::LegMultibodies]
+        .into_iter()
+        .find(|a| articulation_name(*a) == name)
+        .ok_or_else(|| {
+            value_error(format!(
+                "articulation must be 'multibody' or 'leg_multibodies', got '{name}'"
+            ))
+        })
+}
+
+/// The `solver_iterations` keyword: an `int`. A negative one gets the range error of
+/// [`SimConfig::validate`] (which refuses 0 as well) with the value given; one beyond 64 bits
+/// is refused.
+fn solver_iterations(value: &Bound<'_, PyAny>) -> PyResult<usize> {
+    const KEY: &str = "solver_iterations";
+    match value.extract::<i64>() {
+        Ok(n) => usize::try_from(n).map_err(|_| {
+            let zero = SimConfig {
+                solver_iterations: 0,
+                ..SimConfig::default()
+            };
+            match zero.validate() {
+                Err(SimError::OutOfRange {
+                    name, lower, upper, ..
+                }) => value_error(SimError::OutOfRange {
+                    name,
+                    value: n as f64,
+                    lower,
+                    upper,
+                }),
+                _ => value_error(format!("{KEY} = {n} is not allowed (a positive int)")),
+            }
+        }),
+        Err(_) if value.is_instance_of::<PyInt>() => {
+            Err(value_error(format!("{KEY} = {} is too large", repr(value))))
+        }
+        Err(_) => Err(wrong_type(KEY, "an int", value)),
+    }
+}
+
+/// The forms of the `terrain` keyword, for the messages.
+const TERRAIN_FORMS: &str = "'flat', {'kind': 'slope', 'angle': a} or {'kind': 'rough', \
+                             'amplitude': a, 'cell': c, 'size': s, 'seed': n}";
+
+/// The `terrain` keyword: `"flat"`, or a dict with the `kind` (`"flat"`, `"slope"` or
+/// `"rough"`) and the fields of that [`Terrain`] (`angle`; `amplitude`, `cell`, `size` and
+/// the optional `seed`, default 0). Their ranges are checked by the simulation.
+fn parse_terrain(value: &Bound<'_, PyAny>) -> PyResult<Terrain> {
+    let bad = |why: String| value_error(format!("terrain must be {TERRAIN_FORMS}; {why}"));
+    if value.is_instance_of::<PyString>() {
+        return match value.extract::<String>()?.as_str() {
+            "flat" => Ok(Terrain::Flat),
+            _ => Err(bad(format!("got {}", repr(value)))),
+        };
+    }
+    let Ok(fields) = value.cast::<PyDict>() else {
+        return Err(wrong_type(
+            "terrain",
+            &format!("a str or a dict ({TERRAIN_FORMS})"),
+            value,
+        ));
+    };
+    let fields = Options::new(value.py(), Some(fields), "terrain.")?;
+    let Some(kind) = fields.string("kind")? else {
+        return Err(bad(format!("{} has no 'kind'", repr(value))));
+    };
+    let number = |key: &str| -> PyResult<f64> {
+        fields
+            .float(key)?
+            .ok_or_else(|| bad(format!("a {kind} terrain needs '{key}'")))
+    };
+    let terrain = match kind.as_str() {
+        "flat" => Terrain::Flat,
+        "slope" => Terrain::Slope {
+            angle: number("angle")?,
+        },
+        "rough" => Terrain::Rough {
+            amplitude: number("amplitude")?,
+            cell: number("cell")?,
+            size: number("size")?,
+            seed: match fields.take("seed")? {
+                Some(seed) => terrain_seed(&seed)?,
+                None => 0,
+            },
+        },
+        _ => return Err(bad(format!("got the kind '{kind}'"))),
+    };
+    match fields.left() {
+        Some(key) => Err(bad(format!("a {kind} terrain has no field {}", repr(&key)))),
+        None => Ok(terrain),
+    }
+}
+
+/// The `seed` of a rough terrain: an `int` in [0, 2^64).
+fn terrain_seed(value: &Bound<'_, PyAny>) -> PyResult<u64> {
+    value.extract::<u64>().map_err(|_| {
+        if value.is_instance_of::<PyInt>() {
+            value_error(format!(
+                "terrain.seed = {} is not allowed (an int in [0, 2**64))",
+                repr(value)
+            ))
+        } else {
+            wrong_type("terrain.seed", "an int", value)
+        }
+    })
+}
+
+/// A terrain in the form the `terrain` keyword takes.
+fn terrain_object<'py>(py: Python<'py>, terrain: &Terrain) -> PyResult<Bound<'py, PyAny>> {
+    let kind = |name: &str| name.into_bound_py_any(py);
+    match *terrain {
+        Terrain::Flat => kind("flat"),
+        Terrain::Slope { angle } => dict(
+            py,
+            &[
+                ("kind", kind("slope")?),
+                ("angle", angle.into_bound_py_any(py)?),
+            ],
+        )
+        .map(Bound::into_any),
+        Terrain::Rough {
+            amplitude,
+            cell,
+            size,
+            seed,
+        } => dict(
+            py,
+            &[
+                ("kind", kind("rough")?),
+                ("amplitude", amplitude.into_bound_py_any(py)?),
+                ("cell", cell.into_bound_py_any(py)?),
+                ("size", size.into_bound_py_any(py)?),
+                ("seed", seed.into_bound_py_any(py)?),
+            ],
+        )
+        .map(Bound::into_any),
+    }
+}
+
+/// The keywords of a world's settings (`Simulation.config`).
+fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, PyDict>> {
+    let SimConfig {
+        time_step,
+        gravity,
+        friction,
+        restitution,
+        solver_iterations,
+        terrain,
+        servo: ServoModel {
+            compliance_slope,
+            armature,
+        },
+        articulation,
+    } = *config;
+    let float = |value: f64| value.into_bound_py_any(py);
+    dict(
+        py,
+        &[
+            ("time_step", float(time_step)?),
+            ("gravity", float(gravity)?),
+            ("friction", float(friction)?),
+            ("restitution", float(restitution)?),
+            (
+                "solver_iterations",
+                solver_iterations.into_bound_py_any(py)?,
+            ),
+            ("terrain", terrain_object(py, &terrain)?),
+            ("compliance_slope", float(compliance_slope)?),
+            ("armature", float(armature)?),
+            (
+                "articulation",
+                articulation_name(articulation).into_bound_py_any(py)?,
+            ),
+        ],
+    )
+}
+
+/// A joint vector argument, (18,).
+fn joint_vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<JointVector> {
+    let (input, _) = Input::with_shape(obj, name, &[&[Some(NUM_JOINTS)]])?;
+    Ok(JointVector::from_column_slice(input.data()?))
+}
+
+/// The `robot` argument: the robot given, or the built-in PhantomX.
+fn robot_or_default(robot: Option<PyRef<'_, Robot>>) -> KinRobot {
+    robot.map_or_else(KinRobot::phantomx, |robot| robot.inner.clone())
+}
+
+/// The steps of `duration` s at `time_step` s, as the simulation counts them; more than
+/// [`MAX_STEPS`] are refused.
+fn steps_of(name: &str, duration: f64, time_step: f64) -> PyResult<usize> {
+    let steps = (duration / time_step).round();
+    if steps <= MAX_STEPS as f64 {
+        Ok(steps as usize)
+    } else {
+        Err(value_error(format!(
+            "{name} = {duration} s is {steps} steps of {time_step} s, more than the {MAX_STEPS} \
+             one call may take"
+        )))
+    }
+}
+
+/// A walk's settings, parsed, with what its errors need.
+struct WalkArgs {
+    /// The walk.
+    config: WalkConfig,
+    /// Its gait parameters as given.
+    gait: GaitArgs,
+}
+
+impl WalkArgs {
+    /// Parses the keywords of `rollout` ([`WALK_KEYWORDS`] and [`SIM_KEYWORDS`]); the ones not
+    /// given keep [`WalkConfig::paper`]'s values (a `None` given for a keyword whose default
+    /// is `None` counts as not given). An unknown keyword is a `TypeError` naming `function`.
+    fn parse<'py>(
+        py: Python<'py>,
+        items: Option<&Bound<'py, PyDict>>,
+        function: &str,
+    ) -> PyResult<Self> {
+        let options = Options::new(py, items, "")?;
+        let mut config = WalkConfig::paper();
+        let paper = config.gait;
+        if let Some(duration) = options.float("duration")? {
+            config.duration = duration;
+        }
+        if let Some(settle_time) = options.float("settle_time")? {
+            config.settle_time = settle_time;
+        }
+        let gait = options.optional("gait")?;
+        let samples = options.optional("samples")?;
+        let neutral_feet = options.optional("neutral_feet")?;
+        let ramp_time = match options.optional("ramp_time")? {
+            Some(value) => Some(
+                value
+                    .extract::<f64>()
+                    .map_err(|_| wrong_type("ramp_time", "a float or None", &value))?,
+            ),
+            None => None,
+        };
+        let gait = GaitArgs::parse(
+            gait.as_ref(),
+            options.float("step_length")?.unwrap_or(paper.step_length),
+            options.float("step_height")?.unwrap_or(paper.step_height),
+            options.float("step_time")?.unwrap_or(paper.step_time),
+            samples.as_ref(),
+            options.string("support")?.as_deref().unwrap_or("paper"),
+            ramp_time,
+            neutral_feet.as_ref(),
+        )?;
+        config.gait = gait.params;
+        if let Some(command) = options.optional("command")? {
+            let (command, _) = Input::with_shape(&command, "command", &[&[Some(3)]])?;
+            if let &[forward, sideways, yaw_rate] = command.data()? {
+                config.command = Some(WalkCommand::new(forward, sideways, yaw_rate));
+            }
+        }
+        if let Some(feedforward) = options.flag("feedforward")? {
+            config.feedforward = feedforward;
+        }
+        if let Some(cross_checks) = options.flag("cross_checks")? {
+            config.cross_checks = cross_checks;
+        }
+        config.sim = sim_config(&options)?;
+        options.finish(function, &[&WALK_KEYWORDS, &SIM_KEYWORDS])?;
+        Ok(Self { config, gait })
+    }
+
+    /// The steps the walk records. A settling or a walk of more than [`MAX_STEPS`] steps is
+    /// refused, once the durations and the world pass the rollout's own checks (whose errors,
+    /// from the rollout, come first; 0 until then).
+    fn steps(&self) -> PyResult<usize> {
+        let c = &self.config;
+        let valid = |t: f64| t.is_finite() && t >= 0.0;
+        if !(valid(c.duration) && valid(c.settle_time)) || c.sim.validate().is_err() {
+            return Ok(0);
+        }
+        steps_of("settle_time", c.settle_time, c.sim.time_step)?;
+        steps_of("duration", c.duration, c.sim.time_step)
+    }
+
+    /// The message of a rollout error: the Rust one, with a negative `samples` as given.
+    fn message(&self, error: &SimError) -> String {
+        match error {
+            SimError::Gait(gait) => {
+                error
+                    .to_string()
+                    .replacen(&gait.to_string(), &self.gait.message(gait), 1)
+            }
+            _ => error.to_string(),
+        }
+    }
+}
+
+// ------------------------------------------------------------------------------- readings
+
+/// The float64 fields of a sensor reading and their shapes (without a rows axis), in the
+/// order [`Columns::push_sensors`] writes them; the bool field `contact` (6,) follows
+/// `contact_point`.
+const SENSOR_FIELDS: [(&str, &[usize]); 13] = [
+    ("time", &[]),
+    ("q", &[NUM_JOINTS]),
+    ("dq", &[NUM_JOINTS]),
+    ("torque", &[NUM_JOINTS]),
+    ("normal_force", &[NUM_LEGS, 3]),
+    ("friction_force", &[NUM_LEGS, 3]),
+    ("foot_position", &[NUM_LEGS, 3]),
+    ("contact_point", &[NUM_LEGS, 3]),
+    ("base_position", &[3]),
+    ("base_orientation", &[4]),
+    ("base_linear_velocity", &[3]),
+    ("base_angular_velocity", &[3]),
+    ("com", &[3]),
+];
+
+/// The number of float64 sensor fields.
+const NS: usize = SENSOR_FIELDS.len();
+
+/// The walk's own float64 fields, per step, in the order [`Columns::push_walk`] writes them;
+/// the bool field `stance` (6,) follows `predicted_force`.
+const WALK_FIELDS: [(&str, &[usize]); 6] = [
+    ("target", &[NUM_JOINTS]),
+    ("feedforward", &[NUM_JOINTS]),
+    ("newton_euler_torque", &[NUM_JOINTS]),
+    ("predicted_force", &[NUM_LEGS, 3]),
+    ("cycle_phase", &[]),
+    ("planned_position", &[3]),
+];
+
+/// The number of the walk's float64 fields.
+const NW: usize = WALK_FIELDS.len();
+
+/// Six 3-vectors, row by row.
+fn flatten(v: &[Vector3<f64>; NUM_LEGS]) -> [f64; 3 * NUM_LEGS] {
+    std::array::from_fn(|j| v[j / 3][j % 3])
+}
+
+/// Sensor readings, and walk samples, copied row by row into one buffer per field, to
+/// become numpy arrays (without a copy).
+struct Columns {
+    rows: usize,
+    sensors: [Vec<f64>; NS],
+    contact: Vec<bool>,
+    /// Whether the rows are walk samples, with the walk's fields.
+    walk: bool,
+    walk_fields: [Vec<f64>; NW],
+    stance: Vec<bool>,
+}
+
+impl Columns {
+    /// Empty buffers for `rows` rows of sensor readings, or with `walk` of walk samples.
+    fn new(rows: usize, walk: bool) -> Self {
+        let buffer =
+            |(_, tail): (&str, &[usize])| Vec::with_capacity(rows * tail.iter().product::<usize>());
+        let n = if walk { rows } else { 0 };
+        Self {
+            rows: 0,
+            sensors: SENSOR_FIELDS.map(buffer),
+            contact: Vec::with_capacity(rows * NUM_LEGS),
+            walk,
+            walk_fields: WALK_FIELDS
+                .map(|(_, tail)| Vec::with_capacity(n * tail.iter().product::<usize>())),
+            stance: Vec::with_capacity(n * NUM_LEGS),
+        }
+    }
+
+    /// Appends a sensor reading.
+    fn push_sensors(&mut self, s: &Sensors) {
+        let Sensors {
+            time,
+            q,
+            dq,
+            torque,
+            feet,
+            base_position,
+            base_orientation,
+            base_linear_velocity,
+            base_angular_velocity,
+            com,
+        } = s;
+        let of_feet = |field: fn(&FootContact) -> Vector3<f64>| flatten(&feet.map(|f| field(&f)));
+        // nalgebra keeps a quaternion as (i, j, k, w): x, y, z, w.
+        let orientation = base_orientation.coords;
+        let values: [&[f64]; NS] = [
+            &[*time],
+            q.as_slice(),
+            dq.as_slice(),
+            torque.as_slice(),
+            &of_feet(|f| f.normal_force),
+            &of_feet(|f| f.friction_force),
+            &of_feet(|f| f.position),
+            &of_feet(|f| f.contact_point),
+            base_position.as_slice(),
+            orientation.as_slice(),
+            base_linear_velocity.as_slice(),
+            base_angular_velocity.as_slice(),
+            com.as_slice(),
+        ];
+        for (column, values) in self.sensors.iter_mut().zip(values) {
+            column.extend_from_slice(values);
+        }
+        self.contact.extend(feet.iter().map(|f| f.in_contact));
+        self.rows += 1;
+    }
+
+    /// Appends a walk sample (the buffers must be for walk samples).
+    fn push_walk(&mut self, w: &WalkSample) {
+        let WalkSample {
+            sensors,
+            target,
+            feedforward,
+            stance,
+            cycle_phase,
+            planned_position,
+            predicted_forces,
+            newton_euler_torque,
+        } = w;
+        self.push_sensors(sensors);
+        let no_torque = [f64::NAN; NUM_JOINTS];
+        let predicted = predicted_forces
+            .as_ref()
+            .map_or([f64::NAN; 3 * NUM_LEGS], flatten);
+        let values: [&[f64]; NW] = [
+            target.as_slice(),
+            feedforward.as_slice(),
+            newton_euler_torque
+                .as_ref()
+                .map_or(&no_torque[..], |t| t.as_slice()),
+            &predicted,
+            &[*cycle_phase],
+            planned_position.as_slice(),
+        ];
+        for (column, values) in self.walk_fields.iter_mut().zip(values) {
+            column.extend_from_slice(values);
+        }
+        self.stance.extend_from_slice(stance);
+    }
+
+    /// The named arrays, with a rows axis; or with `single` the one row without it (and
+    /// `time` a float).
+    fn into_items<'py>(self, py: Python<'py>, single: bool) -> PyResult<Vec<Item<'py>>> {
+        let rows = (!single).then_some(self.rows);
+        let mut items = Vec::with_capacity(NS + NW + 2);
+        let mut contact = self.contact;
+        for ((name, tail), values) in SENSOR_FIELDS.iter().zip(self.sensors) {
+            items.push((*name, float_column(py, rows, tail, values)?));
+            if *name == "contact_point" {
+                let contact = std::mem::take(&mut contact);
+                items.push(("contact", array(py, rows, &[NUM_LEGS], contact)?));
+            }
+        }
+        if self.walk {
+            let mut stance = self.stance;
+            for ((name, tail), values) in WALK_FIELDS.iter().zip(self.walk_fields) {
+                items.push((*name, float_column(py, rows, tail, values)?));
+                if *name == "predicted_force" {
+                    let stance = std::mem::take(&mut stance);
+                    items.push(("stance", array(py, rows, &[NUM_LEGS], stance)?));
+                }
+            }
+        }
+        Ok(items)
+    }
+}
+
+/// A named value of a result dict.
+type Item<'py> = (&'static str, Bound<'py, PyAny>);
+
+/// A numpy array of shape `[rows, tail..]` (no rows axis for `None`) holding `values`.
+fn array<'py, T: Element>(
+    py: Python<'py>,
+    rows: Option<usize>,
+    tail: &[usize],
+    values: Vec<T>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let shape: Vec<usize> = rows.iter().chain(tail).copied().collect();
+    let array = ArrayD::from_shape_vec(IxDyn(&shape), values).map_err(value_error)?;
+    Ok(array.into_pyarray(py).into_any())
+}
+
+/// [`array`] of float64, a Python float for a scalar without a rows axis.
+fn float_column<'py>(
+    py: Python<'py>,
+    rows: Option<usize>,
+    tail: &[usize],
+    values: Vec<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    match (rows, tail) {
+        (None, []) => values
+            .first()
+            .copied()
+            .unwrap_or(f64::NAN)
+            .into_bound_py_any(py),
+        _ => array(py, rows, tail, values),
+    }
+}
+
+/// The dict of one sensor reading.
+fn sensors_dict<'py>(py: Python<'py>, sensors: &Sensors) -> PyResult<Bound<'py, PyDict>> {
+    let mut columns = Columns::new(1, false);
+    columns.push_sensors(sensors);
+    dict(py, &columns.into_items(py, true)?)
+}
+
+/// The dict of a walk's figures of merit: the fields of [`WalkSummary`].
+fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, PyDict>> {
+    let WalkSummary {
+        steps,
+        duration,
+        distance,
+        planned_distance,
+        weight,
+        matched_fraction,
+        stance_sum_ratio,
+        stance_sum_within_5_percent,
+        swing_force,
+        stance_normal_force,
+        peak_torque,
+        slip_speed,
+        height_range,
+        roll_range,
+        pitch_range,
+        distributor_normal_rms,
+        distributor_steps,
+        measured_normal_rms,
+        newton_euler_rms,
+        applied_torque_rms,
+    } = s;
+    let float = |value: &f64| value.into_bound_py_any(py);
+    let range = |value: &(f64, f64)| value.into_bound_py_any(py);
+    let vector = |values: &[f64]| Array1::from(values.to_vec()).into_pyarray(py).into_any();
+    dict(
+        py,
+        &[
+            ("steps", steps.into_bound_py_any(py)?),
+            ("duration", float(duration)?),
+            ("distance", float(distance)?),
+            ("planned_distance", float(planned_distance)?),
+            ("weight", float(weight)?),
+            ("matched_fraction", float(matched_fraction)?),
+            ("stance_sum_ratio", float(stance_sum_ratio)?),
+            (
+                "stance_sum_within_5_percent",
+                float(stance_sum_within_5_percent)?,
+            ),
+            ("swing_force", float(swing_force)?),
+            ("stance_normal_force", vector(stance_normal_force)),
+            ("peak_torque", vector(peak_torque.as_slice())),
+            ("slip_speed", float(slip_speed)?),
+            ("height_range", range(height_range)?),
+            ("roll_range", range(roll_range)?),
+            ("pitch_range", range(pitch_range)?),
+            ("distributor_normal_rms", float(distributor_normal_rms)?),
+            (
+                "distributor_steps",
+                distributor_steps.into_bound_py_any(py)?,
+            ),
+            ("measured_normal_rms", float(measured_normal_rms)?),
+            ("newton_euler_rms", float(newton_euler_rms)?),
+            ("applied_torque_rms", float(applied_torque_rms)?),
+        ],
+    )
+}
+
+/// A walk as its dict holds it, made without the GIL.
+struct Recorded {
+    steps: Columns,
+    summary: WalkSummary,
+    weight: f64,
+    command: WalkCommand,
+    start: Columns,
+}
+
+impl Recorded {
+    /// The walk's time series, figures of merit and start, copied out of `series`.
+    fn new(series: WalkSeries) -> Self {
+        let summary = series.summary();
+        let mut steps = Columns::new(series.samples.len(), true);
+        for sample in &series.samples {
+            steps.push_walk(sample);
+        }
+        let mut start = Columns::new(1, false);
+        start.push_sensors(&series.start);
+        Self {
+            steps,
+            summary,
+            weight: series.weight,
+            command: series.command,
+            start,
+        }
+    }
+
+    /// The dict of the walk (see `rollout`).
+    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let c = self.command;
+        let mut items = self.steps.into_items(py, false)?;
+        items.push(("summary", summary_dict(py, &self.summary)?.into_any()));
+        items.push(("weight", self.weight.into_bound_py_any(py)?));
+        items.push((
+            "command",
+            (c.forward, c.sideways, c.yaw_rate).into_bound_py_any(py)?,
+        ));
+        let start = dict(py, &self.start.into_items(py, true)?)?;
+        items.push(("start", start.into_any()));
+        dict(py, &items)
+    }
+}
+
+// ------------------------------------------------------------------------------- Simulation
+
+/// The simulated robot and its world (Rapier, the Rust ``hexapod_sim::Simulation``): the robot
+/// from its URDF as one reduced-coordinate multibody (a free base and the 18 revolute joints),
+/// an AX-12 position servo on each joint, and the ground.
+///
+/// ``Simulation(robot=None, **config)`` builds the world with ``robot`` (default: the built-in
+/// PhantomX) in its standing pose, level above the origin facing +x, its feet just clear of
+/// the ground, at rest, at t = 0. The settings are keyword arguments (``rollout`` takes the
+/// same ones):
+///
+/// * ``time_step`` (s, in [1e-4, 1e-2]; default 1e-3), ``gravity`` (m/s^2 along world -z, in
+///   [0, 100]; 9.81), ``friction`` (Coulomb coefficient of foot and ground, in [0, 10]; 0.8),
+///   ``restitution`` (in [0, 1]; 0), ``solver_iterations`` (contact-solver iterations per
+///   step, an int in [1, 50]; 2).
+/// * ``terrain``: ``"flat"`` (default: the plane z = 0); ``{"kind": "slope", "angle": a}``, a
+///   plane through the origin rising along world +x by ``a`` rad (in [-0.5, 0.5]); or
+///   ``{"kind": "rough", "amplitude": a, "cell": c, "size": s, "seed": n}``, a heightfield of
+///   ``s`` x ``s`` m (in [0.5, 50]) centred on the origin, grid spacing ``c`` m (in [0.01, 1]),
+///   heights uniform in [-a, a] m (``a`` in [0, 0.05]) drawn from the int ``seed`` (default
+///   0), level under the start.
+/// * The servos: ``compliance_slope`` (rad, in [1e-6, 10]: the position error at which the
+///   duty saturates; default the AX-12's 32 position units, 0.1638 rad) and ``armature``
+///   (kg.m^2 added to each joint, in [0, 1]; 0).
+/// * ``articulation``: ``"multibody"`` (default: the whole robot one multibody, exact joints,
+///   every servo implicit) or ``"leg_multibodies"`` (each leg a multibody on an impulse hip
+///   joint held by the contact solver, its servo explicit: about twice as fast, the hips
+///   apart by up to ``joint_error``).
+///
+/// ``step(targets)`` advances one time step with the servos driving towards the joint
+/// targets, ``hold(targets, duration)`` many (without the GIL), ``sensors()`` reads the state
+/// after the last step. Joint vectors are (18,) leg-major (rad, N.m); the world frame is z up.
+/// Bad settings, targets outside the joint limits, NaN and a simulation that diverges raise
+/// ``ValueError`` with the Rust message, an unknown keyword ``TypeError``. Not picklable; while
+/// ``hold`` runs, a call from another thread raises ``RuntimeError`` (already borrowed).
+#[pyclass(module = "hexapod", name = "Simulation")]
+pub(crate) struct Simulation {
+    inner: SimSimulation,
+}
+
+#[pymethods]
+impl Simulation {
+    /// Builds the world (see the class docstring for the keywords). Raises ``ValueError``
+    /// naming the first setting out of its range, or for a robot whose geometry cannot be
+    /// simulated (mesh collision shapes, a foot without its sphere); ``TypeError`` for an
+    /// unknown keyword or a value of the wrong type.
+    #[new]
+    #[pyo3(
+        signature = (robot = None, **config),
+        text_signature = "(robot=None, *, time_step=0.001, gravity=9.81, friction=0.8, \
+                          restitution=0.0, solver_iterations=2, terrain='flat', \
+                          compliance_slope=0.16378456323700455, armature=0.0, \
+                          articulation='multibody')"
+    )]
+    fn new(
+        py: Python<'_>,
+        robot: Option<PyRef<'_, Robot>>,
+        config: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let options = Options::new(py, config, "")?;
+        let config = sim_config(&options)?;
+        options.finish("Simulation()", &[&SIM_KEYWORDS])?;
+        let robot = robot_or_default(robot);
+        py.detach(|| SimSimulation::new(&robot, config))
+            .map(|inner| Self { inner })
+            .map_err(value_error)
+    }
+
+    /// Advances one time step (``time_step`` s) with the servos driving towards ``targets``
+    /// (18,) (rad, leg-major; within the joints' URDF limits), adding ``feedforward`` (18,)
+    /// torques (N.m) to their duty if given. Afterwards ``sensors()`` holds the state at the
+    /// end of the step.
+    ///
+    /// Raises ``ValueError`` for a wrong shape, a target outside its joint's limits or NaN, a
+    /// non-finite feed-forward torque (before stepping), and if the simulation diverged (a
+    /// state that is not finite, the base more than 100 m from the origin or faster than
+    /// 20 m/s; after the step).
+    #[pyo3(signature = (targets, feedforward = None))]
+    fn step(
+        &mut self,
+        targets: &Bound<'_, PyAny>,
+        feedforward: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let targets = joint_vector(targets, "targets")?;
+        let feedforward = feedforward
+            .map(|f| joint_vector(f, "feedforward"))
+            .transpose()?;
+        self.inner
+            .step(&targets, feedforward.as_ref())
+            .map(|_| ())
+            .map_err(value_error)
+    }
+
+    /// Runs ``duration`` s (rounded to whole steps) holding ``targets`` (18,) (rad), without
+    /// feed-forward and without the GIL.
+    ///
+    /// Raises ``ValueError`` as ``step`` does (at the step where it happens), and for a
+    /// negative or non-finite ``duration`` or one of more than a million steps.
+    fn hold(&mut self, py: Python<'_>, targets: &Bound<'_, PyAny>, duration: f64) -> PyResult<()> {
+        let targets = joint_vector(targets, "targets")?;
+        if duration.is_finite() && duration >= 0.0 {
+            steps_of("duration", duration, self.inner.config().time_step)?;
+        }
+        let sim = &mut self.inner;
+        py.detach(|| sim.hold(&targets, duration).map(|_| ()))
+            .map_err(value_error)
+    }
+
+    /// What the sensors read after the last step (at rest before the first), as a dict:
+    ///
+    /// * ``time`` (``float``, s); ``q``, ``dq`` (18,): joint angles and rates (rad, rad/s);
+    ///   ``torque`` (18,): the torque each servo applied over the step (N.m).
+    /// * Per foot, world frame: ``normal_force``, ``friction_force`` (6, 3): the normal and
+    ///   friction parts of the ground's force on the foot over the step (N);
+    ///   ``foot_position`` (6, 3): the centre of the foot sphere (m); ``contact_point``
+    ///   (6, 3): where the ground force acts (m; the foot centre when not in contact);
+    ///   ``contact`` (6,) bool: whether the foot touched the ground.
+    /// * ``base_position`` (3,) m and ``base_orientation`` (4,), the quaternion (x, y, z, w)
+    ///   of the base (base to world); ``base_linear_velocity`` (3,) m/s (of the base
+    ///   frame's origin) and ``base_angular_velocity`` (3,) rad/s, world frame; ``com`` (3,)
+    ///   m, the robot's centre of mass.
+    fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        sensors_dict(py, self.inner.sensors())
+    }
+
+    /// Simulated time (``float``, s).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    /// Steps done (``int``).
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.inner.steps()
+    }
+
+    /// The largest gap between the two sides of a joint (``float``, m): 0 with
+    /// ``articulation="multibody"``, the constraint solver's error at the impulse hips with
+    /// ``"leg_multibodies"``.
+    #[getter]
+    fn joint_error(&self) -> f64 {
+        self.inner.joint_error()
+    }
+
+    /// The settings the world was built with, as the keywords of the constructor (a new
+    /// ``dict``: ``Simulation(robot, **sim.config)`` builds the same world).
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        config_dict(py, self.inner.config())
+    }
+
+    /// The robot simulated (a ``Robot``; a new copy at each access).
+    #[getter]
+    fn robot(&self) -> Robot {
+        Robot {
+            inner: self.inner.robot().clone(),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation(robot='{}', time={} s, steps={}, time_step={} s)",
+            self.inner.robot().name(),
+            self.inner.time(),
+            self.inner.steps(),
+            self.inner.config().time_step
+        )
+    }
+}
+
+// ------------------------------------------------------------------------------- rollouts
+
+/// Runs a walk of the gait engine in the simulation and records it: builds the world (the
+/// keywords of ``Simulation``), settles the robot standing for ``settle_time`` s, then walks
+/// for ``duration`` s, the planner's joint targets given to the servos at every step.
+/// Computed in Rust without the GIL.
+///
+/// ``robot``: a ``Robot`` (default: the built-in PhantomX). The walk: ``duration`` (s,
+/// default 10), ``settle_time`` (s, default 0.5), ``command`` (``(forward, sideways,
+/// yaw_rate)``, m/s, m/s, rad/s, body frame, given at the start and blended in over the
+/// ramp time; default ``None``: straight ahead at the planner's largest forward speed),
+/// ``feedforward`` (default ``True``: add the Newton-Euler torques of the planned motion,
+/// with the distributor's forces, to the servos' duty), ``cross_checks`` (default ``True``:
+/// the force distributor's prediction and the Newton-Euler torques every step). The gait:
+/// ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
+/// ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's walk).
+///
+/// Returns a dict of arrays with one row per step of the walk (N steps, ``time`` from the
+/// start of the walk, the end of each step): the keys of ``Simulation.sensors()`` with a rows
+/// axis; ``target``, ``feedforward`` (N, 18): the joint targets (rad) and feed-forward
+/// torques (N.m; zero without feed-forward); ``newton_euler_torque`` (N, 18): the joint
+/// torques of the measured motion with the measured foot forces (N.m; NaN rows without
+/// cross-checks); ``predicted_force`` (N, 6, 3): the distributor's quasi-static ground
+/// forces for the feet in contact at the start of the step (N, world frame; NaN where it has
+/// none); ``stance`` (N, 6) bool: the legs the gait has in stance; ``cycle_phase`` (N,);
+/// ``planned_position`` (N, 3): the planned body position (m, world frame; its ground is the
+/// start height, so compare x and y). Besides: ``summary``, the walk's figures of merit (a
+/// dict of ``int``, ``float``, ``(low, high)`` tuples and arrays), ``weight`` (N),
+/// ``command`` (the command walked), ``start`` (the sensors at the end of the settling).
+///
+/// Raises ``ValueError`` with the Rust message for a bad setting (durations negative or not
+/// finite, the world's ranges, the planner's parameters, a command it does not allow), for
+/// more than a million steps, and if the simulation diverges; ``TypeError`` for an unknown
+/// keyword.
+#[pyfunction]
+#[pyo3(
+    signature = (robot = None, **config),
+    text_signature = "(robot=None, *, duration=10.0, settle_time=0.5, gait='tripod', \
+                      step_length=0.04, step_height=0.03, step_time=2.0, samples=41, \
+                      support='paper', ramp_time=None, neutral_feet=None, command=None, \
+                      feedforward=True, cross_checks=True, time_step=0.001, gravity=9.81, \
+                      friction=0.8, restitution=0.0, solver_iterations=2, terrain='flat', \
+                      compliance_slope=0.16378456323700455, armature=0.0, \
+                      articulation='multibody')"
+)]
+pub(crate) fn rollout<'py>(
+    py: Python<'py>,
+    robot: Option<PyRef<'py, Robot>>,
+    config: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let walk = WalkArgs::parse(py, config, "rollout()")?;
+    walk.steps()?;
+    let robot = robot_or_default(robot);
+    let config = walk.config;
+    py.detach(|| {
+        hexapod_sim::rollout::rollout(&robot, &config, |_| ControlFlow::Continue(()))
+            .map(Recorded::new)
+    })
+    .map_err(|error| value_error(walk.message(&error)))?
+    .into_dict(py)
+}
+
+/// Runs many walks on the available cores (the Rust ``rollout_batch``, one thread per core,
+/// without the GIL): ``configs`` is a list of dicts of ``rollout``'s keyword arguments, one
+/// per walk, on the one ``robot`` (default: the built-in PhantomX). Returns the list of
+/// their ``rollout`` dicts, in order; each equals what ``rollout(robot, **config)`` gives.
+///
+/// Raises the error of the first failing config, its message prefixed by ``"configs[i]:
+/// "``: an unknown keyword, a value of the wrong type or form (an unknown terrain, gait or
+/// support...) or more than a million steps before anything runs, an error of the rollout
+/// (``ValueError``) after all have run; ``ValueError`` for more than a million steps in all.
+#[pyfunction]
+#[pyo3(signature = (configs, robot = None))]
+pub(crate) fn rollout_batch<'py>(
+    py: Python<'py>,
+    configs: &Bound<'py, PyAny>,
+    robot: Option<PyRef<'py, Robot>>,
+) -> PyResult<Bound<'py, PyList>> {
+    let in_config = |i: usize, error: PyErr| {
+        PyErr::from_type(
+            error.get_type(py),
+            format!("configs[{i}]: {}", error.value(py)),
+        )
+    };
+    let mut walks = Vec::new();
+    let mut total = 0;
+    for (i, item) in configs.try_iter()?.enumerate() {
+        let item = item?;
+        let Ok(items) = item.cast::<PyDict>() else {
+            return Err(wrong_type(
+                &format!("configs[{i}]"),
+                "a dict of rollout's keyword arguments",
+                &item,
+            ));
+        };
+        let walk = WalkArgs::parse(py, Some(items), "rollout()").map_err(|e| in_config(i, e))?;
+        total += walk.steps().map_err(|e| in_config(i, e))?;
+        walks.push(walk);
+    }
+    if total > MAX_STEPS {
+        return Err(value_error(format!(
+            "the walks are {total} steps in all, more than the {MAX_STEPS} one call may take"
+        )));
+    }
+    let robot = robot_or_default(robot);
+    let configs: Vec<WalkConfig> = walks.iter().map(|walk| walk.config).collect();
+    let results: Vec<Result<Recorded, SimError>> = py.detach(|| {
+        hexapod_sim::rollout::rollout_batch(&robot, &configs)
+            .into_iter()
+            .map(|result| result.map(Recorded::new))
+            .collect()
+    });
+    let mut recorded = Vec::with_capacity(results.len());
+    for (i, (result, walk)) in results.into_iter().zip(&walks).enumerate() {
+        match result {
+            Ok(walk) => recorded.push(walk),
+            Err(error) => {
+                return Err(value_error(format!(
+                    "configs[{i}]: {}",
+                    walk.message(&error)
+                )));
+            }
+        }
+    }
+    let dicts = recorded
+        .into_iter()
+        .map(|walk| walk.into_dict(py))
+        .collect::<PyResult<Vec<_>>>()?;
+    PyList::new(py, dicts)
+}

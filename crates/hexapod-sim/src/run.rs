@@ -1,0 +1,426 @@
+//! A walk as a user configures it: the TOML file (and `walk`'s flags) in one struct,
+//! turned into a checked [`WalkConfig`], and the report of a finished walk as JSON and
+//! Markdown.
+
+use std::path::{Path, PathBuf};
+
+use hexapod_kin::{Gait, GaitParams, LegId, Robot, SupportMode, WalkCommand};
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use crate::rollout::{WalkConfig, WalkSummary};
+use crate::{Articulation, SimConfig, SimError, Terrain};
+
+/// The gait section of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GaitSection {
+    /// `tripod`, `ripple`, `wave` or `tetrapod`.
+    pub gait: String,
+    /// Step length (m).
+    pub step_length: f64,
+    /// Step height (m).
+    pub step_height: f64,
+    /// Step time (s): one gait cycle.
+    pub step_time: f64,
+    /// Samples per step time of the gait tables.
+    pub samples: usize,
+    /// Stance support: `paper` (coxa only, as the paper) or `straight` (feet fixed).
+    pub support: String,
+}
+
+impl Default for GaitSection {
+    fn default() -> Self {
+        let p = GaitParams::paper();
+        Self {
+            gait: "tripod".into(),
+            step_length: p.step_length,
+            step_height: p.step_height,
+            step_time: p.step_time,
+            samples: p.samples,
+            support: "paper".into(),
+        }
+    }
+}
+
+/// The command section of a run: the body's velocity in its own frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct CommandSection {
+    /// Forward speed (m/s); absent: the largest the step length allows.
+    pub forward: Option<f64>,
+    /// Sideways speed (m/s, left positive).
+    pub sideways: f64,
+    /// Yaw rate (rad/s, counter-clockwise positive).
+    pub yaw_rate: f64,
+}
+
+/// The world section of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimSection {
+    /// Time step (s).
+    pub time_step: f64,
+    /// Friction coefficient of foot and ground.
+    pub friction: f64,
+    /// Restitution of foot and ground.
+    pub restitution: f64,
+    /// PGS iterations per step.
+    pub solver_iterations: usize,
+    /// `multibody` (exact joints) or `leg-multibodies` (faster, impulse hips).
+    pub articulation: String,
+    /// `flat`, `slope` or `rough`.
+    pub terrain: String,
+    /// Slope angle (rad), for `terrain = "slope"`.
+    pub slope: f64,
+    /// Largest height (m) of the rough terrain.
+    pub rough_amplitude: f64,
+    /// Grid spacing (m) of the rough terrain.
+    pub rough_cell: f64,
+    /// Side (m) of the rough terrain.
+    pub rough_size: f64,
+}
+
+impl Default for SimSection {
+    fn default() -> Self {
+        let s = SimConfig::default();
+        Self {
+            time_step: s.time_step,
+            friction: s.friction,
+            restitution: s.restitution,
+            solver_iterations: s.solver_iterations,
+            articulation: "multibody".into(),
+            terrain: "flat".into(),
+            slope: 0.1,
+            rough_amplitude: 0.005,
+            rough_cell: 0.05,
+            rough_size: 4.0,
+        }
+    }
+}
+
+/// The output section of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputSection {
+    /// The MCAP log.
+    pub log: PathBuf,
+    /// Directory of the report (`report.json`, `report.md`).
+    pub report: PathBuf,
+    /// Directory of the figures.
+    pub plots: PathBuf,
+    /// Rate (Hz) of the numeric topics in the log (joints, forces, base, gait).
+    pub log_rate: f64,
+    /// Rate (Hz) of `/tf` and the scene in the log.
+    pub scene_rate: f64,
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self {
+            log: "walk.mcap".into(),
+            report: "walk-report".into(),
+            plots: "walk-plots".into(),
+            log_rate: 250.0,
+            scene_rate: 50.0,
+        }
+    }
+}
+
+/// A whole run, as the TOML file has it (every field optional: the defaults are the paper's
+/// experiment).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// Walking time (s).
+    pub duration: f64,
+    /// Standing time before the walk (s).
+    pub settle_time: f64,
+    /// Newton-Euler feed-forward on the servos.
+    pub feedforward: bool,
+    /// Distributor and Newton-Euler cross-checks every step.
+    pub cross_checks: bool,
+    /// Seed of the rough terrain.
+    pub seed: u64,
+    /// A URDF to load instead of the built-in PhantomX.
+    pub urdf: Option<PathBuf>,
+    /// The gait.
+    pub gait: GaitSection,
+    /// The command.
+    pub command: CommandSection,
+    /// The world.
+    pub sim: SimSection,
+    /// Where results go.
+    pub output: OutputSection,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        let w = WalkConfig::paper();
+        Self {
+            duration: w.duration,
+            settle_time: w.settle_time,
+            feedforward: w.feedforward,
+            cross_checks: w.cross_checks,
+            seed: 0,
+            urdf: None,
+            gait: GaitSection::default(),
+            command: CommandSection::default(),
+            sim: SimSection::default(),
+            output: OutputSection::default(),
+        }
+    }
+}
+
+/// A setting that names no known choice.
+fn unknown(name: &'static str, value: &str, allowed: &str) -> SimError {
+    SimError::UnknownChoice {
+        name,
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
+impl RunConfig {
+    /// Reads a TOML file; unknown keys are errors.
+    pub fn from_toml(text: &str) -> Result<RunConfig, SimError> {
+        toml::from_str(text).map_err(|e| SimError::Config(e.to_string()))
+    }
+
+    /// This configuration as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a run configuration serializes")
+    }
+
+    /// This configuration as JSON (for the log's metadata).
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("a run configuration serializes")
+    }
+
+    /// The robot: the URDF at `urdf`, or the built-in PhantomX.
+    pub fn robot(&self) -> Result<Robot, SimError> {
+        match &self.urdf {
+            Some(path) => Robot::from_urdf_file(path).map_err(|e| SimError::Config(e.to_string())),
+            None => Ok(Robot::phantomx()),
+        }
+    }
+
+    /// The walk this configures; the names and ranges of every setting are checked (the
+    /// values' physical ranges again by [`crate::rollout::check`]).
+    pub fn walk_config(&self) -> Result<WalkConfig, SimError> {
+        let gait = match self.gait.gait.as_str() {
+            "tripod" => Gait::tripod(),
+            "ripple" => Gait::ripple(),
+            "wave" => Gait::wave(),
+            "tetrapod" => Gait::tetrapod(),
+            other => {
+                return Err(unknown(
+                    "gait.gait",
+                    other,
+                    "tripod, ripple, wave, tetrapod",
+                ));
+            }
+        };
+        let support = match self.gait.support.as_str() {
+            "paper" => SupportMode::Paper,
+            "straight" => SupportMode::Straight,
+            other => return Err(unknown("gait.support", other, "paper, straight")),
+        };
+        let articulation = match self.sim.articulation.as_str() {
+            "multibody" => Articulation::Multibody,
+            "leg-multibodies" => Articulation::LegMultibodies,
+            other => {
+                return Err(unknown(
+                    "sim.articulation",
+                    other,
+                    "multibody, leg-multibodies",
+                ));
+            }
+        };
+        let terrain = match self.sim.terrain.as_str() {
+            "flat" => Terrain::Flat,
+            "slope" => Terrain::Slope {
+                angle: self.sim.slope,
+            },
+            "rough" => Terrain::Rough {
+                amplitude: self.sim.rough_amplitude,
+                cell: self.sim.rough_cell,
+                size: self.sim.rough_size,
+                seed: self.seed,
+            },
+            other => return Err(unknown("sim.terrain", other, "flat, slope, rough")),
+        };
+        let paper = WalkConfig::paper();
+        Ok(WalkConfig {
+            sim: SimConfig {
+                time_step: self.sim.time_step,
+                friction: self.sim.friction,
+                restitution: self.sim.restitution,
+                solver_iterations: self.sim.solver_iterations,
+                terrain,
+                articulation,
+                ..paper.sim
+            },
+            gait: GaitParams {
+                gait,
+                step_length: self.gait.step_length,
+                step_height: self.gait.step_height,
+                step_time: self.gait.step_time,
+                samples: self.gait.samples,
+                support,
+                ..paper.gait
+            },
+            command: self.command.forward.map(|forward| {
+                WalkCommand::new(forward, self.command.sideways, self.command.yaw_rate)
+            }),
+            duration: self.duration,
+            settle_time: self.settle_time,
+            feedforward: self.feedforward,
+            cross_checks: self.cross_checks,
+        })
+    }
+}
+
+/// How a run ended, for the report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutcome {
+    /// The walk's figures of merit (of the part that ran).
+    pub summary: WalkSummary,
+    /// The command walked.
+    pub command: WalkCommand,
+    /// Wall-clock time of the simulation (s).
+    pub wall_time: f64,
+    /// Whether Ctrl-C stopped it.
+    pub interrupted: bool,
+    /// The error that stopped it, if any.
+    pub error: Option<String>,
+}
+
+impl RunOutcome {
+    /// The report as JSON.
+    pub fn to_json(&self) -> Value {
+        let s = &self.summary;
+        let legs: Vec<Value> = LegId::ALL
+            .iter()
+            .map(|leg| {
+                let i = leg.index();
+                json!({
+                    "leg": leg.number(),
+                    "name": leg.to_string(),
+                    "middle": matches!(leg, LegId::LeftMiddle | LegId::RightMiddle),
+                    "mean_stance_normal_force": s.stance_normal_force[i],
+                    "peak_torque": [s.peak_torque[3 * i], s.peak_torque[3 * i + 1], s.peak_torque[3 * i + 2]],
+                })
+            })
+            .collect();
+        let simulated = s.duration;
+        json!({
+            "steps": s.steps,
+            "simulated_time": simulated,
+            "interrupted": self.interrupted,
+            "error": self.error,
+            "distance": s.distance,
+            "planned_distance": s.planned_distance,
+            "mean_speed": if simulated > 0.0 { s.distance / simulated } else { 0.0 },
+            "command": {"forward": self.command.forward, "sideways": self.command.sideways,
+                        "yaw_rate": self.command.yaw_rate},
+            "weight": s.weight,
+            "matched_fraction": s.matched_fraction,
+            "stance_sum_ratio": s.stance_sum_ratio,
+            "stance_sum_within_5_percent": s.stance_sum_within_5_percent,
+            "swing_force": s.swing_force,
+            "legs": legs,
+            "stall_torque": 1.5,
+            "peak_torque": s.peak_torque.amax(),
+            "slip_speed": s.slip_speed,
+            "height_range": [s.height_range.0, s.height_range.1],
+            "roll_range": [s.roll_range.0, s.roll_range.1],
+            "pitch_range": [s.pitch_range.0, s.pitch_range.1],
+            "distributor_normal_rms": s.distributor_normal_rms,
+            "distributor_steps": s.distributor_steps,
+            "measured_normal_rms": s.measured_normal_rms,
+            "newton_euler_rms": s.newton_euler_rms,
+            "applied_torque_rms": s.applied_torque_rms,
+            "wall_time": self.wall_time,
+            "real_time_factor": if self.wall_time > 0.0 { simulated / self.wall_time } else { 0.0 },
+        })
+    }
+
+    /// The report as Markdown.
+    pub fn to_markdown(&self) -> String {
+        use std::fmt::Write;
+        let s = &self.summary;
+        let mut out = String::from("# Walk report\n\n");
+        let w = &mut out;
+        if self.interrupted {
+            let _ = writeln!(w, "**Interrupted** (Ctrl-C) after {:.3} s.\n", s.duration);
+        }
+        if let Some(error) = &self.error {
+            let _ = writeln!(w, "**Stopped by an error:** {error}\n");
+        }
+        let _ = writeln!(w, "```\n{}```\n", s.table());
+        let _ = writeln!(
+            w,
+            "| leg | mean stance normal force (N) | peak coxa / femur / tibia torque (N.m) |"
+        );
+        let _ = writeln!(w, "|---|---:|---:|");
+        for leg in LegId::ALL {
+            let i = leg.index();
+            let _ = writeln!(
+                w,
+                "| {} | {:.2} | {:.3} / {:.3} / {:.3} |",
+                leg,
+                s.stance_normal_force[i],
+                s.peak_torque[3 * i],
+                s.peak_torque[3 * i + 1],
+                s.peak_torque[3 * i + 2]
+            );
+        }
+        let _ = writeln!(
+            w,
+            "\nAX-12 stall torque 1.5 N.m. Wall time {:.2} s ({:.1}x real time).",
+            self.wall_time,
+            s.duration / self.wall_time.max(1e-9)
+        );
+        out
+    }
+
+    /// Writes `report.json` and `report.md` into `dir` (created if missing); returns their
+    /// paths.
+    pub fn write(&self, dir: &Path) -> std::io::Result<[PathBuf; 2]> {
+        std::fs::create_dir_all(dir)?;
+        let json_path = dir.join("report.json");
+        let md_path = dir.join("report.md");
+        let json = serde_json::to_string_pretty(&self.to_json()).expect("a report serializes");
+        std::fs::write(&json_path, json + "\n")?;
+        std::fs::write(&md_path, self.to_markdown())?;
+        Ok([json_path, md_path])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_is_the_papers_walk_and_round_trips_through_toml() {
+        let config = RunConfig::default();
+        assert_eq!(config.walk_config().unwrap(), WalkConfig::paper());
+        let back = RunConfig::from_toml(&config.to_toml()).unwrap();
+        assert_eq!(back, config);
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        let error = RunConfig::from_toml("[gait]\ngait = \"gallop\"\n")
+            .unwrap()
+            .walk_config()
+            .unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "gait.gait = \"gallop\" is not one of: tripod, ripple, wave, tetrapod"
+        );
+        let error = RunConfig::from_toml("speed = 3\n").unwrap_err().to_string();
+        assert!(error.contains("unknown field `speed`"), "{error}");
+    }
+}
