@@ -8,8 +8,10 @@ cd "$(dirname "$0")/.."
 echo "== cargo test (release)"
 cargo test --workspace --release --locked
 
-echo "== walk (the main job) on the built-in robot"
-cargo run --release --locked --bin walk > /dev/null
+echo "== walk (the main job) on the built-in robot, into target/walk"
+mkdir -p target/walk
+cargo run --release --locked --bin walk -- --output target/walk/walk.mcap \
+    --report target/walk/report --plots target/walk/plots > /dev/null
 
 echo "== Python package into a fresh .venv (the project's own; rebuilt on every run)"
 python3 -m venv --clear .venv

@@ -630,20 +630,60 @@ impl Simulation {
             });
         }
 
+        self.advance(|j, servo, in_multibody, q, rate| {
+            let ff = feedforward.map_or(0.0, |f| f[j]);
+            if in_multibody {
+                servo.drive(q, targets[j], ff)
+            } else {
+                servo.explicit(q, rate, targets[j], ff)
+            }
+        })
+    }
+
+    /// Advances one time step with each servo's motor commanded to a torque (N.m, leg-major)
+    /// instead of a position: its duty is `torque / tau_stall`, clamped to full duty, so the
+    /// joint receives that torque less the motor's back-EMF damping (see [`crate::servo`]),
+    /// which the sensors report.
+    pub fn step_torques(&mut self, torques: &JointVector) -> Result<&Sensors, SimError> {
+        if let Some(joint) = torques.iter().position(|t| !t.is_finite()) {
+            return Err(SimError::BadJointInput {
+                what: "torque",
+                joint,
+                value: torques[joint],
+                allowed: "a finite number of N.m".into(),
+            });
+        }
+        self.advance(|j, servo, in_multibody, _, rate| {
+            let torque = torques[j].clamp(-servo.stall_torque, servo.stall_torque);
+            if in_multibody {
+                Drive::Constant { torque }
+            } else {
+                Drive::Explicit {
+                    torque: torque - servo.damping * rate,
+                }
+            }
+        })
+    }
+
+    /// One step with each joint driven by `drive_of(joint, servo, in a multibody, angle,
+    /// rate)`.
+    fn advance(
+        &mut self,
+        drive_of: impl Fn(usize, &Servo, bool, f64, f64) -> Drive,
+    ) -> Result<&Sensors, SimError> {
         self.start_q = self.sensors.q;
         self.start_dq = self.sensors.dq;
         for body in [self.base].iter().chain(self.links.iter().flatten()) {
             self.world.bodies[*body].reset_torques(false);
         }
         for (j, joint) in self.joints.iter().enumerate() {
-            let ff = feedforward.map_or(0.0, |f| f[j]);
             let servo = &self.servos[j];
-            let (q, target) = (self.start_q[j], targets[j]);
+            let (q, rate) = (self.start_q[j], self.start_dq[j]);
             let drive = match joint.kind {
                 JointKind::Reduced {
                     multibody, link, ..
                 } => {
-                    let drive = servo.drive(q, target, ff);
+                    let drive = drive_of(j, servo, true, q, rate);
                     let (stiffness, rest) = match drive {
                         Drive::Spring { stiffness, rest } => (stiffness, rest),
                         _ => (0.0, 0.0),
@@ -657,7 +697,7 @@ impl Simulation {
                         .set_spring(REVOLUTE_AXIS, stiffness, rest);
                     drive
                 }
-                JointKind::Impulse => servo.explicit(q, self.start_dq[j], target, ff),
+                JointKind::Impulse => drive_of(j, servo, false, q, rate),
             };
             self.drives[j] = drive;
             if let Drive::Constant { torque } | Drive::Explicit { torque } = drive {

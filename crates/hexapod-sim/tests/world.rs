@@ -193,3 +193,28 @@ fn leg_multibodies_hold_their_hips_within_a_tenth_of_a_millimetre() {
     );
     assert!(s.newton_euler_rms < 0.1 * s.applied_torque_rms, "{s:?}");
 }
+
+/// Torque control: the holding torques the servos settled on keep the robot up, and each
+/// joint receives the commanded torque less its motor's back-EMF damping.
+#[test]
+fn torque_control_holds_the_robot_with_its_holding_torques() {
+    let robot = Robot::phantomx();
+    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
+    let hold = sim.hold(&robot.standing_pose(), 1.0).unwrap().torque;
+    let start = sim.sensors().base_position;
+    for _ in 0..300 {
+        let s = *sim.step_torques(&hold).unwrap();
+        for j in 0..NUM_JOINTS {
+            let expected = hold[j] - sim.servos()[j].damping * s.dq[j];
+            assert!((s.torque[j] - expected).abs() < 1e-12, "joint {j}");
+        }
+    }
+    let drift = (sim.sensors().base_position - start).norm();
+    assert!(drift < 2e-3, "{drift}");
+    let mut bad = hold;
+    bad[7] = f64::NAN;
+    assert!(matches!(
+        sim.step_torques(&bad),
+        Err(SimError::BadJointInput { joint: 7, .. })
+    ));
+}

@@ -33,7 +33,7 @@ const INTERRUPTED: u8 = 130;
 /// failed (its log and report are still written), 2 bad input, 130 stopped by Ctrl-C (log and
 /// report written).
 #[derive(Debug, Parser)]
-#[command(name = "walk", version)]
+#[command(name = "walk", version, allow_negative_numbers = true)]
 struct Args {
     /// TOML file with the settings (flags override it).
     #[arg(long, value_name = "FILE")]
@@ -63,13 +63,13 @@ struct Args {
     #[arg(long)]
     support: Option<String>,
     /// Forward speed (m/s; default: the largest the step length allows).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long)]
     forward: Option<f64>,
     /// Sideways speed (m/s, left positive).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long)]
     sideways: Option<f64>,
     /// Yaw rate (rad/s, counter-clockwise positive).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long)]
     yaw_rate: Option<f64>,
     /// Time step (s).
     #[arg(long)]
@@ -81,7 +81,7 @@ struct Args {
     #[arg(long)]
     terrain: Option<String>,
     /// Slope angle (rad) for --terrain slope.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long)]
     slope: Option<f64>,
     /// Joints: multibody (exact) or leg-multibodies (faster, impulse hips).
     #[arg(long)]
@@ -159,8 +159,13 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(BAD_INPUT);
+            // One line: clap's first, without its usage block.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or_default();
+            return fail(format!(
+                "{} (walk --help lists the flags)",
+                first.trim_start_matches("error: ")
+            ));
         }
     };
     let config = match args.config() {

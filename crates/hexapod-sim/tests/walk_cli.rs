@@ -1,0 +1,115 @@
+//! The `walk` program from the outside: bad input gives one clear line and exit code 2 and
+//! leaves nothing behind; a good run writes its log, report and figures.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A fresh, empty directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hexapod-walk-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn walk(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_walk"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+/// Exit code 2, a single `walk: ...` line on stderr containing `needle`, no file written.
+fn assert_refused(args: &[&str], needle: &str) {
+    let dir = scratch(&args.join("_").replace(['/', '.', ' '], "-"));
+    let out = walk(&dir, args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    let entries: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert!(entries.is_empty(), "{args:?} left {entries:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_flags_and_configs_are_refused_before_anything_is_written() {
+    assert_refused(
+        &["--gait", "gallop"],
+        "gait.gait = \"gallop\" is not one of",
+    );
+    assert_refused(&["--step-time", "-2"], "step_time");
+    assert_refused(&["--step-length", "1.0"], "step_length");
+    assert_refused(&["--urdf", "/no/such/robot.urdf"], "/no/such/robot.urdf");
+    assert_refused(&["--terrain", "lava"], "sim.terrain");
+    assert_refused(&["--friction", "-1"], "friction");
+    assert_refused(
+        &["--output", "/no/such/dir/walk.mcap"],
+        "/no/such/dir/walk.mcap",
+    );
+    assert_refused(&["--no-such-flag"], "--no-such-flag");
+    assert_refused(
+        &["--config", "/no/such/config.toml"],
+        "/no/such/config.toml",
+    );
+}
+
+#[test]
+fn an_unknown_key_in_the_config_file_is_named() {
+    let dir = scratch("unknown-key");
+    let config = dir.join("bad.toml");
+    std::fs::write(&config, "duration = 1.0\nspeed = 3\n").unwrap();
+    let out = walk(&dir, &["--config", config.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("unknown field `speed`"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn print_config_shows_the_effective_configuration() {
+    let dir = scratch("print-config");
+    let out = walk(
+        &dir,
+        &["--print-config", "--duration", "3.5", "--gait", "wave"],
+    );
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let config = hexapod_sim::run::RunConfig::from_toml(&text).unwrap();
+    assert_eq!(config.duration, 3.5);
+    assert_eq!(config.gait.gait, "wave");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_writes_its_log_report_and_figures_and_never_half_overwrites() {
+    let dir = scratch("run");
+    // An existing log survives a refused run untouched.
+    std::fs::write(dir.join("walk.mcap"), b"an older log").unwrap();
+    let out = walk(&dir, &["--gait", "gallop"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        std::fs::read(dir.join("walk.mcap")).unwrap(),
+        b"an older log"
+    );
+
+    let out = walk(&dir, &["--duration", "0.3"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let log = std::fs::read(dir.join("walk.mcap")).unwrap();
+    assert!(log.starts_with(b"\x89MCAP0\r\n"), "not an MCAP file");
+    assert!(!dir.join("walk.mcap.partial").exists());
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(report["steps"], 300);
+    assert!(dir.join("walk-report/report.md").exists());
+    let figures = std::fs::read_dir(dir.join("walk-plots")).unwrap().count();
+    assert_eq!(figures, 6);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
