@@ -177,6 +177,16 @@ pub enum SimError {
     /// The gait engine refused its parameters or command.
     #[error("gait: {0}")]
     Gait(#[from] hexapod_kin::GaitError),
+    /// A rollout longer than the steps it may keep in memory.
+    #[error(
+        "the walk would take {steps} steps (duration and settle_time over time_step); a rollout keeps at most {max} in memory"
+    )]
+    TooLong {
+        /// Steps the walk would take.
+        steps: u64,
+        /// The limit, [`crate::rollout::MAX_STEPS`].
+        max: u64,
+    },
     /// A setting that names no known choice.
     #[error("{name} = {value:?} is not one of: {allowed}")]
     UnknownChoice {

@@ -20,6 +20,10 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::{Sensors, SimConfig, SimError, Simulation};
 
+/// The most steps (settling and walk) a rollout runs: it keeps every step in memory, about
+/// 2 kB each. Longer runs step a [`Simulation`] directly.
+pub const MAX_STEPS: u64 = 2_000_000;
+
 /// A walk experiment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkConfig {
@@ -248,6 +252,13 @@ fn planner_and_command(
         }
     }
     config.sim.validate()?;
+    let steps = ((config.duration + config.settle_time) / config.sim.time_step).round();
+    if steps > MAX_STEPS as f64 {
+        return Err(SimError::TooLong {
+            steps: steps as u64,
+            max: MAX_STEPS,
+        });
+    }
     let planner = GaitPlanner::new(robot, config.gait)?;
     let command = config
         .command
