@@ -15,11 +15,13 @@ PY=.venv/bin/python
 "$PY" -m pip install --quiet --disable-pip-version-check "mujoco==4.0.1"
 
 echo "## $(date -u +%Y-%m-%d) on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
-for bench in "hexapod-kin kinematics" "hexapod-kin gait" "hexapod-dyn dynamics" "hexapod-dyn distribution"; do
+for bench in "hexapod-kin kinematics" "hexapod-kin gait" "hexapod-dyn dynamics" "hexapod-dyn distribution" "hexapod-sim simulation"; do
   set -- $bench
   echo "### criterion: $1 --bench $2 (ns per call, criterion's central estimate)"
   cargo bench -p "$1" --bench "$2" -- --output-format bencher 2>/dev/null | grep '^test' || true
 done
+echo "### size of the paper's walk log written by the simulation benchmark (bytes)"
+stat -c %s "${TMPDIR:-/tmp}/hexapod-bench-walk.mcap"
 # The distribution benchmark, run with this variable, writes its instances (the exact numbers
 # it solves, with its answers) for the QP reference script instead of timing them.
 HEXAPOD_QP_INSTANCES="$PWD/target/qp-instances.json" \

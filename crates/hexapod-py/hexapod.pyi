@@ -10,7 +10,8 @@ roll, pitch, yaw]``, R = Rz(yaw) Ry(pitch) Rx(roll)). ``Robot`` holds the kinema
 and ``GaitState`` the walking gaits and leg trajectories (the paper's tripod walk and others),
 ``ForceDistributor`` the foot-force distribution (ground forces on the stance feet), and
 ``Simulation``, ``rollout`` and ``rollout_batch`` the multibody simulation on Rapier with AX-12
-servos and ground contact (stepped from Python, or whole walks of the gait engine run natively).
+servos and ground contact (stepped from Python, or whole walks of the gait engine run natively);
+``read_log`` reads back the MCAP log that the ``walk`` program writes.
 """
 
 import os
@@ -30,6 +31,7 @@ __all__ = [
     "GaitState",
     "Robot",
     "Simulation",
+    "read_log",
     "rollout",
     "rollout_batch",
     "__version__",
@@ -1341,6 +1343,34 @@ class _Rollout(TypedDict):
     command: tuple[float, float, float]
     start: _Sensors
 
+class _WalkLog(TypedDict):
+    """What ``read_log`` reads from a walk's log: one row per logged step (see its
+    docstring)."""
+
+    time: _Array
+    q: _Array
+    dq: _Array
+    torque: _Array
+    normal_force: _Array
+    friction_force: _Array
+    contact: _BoolArray
+    base_position: _Array
+    base_orientation: _Array
+    base_linear_velocity: _Array
+    base_angular_velocity: _Array
+    target: _Array
+    feedforward: _Array
+    newton_euler_torque: _Array
+    predicted_force: _Array
+    stance: _BoolArray
+    cycle_phase: _Array
+    planned_position: _Array
+    config: Optional[dict[str, Any]]
+    robot: Optional[dict[str, Any]]
+    summary: Optional[dict[str, Any]]
+    urdf: Optional[str]
+    complete: bool
+
 @final
 class Simulation:
     """The simulated robot and its world (Rapier, the Rust ``hexapod_sim::Simulation``): the
@@ -1459,6 +1489,7 @@ class Simulation:
 def rollout(
     robot: Optional[Robot] = None,
     *,
+    config: Optional[str] = None,
     duration: float = 10.0,
     settle_time: float = 0.5,
     gait: Union[_GaitName, Gait, None] = "tripod",
@@ -1498,6 +1529,16 @@ def rollout(
     ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's
     walk).
 
+    ``config``: instead of those keywords, the settings of a walk as ``walk --config FILE``
+    reads them, the TOML text of the file (``walk --print-config`` prints every key; the keys
+    not given keep their defaults, the paper's walk; ``[output]`` is checked, not used): the
+    same walk as ``walk`` runs and logs. No other keyword may be given with it. Its ``urdf``,
+    if set, is the robot (a path from the current directory, as for ``walk``) and ``robot``
+    must be ``None``; without it, the robot is ``robot``. The settings the TOML has no key
+    for are the paper walk's: ``gravity``, ``compliance_slope``, ``armature`` and
+    ``neutral_feet`` their defaults (``[gait] ramp_time`` defaults to ``step_time``, as
+    the keyword does).
+
     Returns a dict of arrays with one row per step of the walk (N steps, ``time`` from the
     start of the walk, the end of each step): the keys of ``Simulation.sensors()`` with a
     rows axis; ``target``, ``feedforward`` (N, 18): the joint targets (rad) and feed-forward
@@ -1513,8 +1554,11 @@ def rollout(
 
     Raises ``ValueError`` with the Rust message for a bad setting (durations negative or
     not finite, the world's ranges, the planner's parameters, a command it does not allow),
-    for more than a million steps, and if the simulation diverges; ``TypeError`` for an
-    unknown keyword.
+    for more than a million steps, and if the simulation diverges; for a ``config`` that does
+    not parse (its message after ``"config: "``: TOML syntax, an unknown key, a value of the
+    wrong type or an unknown choice, a URDF that cannot be loaded), and for ``config`` given
+    with other keywords, or with ``robot`` when it sets ``urdf``; ``TypeError`` for an unknown
+    keyword, and for a ``config`` that is not a ``str``.
     """
 
 def rollout_batch(
@@ -1531,4 +1575,38 @@ def rollout_batch(
     support...) or more than a million steps before anything runs, an error of the rollout
     (``ValueError``) after all have run; ``ValueError`` for more than a million steps in
     all.
+    """
+
+def read_log(path: Union[str, os.PathLike[str]]) -> _WalkLog:
+    """Reads the MCAP log that ``walk`` writes (``walk.mcap``, or the ``walk.mcap.partial``
+    a killed run leaves) with the Rust ``mcap`` crate, without the GIL. The file is read from
+    its start, not through its summary section, so a ``.partial`` file gives what its
+    complete chunks hold.
+
+    ``path``: ``str`` or ``os.PathLike``. Returns a dict of arrays with one row per logged
+    step (N, at the log's ``output.log_rate``; float64 arrays holding the log's float32
+    values exactly, in the layout of ``rollout``'s keys):
+
+    * ``time`` (N,): the log time of the ``/joint_states`` messages (s from the start of the
+      walk, the end of each step); ``q``, ``dq``, ``torque``, ``target``, ``feedforward``
+      (N, 18) from ``/joint_states`` (rad, rad/s, N.m, rad, N.m); ``newton_euler_torque``
+      (N, 18) from ``/newton_euler`` (N.m; NaN rows at steps without the check).
+    * ``normal_force``, ``friction_force`` (N, 6, 3) (N, world frame) and ``contact``
+      (N, 6) bool from ``/foot_forces``; ``predicted_force`` (N, 6, 3) from
+      ``/distributor`` (N; NaN rows where it is not ``available``).
+    * ``base_position`` (N, 3) (m) and ``base_orientation`` (N, 4) (quaternion x, y, z, w)
+      from ``/base``; ``base_linear_velocity``, ``base_angular_velocity`` (N, 3) (m/s,
+      rad/s, world frame) from ``/base_twist``.
+    * ``cycle_phase`` (N,), ``stance`` (N, 6) bool and ``planned_position`` (N, 3) (m) from
+      ``/gait``.
+    * ``config``, ``robot``, ``summary``: the metadata records, parsed from their JSON
+      (``None`` when missing: a ``.partial`` file has no ``summary``); ``urdf``: the URDF
+      attachment (``str``, ``None`` when missing); ``complete``: whether the file ends as a
+      finished log does (``False`` for one cut off).
+
+    A row is a step at which every topic logged at every step has its message (in a cut-off
+    file, the last steps may lack some). Raises ``ValueError`` with a message naming the
+    file when it cannot be opened or read, is not an MCAP file, has no ``/joint_states``
+    topic, or holds a record or message that does not parse (a chunk whose CRC does not
+    match, a message that is not JSON or lacks a field).
     """

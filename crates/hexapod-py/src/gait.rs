@@ -637,6 +637,15 @@ impl GaitArgs {
         })
     }
 
+    /// Parameters given as numbers, not as Python arguments (`samples` cannot be negative):
+    /// the gait of a `walk` configuration.
+    pub(crate) fn from_params(params: GaitParams) -> Self {
+        Self {
+            params,
+            negative_samples: None,
+        }
+    }
+
     /// The message of an error of the planner built from these parameters, with a negative
     /// `samples` reported as given.
     pub(crate) fn message(&self, error: &GaitError) -> String {

@@ -7,7 +7,8 @@
 //! [`hexapod_kin::GaitPlanner`], `ForceDistributor` (in [`distribution`]), the foot-force
 //! distributor of [`hexapod_dyn::ForceDistributor`], and `Simulation`, `rollout` and
 //! `rollout_batch` (in [`sim`]), the Rapier simulation of [`hexapod_sim`] stepped from Python
-//! and its walks run natively. Their methods take and return float64 numpy arrays (SI units,
+//! and its walks run natively, and `read_log` (in [`walklog`]), the MCAP log of the `walk`
+//! program read back. Their methods take and return float64 numpy arrays (SI units,
 //! the frames and layouts of the Rust crates). Each kinematics and dynamics method has a
 //! single form (one configuration) and a batch form (a leading axis of N configurations) that
 //! runs in Rust without the GIL; the gait planner gives one instant or a whole trajectory
@@ -22,6 +23,7 @@ mod distribution;
 mod dynamics;
 mod gait;
 mod sim;
+mod walklog;
 
 use std::path::PathBuf;
 
@@ -523,6 +525,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(sim::rollout, m)?)?;
     m.add_function(wrap_pyfunction!(sim::rollout_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(walklog::read_log, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("NUM_LEGS", NUM_LEGS)?;
     m.add("NUM_JOINTS", NUM_JOINTS)?;
@@ -540,6 +543,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "GaitState",
             "Robot",
             "Simulation",
+            "read_log",
             "rollout",
             "rollout_batch",
             "__version__",

@@ -4,8 +4,10 @@
 //!
 //! The world's settings are keyword arguments, the same for all three ([`SIM_KEYWORDS`]),
 //! parsed into a [`SimConfig`] by [`sim_config`] alone; a walk takes those, its own and the
-//! gait planner's ([`WalkArgs::parse`], which reuses `GaitPlanner`'s parsing), and a batch one
-//! dict of them per walk. Long runs (`hold`, `rollout`, `rollout_batch`) release the GIL, and
+//! gait planner's ([`WalkArgs::parse`], which reuses `GaitPlanner`'s parsing), or instead the
+//! TOML text of a `walk` configuration ([`WalkArgs::from_toml`], through
+//! [`hexapod_sim::run::RunConfig`] as `walk --config` reads it), and a batch one dict of
+//! keywords per walk. Long runs (`hold`, `rollout`, `rollout_batch`) release the GIL, and
 //! their time series are copied out of the Rust samples without it. Every [`SimError`]
 //! becomes a `ValueError` with the Rust message (in a batch, prefixed by `"configs[i]: "`).
 
@@ -13,6 +15,7 @@ use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
 use hexapod_sim::rollout::{WalkConfig, WalkSample, WalkSeries, WalkSummary};
+use hexapod_sim::run::RunConfig;
 use hexapod_sim::{
     Articulation, FootContact, Sensors, ServoModel, SimConfig, SimError,
     Simulation as SimSimulation, Terrain,
@@ -484,6 +487,22 @@ impl WalkArgs {
         Ok(Self { config, gait })
     }
 
+    /// The walk of a `walk` configuration: `text` is the TOML that `walk --config` reads,
+    /// parsed and checked by [`RunConfig::from_toml`] and [`RunConfig::walk_config`]; with
+    /// the robot of its `urdf`, if set ([`RunConfig::robot`]). Their errors are `ValueError`s
+    /// with the Rust message after `"config: "`.
+    fn from_toml(text: &str) -> PyResult<(Self, Option<KinRobot>)> {
+        let error = |e: SimError| value_error(format!("config: {e}"));
+        let run = RunConfig::from_toml(text).map_err(error)?;
+        let config = run.walk_config().map_err(error)?;
+        let robot = match run.urdf {
+            Some(_) => Some(run.robot().map_err(error)?),
+            None => None,
+        };
+        let gait = GaitArgs::from_params(config.gait);
+        Ok((Self { config, gait }, robot))
+    }
+
     /// The steps the walk records. A settling or a walk of more than [`MAX_STEPS`] steps is
     /// refused, once the durations and the world pass the rollout's own checks (whose errors,
     /// from the rollout, come first; 0 until then).
@@ -685,7 +704,7 @@ impl Columns {
 type Item<'py> = (&'static str, Bound<'py, PyAny>);
 
 /// A numpy array of shape `[rows, tail..]` (no rows axis for `None`) holding `values`.
-fn array<'py, T: Element>(
+pub(crate) fn array<'py, T: Element>(
     py: Python<'py>,
     rows: Option<usize>,
     tail: &[usize],
@@ -1012,6 +1031,16 @@ impl Simulation {
 /// ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
 /// ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's walk).
 ///
+/// ``config``: instead of those keywords, the settings of a walk as ``walk --config FILE``
+/// reads them, the TOML text of the file (``walk --print-config`` prints every key; the keys
+/// not given keep their defaults, the paper's walk; ``[output]`` is checked, not used): the
+/// same walk as ``walk`` runs and logs. No other keyword may be given with it. Its ``urdf``,
+/// if set, is the robot (a path from the current directory, as for ``walk``) and ``robot``
+/// must be ``None``; without it, the robot is ``robot``. The settings the TOML has no key
+/// for are the paper walk's: ``gravity``, ``compliance_slope``, ``armature`` and
+/// ``neutral_feet`` their defaults (``[gait] ramp_time`` defaults to ``step_time``, as
+/// the keyword does).
+///
 /// Returns a dict of arrays with one row per step of the walk (N steps, ``time`` from the
 /// start of the walk, the end of each step): the keys of ``Simulation.sensors()`` with a rows
 /// axis; ``target``, ``feedforward`` (N, 18): the joint targets (rad) and feed-forward
@@ -1027,12 +1056,15 @@ impl Simulation {
 ///
 /// Raises ``ValueError`` with the Rust message for a bad setting (durations negative or not
 /// finite, the world's ranges, the planner's parameters, a command it does not allow), for
-/// more than a million steps, and if the simulation diverges; ``TypeError`` for an unknown
-/// keyword.
+/// more than a million steps, and if the simulation diverges; for a ``config`` that does not
+/// parse (its message after ``"config: "``: TOML syntax, an unknown key, a value of the wrong
+/// type or an unknown choice, a URDF that cannot be loaded), and for ``config`` given with
+/// other keywords, or with ``robot`` when it sets ``urdf``; ``TypeError`` for an unknown
+/// keyword, and for a ``config`` that is not a ``str``.
 #[pyfunction]
 #[pyo3(
-    signature = (robot = None, **config),
-    text_signature = "(robot=None, *, duration=10.0, settle_time=0.5, gait='tripod', \
+    signature = (robot = None, *, config = None, **keywords),
+    text_signature = "(robot=None, *, config=None, duration=10.0, settle_time=0.5, gait='tripod', \
                       step_length=0.04, step_height=0.03, step_time=2.0, samples=41, \
                       support='paper', ramp_time=None, neutral_feet=None, command=None, \
                       feedforward=True, cross_checks=True, time_step=0.001, gravity=9.81, \
@@ -1043,11 +1075,38 @@ impl Simulation {
 pub(crate) fn rollout<'py>(
     py: Python<'py>,
     robot: Option<PyRef<'py, Robot>>,
-    config: Option<&Bound<'py, PyDict>>,
+    config: Option<&str>,
+    keywords: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let walk = WalkArgs::parse(py, config, "rollout()")?;
+    let (walk, robot) = match config {
+        None => (
+            WalkArgs::parse(py, keywords, "rollout()")?,
+            robot_or_default(robot),
+        ),
+        Some(text) => {
+            if let Some(keywords) = keywords.filter(|k| !k.is_empty()) {
+                let names: Vec<String> = keywords.keys().iter().map(|k| k.to_string()).collect();
+                return Err(value_error(format!(
+                    "rollout(): config (a walk's TOML) takes the place of the other keywords, \
+                     got {} too: give the settings in one of the two",
+                    names.join(", ")
+                )));
+            }
+            let (walk, urdf_robot) = WalkArgs::from_toml(text)?;
+            let robot = match (urdf_robot, robot) {
+                (Some(_), Some(_)) => {
+                    return Err(value_error(
+                        "rollout(): config sets urdf, the robot, and robot is given too: \
+                         give the robot in one of the two",
+                    ));
+                }
+                (Some(robot), None) => robot,
+                (None, robot) => robot_or_default(robot),
+            };
+            (walk, robot)
+        }
+    };
     walk.steps()?;
-    let robot = robot_or_default(robot);
     let config = walk.config;
     py.detach(|| {
         hexapod_sim::rollout::rollout(&robot, &config, |_| ControlFlow::Continue(()))

@@ -8,13 +8,16 @@
 //! | `/tf` | `foxglove.FrameTransforms`: world to base, and every joint frame | scene rate |
 //! | `/scene` | `foxglove.SceneUpdate`: the robot's boxes and feet (once), force arrows | scene rate |
 //! | `/robot_description` | `hexapod.RobotDescription`: the URDF (also an attachment) | once |
-//! | `/joint_states` | `hexapod.JointState`: names, angles, rates, applied torques, targets | every step |
-//! | `/foot_forces` | `hexapod.FootForces`: measured normal and friction forces, contacts | every step |
-//! | `/distributor` | `hexapod.PredictedForces`: the force distributor's prediction | every step |
-//! | `/newton_euler` | `hexapod.JointTorques`: Newton-Euler torques of the measured motion | every step |
-//! | `/base` | `foxglove.PoseInFrame`: base pose in the world | every step |
-//! | `/base_twist` | `hexapod.Twist`: base velocity and angular velocity (world) | every step |
-//! | `/gait` | `hexapod.GaitPhase`: cycle phase, stance legs, planned position | every step |
+//! | `/joint_states` | `hexapod.JointState`: angles, rates, applied torques, targets, feed-forward (names in `robot`) | log rate |
+//! | `/foot_forces` | `hexapod.FootForces`: measured normal and friction forces, contacts | log rate |
+//! | `/distributor` | `hexapod.PredictedForces`: the force distributor's prediction | log rate |
+//! | `/newton_euler` | `hexapod.JointTorques`: Newton-Euler torques of the measured motion | log rate |
+//! | `/base` | `foxglove.PoseInFrame`: base pose in the world | log rate |
+//! | `/base_twist` | `hexapod.Twist`: base velocity and angular velocity (world) | log rate |
+//! | `/gait` | `hexapod.GaitPhase`: cycle phase, stance legs, planned position | log rate |
+//!
+//! The log rate (250 Hz by default) and the scene rate (50 Hz) are [`LogRates`]; the numbers
+//! are `f32`.
 //!
 //! Metadata records: `config` (the effective configuration), `robot` (mass, legs, limits),
 //! and at the end `summary` (the walk's figures of merit, or the error that stopped it).
@@ -594,7 +597,7 @@ impl WalkLog {
                               "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}});
         let mut entities = vec![json!({
             "timestamp": Time::from_nanos(0), "frame_id": "base_link", "id": "body",
-            "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": true,
+            "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": true, "arrows": [], "spheres": [],
             "cubes": [{"pose": identity, "size": {"x": 0.24, "y": 0.20, "z": 0.04}, "color": grey}]
         })];
         for (leg, names) in self.robot.legs().iter().zip(&self.frames) {
@@ -607,6 +610,7 @@ impl WalkLog {
                 entities.push(json!({
                     "timestamp": Time::from_nanos(0), "frame_id": names[k],
                     "id": link.name, "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": true,
+                    "arrows": [], "spheres": [],
                     "cubes": [{"pose": {"position": {"x": length / 2.0, "y": 0.0, "z": 0.0},
                                         "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
                                "size": {"x": length, "y": 0.02, "z": 0.02}, "color": grey}]
@@ -615,6 +619,7 @@ impl WalkLog {
             entities.push(json!({
                 "timestamp": Time::from_nanos(0), "frame_id": names[3], "id": names[3],
                 "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": true,
+                "arrows": [], "cubes": [],
                 "spheres": [{"pose": identity, "size": {"x": 0.02, "y": 0.02, "z": 0.02},
                              "color": {"r": 0.2, "g": 0.2, "b": 0.2, "a": 1.0}}]
             }));
@@ -624,8 +629,10 @@ impl WalkLog {
 
     /// Writes one step of the walk (the topics due at this step, by the log's rates).
     pub fn write(&mut self, sample: &WalkSample) -> Result<(), LogError> {
-        let step = self.steps;
+        // Record at the end of each interval: steps `every`, `2 every`, ... (the last step of
+        // a walk of whole intervals included).
         self.steps += 1;
+        let step = self.steps;
         if step.is_multiple_of(self.rates.scene_every) {
             let s = &sample.sensors;
             let base = Isometry3::from_parts(s.base_position.into(), s.base_orientation);
@@ -795,7 +802,8 @@ impl WalkLog {
             .collect();
         let update = json!({"deletions": [], "entities": [{
             "timestamp": stamp, "frame_id": "world", "id": "foot_forces",
-            "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": false, "arrows": arrows}]});
+            "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": false, "arrows": arrows,
+            "cubes": [], "spheres": []}]});
         self.write_json(self.channels.scene, t, &update)
     }
 

@@ -27,6 +27,8 @@ pub struct GaitSection {
     pub samples: usize,
     /// Stance support: `paper` (coxa only, as the paper) or `straight` (feet fixed).
     pub support: String,
+    /// Time (s) over which a new command is blended in; absent: one step time.
+    pub ramp_time: Option<f64>,
 }
 
 impl Default for GaitSection {
@@ -39,6 +41,7 @@ impl Default for GaitSection {
             step_time: p.step_time,
             samples: p.samples,
             support: "paper".into(),
+            ramp_time: None,
         }
     }
 }
@@ -268,6 +271,7 @@ impl RunConfig {
                 step_time: self.gait.step_time,
                 samples: self.gait.samples,
                 support,
+                ramp_time: self.gait.ramp_time.unwrap_or(self.gait.step_time),
                 ..paper.gait
             },
             command: self.command.forward.map(|forward| {
@@ -408,6 +412,14 @@ mod tests {
         assert_eq!(config.walk_config().unwrap(), WalkConfig::paper());
         let back = RunConfig::from_toml(&config.to_toml()).unwrap();
         assert_eq!(back, config);
+    }
+
+    #[test]
+    fn the_ramp_follows_the_step_time_unless_set() {
+        let config = RunConfig::from_toml("[gait]\nstep_time = 1.0\n").unwrap();
+        assert_eq!(config.walk_config().unwrap().gait.ramp_time, 1.0);
+        let config = RunConfig::from_toml("[gait]\nstep_time = 1.0\nramp_time = 3.0\n").unwrap();
+        assert_eq!(config.walk_config().unwrap().gait.ramp_time, 3.0);
     }
 
     #[test]
