@@ -83,6 +83,7 @@ import mujoco.rollout
 import numpy as np
 
 import hexapod
+from bench_machine import cpu_model
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 URDF = ROOT / "assets" / "phantomx.urdf"
@@ -98,18 +99,6 @@ COMPLIANCE_SLOPE = 32 * math.radians(300.0 / 1023.0)  # rad
 # and 2, 4, 6 (LM, RR, RF).
 TRIPODS = ((0, 2, 4), (1, 3, 5))
 MIDDLE = (4, 1)
-
-
-def cpu_model() -> str:
-    """The CPU's model name (Linux), else what platform knows."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def servo_gains(robot: hexapod.Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -30,6 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 import hexapod
+from bench_machine import cpu_model
 
 URDF = Path(__file__).resolve().parents[1] / "assets" / "phantomx.urdf"
 
@@ -45,17 +46,6 @@ def per_call_seconds(fn, repeat, min_time):
         number *= 2
     times = timer.repeat(repeat=repeat, number=number)
     return statistics.median(times) / number, number
-
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def machine_lines():

@@ -23,6 +23,7 @@ import timeit
 import numpy as np
 
 import hexapod
+from bench_machine import cpu_model
 
 REACH_TOLERANCE = 1e-12  # as in hexapod-kin's ik.rs
 
@@ -84,17 +85,6 @@ def random_leg_q(robot, rng, n):
 def median_seconds(fn, repeat):
     fn()  # warm up (page faults of the output, caches)
     return statistics.median(timeit.repeat(fn, number=1, repeat=repeat))
-
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def cpu_simd_flags():
