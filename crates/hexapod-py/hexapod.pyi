@@ -1439,6 +1439,19 @@ class Simulation:
         state that is not finite, the base more than 100 m from the origin or faster than
         20 m/s; after the step)."""
 
+    def step_torques(self, torques: _ArrayLike) -> None:
+        """Advances one time step with each servo's motor commanded to a torque (18,) (N.m,
+        leg-major) instead of a position: its duty is ``torque / 1.5 N.m``, clamped to full
+        duty, so each joint receives that torque less the motor's back-EMF damping, which
+        ``sensors()["torque"]`` reports.
+
+        Raises ``ValueError`` for a wrong shape or a non-finite torque (before stepping) and
+        if the simulation diverged (after the step)."""
+
+    def reset(self) -> None:
+        """Puts the world back as it was built: the robot standing at rest above the origin,
+        time 0."""
+
     def hold(self, targets: _ArrayLike, duration: float) -> None:
         """Runs ``duration`` s (rounded to whole steps) holding ``targets`` (18,) (rad),
         without feed-forward and without the GIL.

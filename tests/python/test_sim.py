@@ -197,6 +197,26 @@ def test_hold_is_steps_and_deterministic(robot):
     assert a.steps == 52
 
 
+def test_reset_and_torque_control(robot):
+    q = robot.standing_pose()
+    sim = hexapod.Simulation()
+    built = sim.sensors()
+    sim.hold(q, 0.5)
+    holding = sim.sensors()["torque"]
+    # The holding torques, commanded as torques, keep the robot up; each joint receives
+    # them less its motor's back-EMF damping (1.5 N.m over 6.178 rad/s).
+    for _ in range(100):
+        sim.step_torques(holding)
+    s = sim.sensors()
+    np.testing.assert_allclose(s["torque"], holding - 1.5 / 6.178 * s["dq"], atol=1e-12)
+    assert abs(s["normal_force"][:, 2].sum() / (robot.total_mass * 9.81) - 1) < 0.05
+    with pytest.raises(ValueError, match="torque of joint 3"):
+        sim.step_torques(np.where(np.arange(18) == 3, np.nan, holding))
+    sim.reset()
+    assert sim.steps == 0
+    assert_same(sim.sensors(), built)
+
+
 def test_config_keywords_round_trip():
     assert hexapod.Simulation().config == DEFAULT_CONFIG
     rough = {"kind": "rough", "amplitude": 0.01, "cell": 0.1, "size": 3.0, "seed": 2**64 - 1}

@@ -936,6 +936,27 @@ impl Simulation {
             .map_err(value_error)
     }
 
+    /// Advances one time step with each servo's motor commanded to a torque (18,) (N.m,
+    /// leg-major) instead of a position: its duty is ``torque / 1.5 N.m``, clamped to full
+    /// duty, so each joint receives that torque less the motor's back-EMF damping, which
+    /// ``sensors()["torque"]`` reports.
+    ///
+    /// Raises ``ValueError`` for a wrong shape or a non-finite torque (before stepping) and if
+    /// the simulation diverged (after the step).
+    fn step_torques(&mut self, torques: &Bound<'_, PyAny>) -> PyResult<()> {
+        let torques = joint_vector(torques, "torques")?;
+        self.inner
+            .step_torques(&torques)
+            .map(|_| ())
+            .map_err(value_error)
+    }
+
+    /// Puts the world back as it was built: the robot standing at rest above the origin,
+    /// time 0.
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
     /// Runs ``duration`` s (rounded to whole steps) holding ``targets`` (18,) (rad), without
     /// feed-forward and without the GIL.
     ///

@@ -542,6 +542,13 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// Puts the world back as [`Simulation::new`] built it: the robot standing at rest above
+    /// the origin, time 0.
+    pub fn reset(&mut self) {
+        *self = Simulation::new(&self.robot, self.config)
+            .expect("a simulation rebuilds from the robot and configuration it was built from");
+    }
+
     /// The robot simulated.
     pub fn robot(&self) -> &Robot {
         &self.robot
@@ -804,14 +811,13 @@ impl Simulation {
         s.base_angular_velocity = from_vec(base.angvel());
         s.base_linear_velocity =
             from_vec(base.linvel() + base.angvel().cross(origin - base.center_of_mass()));
-        let mut moment = base.center_of_mass() * base.mass();
-        let mut mass = base.mass();
-        for body in self.links.iter().flatten() {
-            let b = &bodies[*body];
-            moment += b.center_of_mass() * b.mass();
-            mass += b.mass();
-        }
-        s.com = from_vec(moment / mass);
+        // From the model at the sensed pose (Rapier has the bodies' mass properties only
+        // once it has stepped).
+        let pose = hexapod_kin::BodyPose {
+            position: s.base_position,
+            rotation: s.base_orientation,
+        };
+        s.com = hexapod_dyn::robot_com(&self.robot, &s.q, &pose);
 
         for (i, foot) in self.feet.iter().enumerate() {
             let collider = &self.world.colliders[*foot];

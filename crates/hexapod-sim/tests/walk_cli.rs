@@ -113,3 +113,34 @@ fn a_run_writes_its_log_report_and_figures_and_never_half_overwrites() {
     assert_eq!(figures, 6);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_diverging_walk_exits_1_with_its_log_and_report_written() {
+    let dir = scratch("diverge");
+    // Frictionless steep slope: the robot slides away faster and faster.
+    let out = walk(
+        &dir,
+        &[
+            "--terrain",
+            "slope",
+            "--slope",
+            "0.5",
+            "--friction",
+            "0",
+            "--duration",
+            "10",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("simulation diverged at step"), "{stderr}");
+    let log = std::fs::read(dir.join("walk.mcap")).unwrap();
+    assert!(log.ends_with(b"\x89MCAP0\r\n"), "the log is not finished");
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(report["error"].as_str().unwrap().contains("diverged"));
+    assert!(report["steps"].as_u64().unwrap() < 10_000);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -37,6 +37,18 @@ fn links_follow_the_kinematics_exactly() {
 }
 
 #[test]
+fn reset_gives_back_the_world_as_built() {
+    let robot = Robot::phantomx();
+    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
+    let built = *sim.sensors();
+    let first = *sim.hold(&robot.standing_pose(), 0.2).unwrap();
+    sim.reset();
+    assert_eq!(sim.steps(), 0);
+    assert_eq!(*sim.sensors(), built);
+    assert_eq!(*sim.hold(&robot.standing_pose(), 0.2).unwrap(), first);
+}
+
+#[test]
 fn on_a_slope_friction_holds_the_robot_uphill() {
     let robot = Robot::phantomx();
     let angle: f64 = 0.15;
