@@ -1,10 +1,12 @@
 //! Simulation of the hexapod on Rapier and the `walk` program.
 //!
-//! - [`Simulation`] (module `world`): the robot from its URDF as one reduced-coordinate
-//!   multibody (free base and 18 revolute joints), a ground ([`Terrain`]), AX-12 servos
-//!   ([`servo`]) and the [`Sensors`] read after every step.
+//! - [`Simulation`] (module `world`): the robot from its URDF as a reduced-coordinate
+//!   multibody ([`Articulation`]), a ground ([`Terrain`]), AX-12 servos ([`servo`]) and the
+//!   [`Sensors`] read after every step.
 //! - [`rollout`]: a walk of the gait engine run natively, with the force distributor's and
-//!   the Newton-Euler cross-checks, returned as time series.
+//!   the Newton-Euler cross-checks, returned as time series, and its [`rollout::WalkSummary`].
+//! - [`run`]: a walk as `walk` and its TOML file configure it, and its report.
+//! - [`log`]: the walk's MCAP log in Foxglove's schemas; [`plots`]: the paper's figures.
 //! - [`standing_report`]: the standing pose and its static torques, without simulation.
 
 mod config;
