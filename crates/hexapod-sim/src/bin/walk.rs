@@ -41,67 +41,69 @@ struct Args {
     /// Print the effective configuration as TOML and exit.
     #[arg(long)]
     print_config: bool,
-    /// Walking time (s).
+    /// Walking time (s) [default: 10].
     #[arg(long)]
     duration: Option<f64>,
-    /// Gait: tripod, ripple, wave or tetrapod.
+    /// Gait: tripod, ripple, wave or tetrapod [default: tripod].
     #[arg(long)]
     gait: Option<String>,
-    /// Step length (m).
+    /// Step length (m) [default: 0.04].
     #[arg(long)]
     step_length: Option<f64>,
-    /// Step height (m).
+    /// Step height (m) [default: 0.03].
     #[arg(long)]
     step_height: Option<f64>,
-    /// Step time (s): one gait cycle.
+    /// Step time (s): one gait cycle [default: 2].
     #[arg(long)]
     step_time: Option<f64>,
-    /// Samples per step time of the gait tables.
+    /// Samples per step time of the gait tables [default: 41].
     #[arg(long)]
     samples: Option<usize>,
-    /// Stance support: paper (coxa only) or straight (feet fixed on the ground).
+    /// Stance support: paper (coxa only) or straight (feet fixed on the ground) [default:
+    /// paper].
     #[arg(long)]
     support: Option<String>,
-    /// Forward speed (m/s; default: the largest the step length allows).
+    /// Forward speed (m/s) [default: the largest the step length allows, 0.04].
     #[arg(long)]
     forward: Option<f64>,
-    /// Sideways speed (m/s, left positive).
+    /// Sideways speed (m/s, left positive) [default: 0].
     #[arg(long)]
     sideways: Option<f64>,
-    /// Yaw rate (rad/s, counter-clockwise positive).
+    /// Yaw rate (rad/s, counter-clockwise positive) [default: 0].
     #[arg(long)]
     yaw_rate: Option<f64>,
-    /// Time step (s).
+    /// Time step (s) [default: 0.001].
     #[arg(long)]
     time_step: Option<f64>,
-    /// Friction coefficient of foot and ground.
+    /// Friction coefficient of foot and ground [default: 0.8].
     #[arg(long)]
     friction: Option<f64>,
-    /// Terrain: flat, slope or rough.
+    /// Terrain: flat, slope or rough [default: flat].
     #[arg(long)]
     terrain: Option<String>,
-    /// Slope angle (rad) for --terrain slope.
+    /// Slope angle (rad, uphill along +x) for --terrain slope [default: 0.1].
     #[arg(long)]
     slope: Option<f64>,
-    /// Joints: multibody (exact) or leg-multibodies (faster, impulse hips).
+    /// Joints: multibody (exact) or leg-multibodies (faster, impulse hips) [default:
+    /// multibody].
     #[arg(long)]
     articulation: Option<String>,
-    /// Seed of the rough terrain.
+    /// Seed of the rough terrain [default: 0].
     #[arg(long)]
     seed: Option<u64>,
     /// A URDF of the same structure instead of the built-in PhantomX.
     #[arg(long, value_name = "PATH")]
     urdf: Option<PathBuf>,
-    /// The MCAP log to write.
+    /// The MCAP log to write [default: walk.mcap].
     #[arg(long, short, value_name = "PATH")]
     output: Option<PathBuf>,
-    /// Directory of the report.
+    /// Directory of the report [default: walk-report].
     #[arg(long, value_name = "DIR")]
     report: Option<PathBuf>,
-    /// Directory of the figures.
+    /// Directory of the figures [default: walk-plots].
     #[arg(long, value_name = "DIR")]
     plots: Option<PathBuf>,
-    /// Rate (Hz) of the log's numeric topics.
+    /// Rate (Hz) of the log's numeric topics [default: 250].
     #[arg(long, value_name = "HZ")]
     log_rate: Option<f64>,
     /// Print the standing pose and its static joint torques, and exit.
