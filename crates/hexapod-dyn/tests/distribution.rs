@@ -897,7 +897,9 @@ proptest! {
         let conic = distributor(DistributorSettings { fast_path: false, active_set: false, ..settings }).solve(&r).unwrap();
         prop_assert!(conic.is_solved(), "{:?}", conic.status);
         assert_valid(&r, &conic, friction);
-        prop_assert!((conic.objective - s.objective).abs() <= 1e-7 * s.objective, "{} vs {} ({:?})", conic.objective, s.objective, s.method);
+        // To Clarabel's duality-gap tolerances: 1e-8 relative and 1e-8 absolute (N^2), which
+        // dominates for the smallest loads.
+        prop_assert!((conic.objective - s.objective).abs() <= 1e-7 * s.objective + 1e-8, "{} vs {} ({:?})", conic.objective, s.objective, s.method);
     }
 }
 

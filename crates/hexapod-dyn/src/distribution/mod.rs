@@ -107,6 +107,11 @@ const COPLANAR_TOLERANCE: f64 = 1e-9;
 /// be reported infeasible without calling the solver.
 const OUTSIDE_TOLERANCE: f64 = 1e-9;
 
+/// Relative narrowing of the friction cones in Clarabel's problem: its answers can sit outside
+/// a cone by its tolerance times the forces' scale (3e-9 relative seen), and the request's
+/// cones must hold to 1e-8 N. It changes the optimum by about as little (2e-8 relative).
+const CONIC_MARGIN: f64 = 2e-8;
+
 /// Violation (relative to the required force) that an answer of the active-set method may have:
 /// its Newton iteration meets active constraints to about 1e-11 relative.
 const ACTIVE_SET_SLACK: f64 = 1e-9;
@@ -979,7 +984,9 @@ impl ForceDistributor {
         } else {
             r.friction
         };
-        let mu = self.row_friction(mu);
+        // Clarabel meets its cones to a relative tolerance; a cone narrowed by a little more
+        // keeps its answer inside the true one (to 1e-8 N at these forces).
+        let mu = self.row_friction(mu) * (1.0 - CONIC_MARGIN);
         // With f_min = 0 the cone already keeps f_z >= 0: the row is left unused.
         let min = (r.min_normal_force > 0.0 && !relax.bounds).then_some(r.min_normal_force);
         let max = r.max_normal_force.filter(|_| !relax.bounds);
