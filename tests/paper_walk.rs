@@ -1,6 +1,6 @@
 //! The paper's experiment in the Rapier simulation: tripod, step length 40 mm, step height
 //! 30 mm, step time 2 s, 10 s on level ground, AX-12 servos. Checked against the paper's
-//! results (ERRATA.md, "Results to reproduce") and against the project's own distributor and
+//! results (docs/paper-errata.md, "Results to reproduce") and against the project's own distributor and
 //! Newton-Euler dynamics.
 
 use std::ops::ControlFlow;
@@ -23,7 +23,7 @@ fn the_paper_walk_reproduces_the_papers_results() {
 
     // While one tripod is on the ground (the feet down are exactly the gait's stance legs),
     // its three normal forces carry the weight.
-    assert!(s.matched_fraction > 0.6, "{}", s.matched_fraction);
+    assert!(s.matched_fraction > 0.65, "{}", s.matched_fraction);
     assert!(
         (s.stance_sum_ratio - 1.0).abs() < 0.05,
         "{}",
@@ -32,13 +32,14 @@ fn the_paper_walk_reproduces_the_papers_results() {
     assert!(s.stance_sum_within_5_percent > 0.9);
 
     // The middle stance leg carries more than each corner stance leg, in both tripods, in
-    // the shares statics gives (the distributor) to within a few percent of the weight.
+    // the shares statics gives (the distributor's, statically determinate for three feet)
+    // to within 2 % of the weight RMS.
     let n = s.stance_normal_force;
     let [lf, lm, lr, rr, rm, rf] = LegId::ALL.map(|l| n[l.index()]);
     assert!(rm > lf && rm > lr, "tripod 1-3-5: {n:?}");
     assert!(lm > rr && lm > rf, "tripod 2-4-6: {n:?}");
     assert!(
-        s.distributor_normal_rms < 0.05 * s.weight,
+        s.distributor_normal_rms < 0.02 * s.weight,
         "{}",
         s.distributor_normal_rms
     );
@@ -62,8 +63,14 @@ fn the_paper_walk_reproduces_the_papers_results() {
     for (lo, hi) in [s.roll_range, s.pitch_range] {
         assert!(lo > -five && hi < five, "{lo} {hi}");
     }
-    // No servo beyond its stall torque at rest by more than the back-EMF allows.
-    assert!(s.peak_torque.amax() < 1.5 * 1.2, "{}", s.peak_torque.amax());
+    // No servo reaches its stall torque.
+    for j in 0..s.peak_torque.len() {
+        assert!(
+            s.peak_torque[j] < s.stall_torque[j],
+            "joint {j}: {}",
+            s.peak_torque[j]
+        );
+    }
 }
 
 #[test]

@@ -60,7 +60,7 @@ _Cause = Literal[
     "other",
 ]
 _Method = Literal["closed_form", "active_set", "conic", "checks"]
-_Articulation = Literal["multibody", "leg_multibodies"]
+_Articulation = Literal["multibody", "leg-multibodies"]
 
 __version__: str
 NUM_LEGS: int
@@ -1293,6 +1293,8 @@ class _WalkSummary(TypedDict):
     """Each leg's mean normal force (N) while the gait has it in stance, (6,)."""
     peak_torque: _Array
     """The largest ``|torque|`` (N.m) of each joint, (18,), leg-major."""
+    stall_torque: _Array
+    """Each joint's stall torque (N.m, its URDF effort limit), (18,), leg-major."""
     slip_speed: float
     """Mean horizontal speed (m/s) of the feet in contact."""
     height_range: tuple[float, float]
@@ -1396,7 +1398,7 @@ class Simulation:
       duty saturates; default the AX-12's 32 position units, 0.1638 rad) and ``armature``
       (kg.m^2 added to each joint, in [0, 1]; 0).
     * ``articulation``: ``"multibody"`` (default: the whole robot one multibody, exact
-      joints, every servo implicit) or ``"leg_multibodies"`` (each leg a multibody on an
+      joints, every servo implicit) or ``"leg-multibodies"`` (each leg a multibody on an
       impulse hip joint held by the contact solver, its servo explicit: about twice as fast,
       the hips apart by up to ``joint_error``).
 
@@ -1486,7 +1488,7 @@ class Simulation:
     def joint_error(self) -> float:
         """The largest gap between the two sides of a joint (m): 0 with
         ``articulation="multibody"``, the constraint solver's error at the impulse hips with
-        ``"leg_multibodies"``."""
+        ``"leg-multibodies"``."""
 
     @property
     def config(self) -> _SimConfig:

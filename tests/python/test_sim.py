@@ -53,6 +53,7 @@ SUMMARY_FIELDS = {
     "swing_force",
     "stance_normal_force",
     "peak_torque",
+    "stall_torque",
     "slip_speed",
     "height_range",
     "roll_range",
@@ -85,7 +86,7 @@ BATCH = [
         gait="ripple",
         cross_checks=False,
         feedforward=False,
-        articulation="leg_multibodies",
+        articulation="leg-multibodies",
         terrain={"kind": "rough", "amplitude": 0.005, "cell": 0.05, "size": 2.0, "seed": 7},
     ),
 ]
@@ -229,7 +230,7 @@ def test_config_keywords_round_trip():
         "terrain": rough,
         "compliance_slope": 0.2,
         "armature": 1e-4,
-        "articulation": "leg_multibodies",
+        "articulation": "leg-multibodies",
     }
     sim = hexapod.Simulation(**settings)
     assert sim.config == settings
@@ -291,6 +292,9 @@ def test_walk_summary(walk, robot):
     assert summary["stance_sum_ratio"] == pytest.approx(1.0, abs=0.05)
     assert summary["stance_normal_force"].shape == (6,)
     assert summary["peak_torque"].shape == (18,)
+    # The stall torques are the URDF's effort limits, and no servo exceeded them.
+    np.testing.assert_array_equal(summary["stall_torque"], robot.effort_limits.ravel())
+    assert (summary["peak_torque"] < summary["stall_torque"]).all()
     for key in ["height_range", "roll_range", "pitch_range"]:
         low, high = summary[key]
         assert isinstance(low, float) and low <= high, key
@@ -385,7 +389,7 @@ SETTING_ERRORS = [
     (
         {"articulation": "rigid"},
         ValueError,
-        r"^articulation must be 'multibody' or 'leg_multibodies', got 'rigid'$",
+        r"^articulation must be 'multibody' or 'leg-multibodies', got 'rigid'$",
     ),
     ({"terrain": "moon"}, ValueError, r"^terrain must be 'flat', .*; got 'moon'$"),
     ({"terrain": {"kind": "moon"}}, ValueError, r"^terrain must be .*; got the kind 'moon'$"),

@@ -522,7 +522,7 @@ KEYWORDS = dict(
     time_step=0.002,
     friction=0.7,
     solver_iterations=3,
-    articulation="leg_multibodies",
+    articulation="leg-multibodies",
     terrain={"kind": "slope", "angle": 0.05},
 )
 

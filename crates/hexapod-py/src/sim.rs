@@ -210,24 +210,13 @@ fn sim_config(options: &Options<'_>) -> PyResult<SimConfig> {
     Ok(config)
 }
 
-/// The names of the articulations, as the `articulation` keyword takes them.
-fn articulation_name(articulation: Articulation) -> &'static str {
-    match articulation {
-        Articulation::Multibody => "multibody",
-        Articulation::LegMultibodies => "leg_multibodies",
-    }
-}
-
-/// The `articulation` keyword.
+/// The `articulation` keyword: an [`Articulation::name`].
 fn parse_articulation(name: &str) -> PyResult<Articulation> {
-    [Articulation::Multibody, Articulation::LegMultibodies]
-        .into_iter()
-        .find(|a| articulation_name(*a) == name)
-        .ok_or_else(|| {
-            value_error(format!(
-                "articulation must be 'multibody' or 'leg_multibodies', got '{name}'"
-            ))
-        })
+    Articulation::from_name(name).ok_or_else(|| {
+        value_error(format!(
+            "articulation must be 'multibody' or 'leg-multibodies', got '{name}'"
+        ))
+    })
 }
 
 /// The `solver_iterations` keyword: an `int`. A negative one gets the range error of
@@ -391,7 +380,7 @@ fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, 
             ("armature", float(armature)?),
             (
                 "articulation",
-                articulation_name(articulation).into_bound_py_any(py)?,
+                Articulation::name(articulation).into_bound_py_any(py)?,
             ),
         ],
     )
@@ -753,6 +742,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
         swing_force,
         stance_normal_force,
         peak_torque,
+        stall_torque,
         slip_speed,
         height_range,
         roll_range,
@@ -783,6 +773,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
             ("swing_force", float(swing_force)?),
             ("stance_normal_force", vector(stance_normal_force)),
             ("peak_torque", vector(peak_torque.as_slice())),
+            ("stall_torque", vector(stall_torque.as_slice())),
             ("slip_speed", float(slip_speed)?),
             ("height_range", range(height_range)?),
             ("roll_range", range(roll_range)?),
@@ -868,7 +859,7 @@ impl Recorded {
 ///   duty saturates; default the AX-12's 32 position units, 0.1638 rad) and ``armature``
 ///   (kg.m^2 added to each joint, in [0, 1]; 0).
 /// * ``articulation``: ``"multibody"`` (default: the whole robot one multibody, exact joints,
-///   every servo implicit) or ``"leg_multibodies"`` (each leg a multibody on an impulse hip
+///   every servo implicit) or ``"leg-multibodies"`` (each leg a multibody on an impulse hip
 ///   joint held by the contact solver, its servo explicit: about twice as fast, the hips
 ///   apart by up to ``joint_error``).
 ///
@@ -1003,7 +994,7 @@ impl Simulation {
 
     /// The largest gap between the two sides of a joint (``float``, m): 0 with
     /// ``articulation="multibody"``, the constraint solver's error at the impulse hips with
-    /// ``"leg_multibodies"``.
+    /// ``"leg-multibodies"``.
     #[getter]
     fn joint_error(&self) -> f64 {
         self.inner.joint_error()

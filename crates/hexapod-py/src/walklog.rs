@@ -22,6 +22,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
 
+use hexapod_sim::log::topics;
+
 use crate::convert::value_error;
 use crate::sim::array;
 
@@ -32,13 +34,13 @@ type Parse = fn(&Value, &mut Vec<f64>) -> Result<(), String>;
 /// The per-step topics read, with whether every logged step has one (`/newton_euler` is
 /// missing at the steps without the check).
 const TOPICS: [(&str, bool, Parse); 7] = [
-    ("/joint_states", true, joint_state),
-    ("/foot_forces", true, foot_forces),
-    ("/base", true, base_pose),
-    ("/base_twist", true, base_twist),
-    ("/newton_euler", false, joint_torques),
-    ("/distributor", true, predicted_forces),
-    ("/gait", true, gait_phase),
+    (topics::JOINT_STATES, true, joint_state),
+    (topics::FOOT_FORCES, true, foot_forces),
+    (topics::BASE, true, base_pose),
+    (topics::BASE_TWIST, true, base_twist),
+    (topics::NEWTON_EULER, false, joint_torques),
+    (topics::DISTRIBUTOR, true, predicted_forces),
+    (topics::GAIT, true, gait_phase),
 ];
 
 /// The arrays of the result after `time`, in the order of `rollout`'s keys: the name, the

@@ -44,6 +44,25 @@ pub enum Articulation {
     LegMultibodies,
 }
 
+impl Articulation {
+    /// Every articulation.
+    pub const ALL: [Articulation; 2] = [Articulation::Multibody, Articulation::LegMultibodies];
+
+    /// The articulation's name in configurations (TOML, `walk --articulation`, Python):
+    /// `multibody` or `leg-multibodies`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Articulation::Multibody => "multibody",
+            Articulation::LegMultibodies => "leg-multibodies",
+        }
+    }
+
+    /// The articulation of this [`Articulation::name`].
+    pub fn from_name(name: &str) -> Option<Articulation> {
+        Self::ALL.into_iter().find(|a| a.name() == name)
+    }
+}
+
 /// Settings of the simulated world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {

@@ -41,7 +41,7 @@ pub fn standing_report(robot: &Robot) -> String {
         "robot '{}': total mass {:.4} kg (weight {:.2} N), body {:.4} kg",
         robot.name(),
         robot.total_mass(),
-        robot.total_mass() * 9.81,
+        robot.total_mass() * GRAVITY,
         robot.base().inertial.mass
     );
     let l = &robot.leg(LegId::LeftFront).lengths;

@@ -40,6 +40,30 @@ use thiserror::Error;
 
 use crate::rollout::WalkSample;
 
+/// The log's topic names (readers use these rather than their own copies).
+pub mod topics {
+    /// `/tf`.
+    pub const TF: &str = "/tf";
+    /// `/scene`.
+    pub const SCENE: &str = "/scene";
+    /// `/robot_description`.
+    pub const ROBOT_DESCRIPTION: &str = "/robot_description";
+    /// `/joint_states`.
+    pub const JOINT_STATES: &str = "/joint_states";
+    /// `/foot_forces`.
+    pub const FOOT_FORCES: &str = "/foot_forces";
+    /// `/distributor`.
+    pub const DISTRIBUTOR: &str = "/distributor";
+    /// `/newton_euler`.
+    pub const NEWTON_EULER: &str = "/newton_euler";
+    /// `/base`.
+    pub const BASE: &str = "/base";
+    /// `/base_twist`.
+    pub const BASE_TWIST: &str = "/base_twist";
+    /// `/gait`.
+    pub const GAIT: &str = "/gait";
+}
+
 /// What can go wrong writing a log.
 #[derive(Debug, Error)]
 pub enum LogError {
@@ -496,23 +520,16 @@ impl WalkLog {
                 .map_err(mcap_error)
         };
         let channels = Channels {
-            tf: channel("/tf", frame_transforms_schema())?,
-            scene: channel("/scene", scene_update_schema())?,
-            robot_description: channel("/robot_description", robot_description_schema())?,
-            joint_states: channel("/joint_states", joint_state_schema())?,
-            foot_forces: channel("/foot_forces", foot_forces_schema())?,
-            distributor: channel("/distributor", predicted_forces_schema())?,
-            newton_euler: channel("/newton_euler", joint_torques_schema())?,
-            base: channel("/base", pose_in_frame_schema())?,
-            base_twist: channel("/base_twist", twist_schema())?,
-            gait: channel("/gait", gait_schema())?,
-        };
-        let metadata = |name: &str, value: &Value| Metadata {
-            name: name.into(),
-            metadata: BTreeMap::from([(
-                "json".to_string(),
-                serde_json::to_string(value).expect("a JSON value serializes"),
-            )]),
+            tf: channel(topics::TF, frame_transforms_schema())?,
+            scene: channel(topics::SCENE, scene_update_schema())?,
+            robot_description: channel(topics::ROBOT_DESCRIPTION, robot_description_schema())?,
+            joint_states: channel(topics::JOINT_STATES, joint_state_schema())?,
+            foot_forces: channel(topics::FOOT_FORCES, foot_forces_schema())?,
+            distributor: channel(topics::DISTRIBUTOR, predicted_forces_schema())?,
+            newton_euler: channel(topics::NEWTON_EULER, joint_torques_schema())?,
+            base: channel(topics::BASE, pose_in_frame_schema())?,
+            base_twist: channel(topics::BASE_TWIST, twist_schema())?,
+            gait: channel(topics::GAIT, gait_schema())?,
         };
         writer
             .write_metadata(&metadata("config", config))
@@ -571,12 +588,8 @@ impl WalkLog {
             log_time,
             publish_time: log_time,
         };
-        self.writer
-            .write_to_known_channel(&header, &self.buffer)
-            .map_err(|e| LogError::Mcap {
-                path: self.partial.clone(),
-                source: e,
-            })
+        let result = self.writer.write_to_known_channel(&header, &self.buffer);
+        result.map_err(|e| self.mcap_error(e))
     }
 
     fn write_json<T: Serialize>(
@@ -811,15 +824,8 @@ impl WalkLog {
     /// the `summary` metadata record, the MCAP summary section, and renames the file into
     /// place. Returns the final path.
     pub fn finish(mut self, outcome: &Value) -> Result<PathBuf, LogError> {
-        let record = Metadata {
-            name: "summary".into(),
-            metadata: BTreeMap::from([(
-                "json".to_string(),
-                serde_json::to_string(outcome).expect("a JSON value serializes"),
-            )]),
-        };
         self.writer
-            .write_metadata(&record)
+            .write_metadata(&metadata("summary", outcome))
             .map_err(|e| self.mcap_error(e))?;
         self.writer.finish().map_err(|e| self.mcap_error(e))?;
         drop(self.writer);
@@ -828,6 +834,17 @@ impl WalkLog {
             source,
         })?;
         Ok(self.path)
+    }
+}
+
+/// A metadata record `name` holding `value` as JSON under the one key `json`.
+fn metadata(name: &str, value: &Value) -> Metadata {
+    Metadata {
+        name: name.into(),
+        metadata: BTreeMap::from([(
+            "json".to_string(),
+            serde_json::to_string(value).expect("a JSON value serializes"),
+        )]),
     }
 }
 

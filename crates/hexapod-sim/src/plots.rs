@@ -21,8 +21,6 @@ use crate::rollout::{WalkSample, WalkSeries};
 const SIZE: (u32, u32) = (1200, 900);
 /// Width of the legend strip on the right of a figure (pixels).
 const LEGEND_WIDTH: u32 = 230;
-/// The AX-12's stall torque (N.m), the servos' torque limit.
-const STALL_TORQUE: f64 = 1.5;
 /// The font family of all text: the name plotters uses by default, so that no text can fall
 /// back to a font that is not there.
 const FONT: &str = "sans-serif";
@@ -247,9 +245,10 @@ fn figure_specs(series: &WalkSeries) -> Vec<Spec<'_>> {
             |s, i| s.newton_euler_torque.map(|t| t[i]),
         )
     };
+    let stall_torque = series.stall_torque.min();
     let stall = || Reference {
-        label: format!("AX-12 stall ±{STALL_TORQUE} N.m"),
-        values: vec![-STALL_TORQUE, STALL_TORQUE],
+        label: format!("stall ±{stall_torque} N.m"),
+        values: vec![-stall_torque, stall_torque],
     };
     let normal = |leg: LegId| {
         Curve::new("measured", MEASURED, Stroke::Solid, move |s| {

@@ -16,7 +16,7 @@ use hexapod_kin::{
     BodyPose, GaitParams, GaitPlanner, GaitSample, JointVector, LegPhase, NUM_LEGS, Robot,
     WalkCommand,
 };
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 
 use crate::{Sensors, SimConfig, SimError, Simulation};
 
@@ -107,6 +107,8 @@ pub struct WalkSeries {
     pub command: WalkCommand,
     /// The robot's weight (N).
     pub weight: f64,
+    /// Each joint's stall torque (N.m, leg-major): its URDF effort limit.
+    pub stall_torque: JointVector,
     /// The sensors at the end of the settling, where the walk starts.
     pub start: Sensors,
     /// One sample per step of the walk.
@@ -368,6 +370,12 @@ pub fn rollout_keeping_partial(
         config: *config,
         command,
         weight: robot.total_mass() * config.sim.gravity,
+        stall_torque: JointVector::from_iterator(
+            robot
+                .legs()
+                .iter()
+                .flat_map(|leg| leg.joints.iter().map(|j| j.limits.effort)),
+        ),
         start,
         samples,
         interrupted,
@@ -403,12 +411,6 @@ pub fn rollout_batch(robot: &Robot, configs: &[WalkConfig]) -> Vec<Result<WalkSe
         .collect()
 }
 
-/// The rotation of the base relative to its start, as roll, pitch and yaw (rad).
-pub fn base_rpy(s: &Sensors) -> (f64, f64, f64) {
-    let q: UnitQuaternion<f64> = s.base_orientation;
-    q.euler_angles()
-}
-
 /// The figures of merit of a walk: what the paper reports and what the cross-checks give.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WalkSummary {
@@ -438,6 +440,8 @@ pub struct WalkSummary {
     pub stance_normal_force: [f64; NUM_LEGS],
     /// The largest `|torque|` (N.m) of each joint, leg-major.
     pub peak_torque: JointVector,
+    /// Each joint's stall torque (N.m, leg-major), what `peak_torque` compares with.
+    pub stall_torque: JointVector,
     /// Mean horizontal speed (m/s) of the feet in contact: slip.
     pub slip_speed: f64,
     /// Range of the base height (m): lowest and highest.
@@ -465,6 +469,7 @@ impl WalkSeries {
     /// The figures of merit of this walk.
     pub fn summary(&self) -> WalkSummary {
         let n = self.samples.len().max(1) as f64;
+        let dt = self.config.sim.time_step;
         let end = self.samples.last().map_or(&self.start, |s| &s.sensors);
         let planned_end = self
             .samples
@@ -485,8 +490,11 @@ impl WalkSeries {
         let (mut dist_sq, mut meas_sq, mut dist_n, mut dist_steps) = (0.0, 0.0, 0usize, 0usize);
         let (mut ne_sq, mut tau_sq, mut ne_n) = (0.0, 0.0, 0usize);
         let widen = |r: &mut (f64, f64), x: f64| *r = (r.0.min(x), r.1.max(x));
-        for s in &self.samples {
+        for (k, s) in self.samples.iter().enumerate() {
             let sensors = &s.sensors;
+            let previous = k
+                .checked_sub(1)
+                .map_or(&self.start, |k| &self.samples[k].sensors);
             let is_matched = sensors.contacts() == s.stance;
             let mut sum = 0.0;
             for (i, foot) in sensors.feet.iter().enumerate() {
@@ -501,7 +509,8 @@ impl WalkSeries {
                     swing += fz;
                 }
                 if foot.in_contact {
-                    slip += (self.foot_velocity(s, i)).xy().norm();
+                    let velocity = (foot.position - previous.feet[i].position) / dt;
+                    slip += velocity.xy().norm();
                     slip_count += 1;
                 }
             }
@@ -515,7 +524,11 @@ impl WalkSeries {
             for j in 0..peak.len() {
                 peak[j] = peak[j].max(sensors.torque[j].abs());
             }
-            let (r, p, _) = base_rpy(sensors);
+            let (r, p, _) = BodyPose {
+                position: sensors.base_position,
+                rotation: sensors.base_orientation,
+            }
+            .rpy();
             widen(&mut height, sensors.base_position.z);
             widen(&mut roll, r);
             widen(&mut pitch, p);
@@ -554,6 +567,7 @@ impl WalkSeries {
             swing_force: swing / n,
             stance_normal_force: std::array::from_fn(|i| leg_sum[i] / leg_count[i].max(1) as f64),
             peak_torque: peak,
+            stall_torque: self.stall_torque,
             slip_speed: if slip_count > 0 {
                 slip / slip_count as f64
             } else {
@@ -568,17 +582,6 @@ impl WalkSeries {
             newton_euler_rms: rms(ne_sq, ne_n),
             applied_torque_rms: rms(tau_sq, ne_n),
         }
-    }
-
-    /// World velocity (m/s) of foot `i` over the step of `sample`, by finite difference.
-    fn foot_velocity(&self, sample: &WalkSample, i: usize) -> Vector3<f64> {
-        let dt = self.config.sim.time_step;
-        let index = ((sample.sensors.time / dt).round() as usize).saturating_sub(1);
-        let previous = match index.checked_sub(1) {
-            Some(k) => &self.samples[k].sensors,
-            None => &self.start,
-        };
-        (sample.sensors.feet[i].position - previous.feet[i].position) / dt
     }
 }
 
@@ -629,7 +632,7 @@ impl WalkSummary {
                 self.peak_torque[i + 2]
             );
         }
-        let _ = writeln!(w, "  (AX-12 stall torque 1.50)");
+        let _ = writeln!(w, "  (stall torque {:.2})", self.stall_torque.min());
         let _ = writeln!(
             w,
             "  foot slip                {:.2} mm/s mean horizontal speed of the feet down",

@@ -229,17 +229,13 @@ impl RunConfig {
             "straight" => SupportMode::Straight,
             other => return Err(unknown("gait.support", other, "paper, straight")),
         };
-        let articulation = match self.sim.articulation.as_str() {
-            "multibody" => Articulation::Multibody,
-            "leg-multibodies" => Articulation::LegMultibodies,
-            other => {
-                return Err(unknown(
-                    "sim.articulation",
-                    other,
-                    "multibody, leg-multibodies",
-                ));
-            }
-        };
+        let articulation = Articulation::from_name(&self.sim.articulation).ok_or_else(|| {
+            unknown(
+                "sim.articulation",
+                &self.sim.articulation,
+                "multibody, leg-multibodies",
+            )
+        })?;
         let terrain = match self.sim.terrain.as_str() {
             "flat" => Terrain::Flat,
             "slope" => Terrain::Slope {
@@ -334,7 +330,7 @@ impl RunOutcome {
             "stance_sum_within_5_percent": s.stance_sum_within_5_percent,
             "swing_force": s.swing_force,
             "legs": legs,
-            "stall_torque": 1.5,
+            "stall_torque": s.stall_torque.as_slice(),
             "peak_torque": s.peak_torque.amax(),
             "slip_speed": s.slip_speed,
             "height_range": [s.height_range.0, s.height_range.1],
@@ -382,7 +378,8 @@ impl RunOutcome {
         }
         let _ = writeln!(
             w,
-            "\nAX-12 stall torque 1.5 N.m. Wall time {:.2} s ({:.1}x real time).",
+            "\nStall torque {:.2} N.m. Wall time {:.2} s ({:.1}x real time).",
+            s.stall_torque.min(),
             self.wall_time,
             s.duration / self.wall_time.max(1e-9)
         );

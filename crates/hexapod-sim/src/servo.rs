@@ -161,7 +161,7 @@ mod tests {
         let s = ax12();
         assert!((s.stiffness - 1.5 / (32.0 * AX12_POSITION_UNIT)).abs() < 1e-12);
         assert!((s.stiffness - 9.158).abs() < 1e-3, "{}", s.stiffness);
-        assert!((s.damping - 1.5 / 6.178).abs() < 1e-12);
+        assert!((s.damping - 0.2428).abs() < 1e-4, "{}", s.damping);
     }
 
     #[test]

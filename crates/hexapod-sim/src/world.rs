@@ -154,8 +154,6 @@ pub struct Simulation {
     config: SimConfig,
     world: PhysicsWorld,
     base: RigidBodyHandle,
-    /// Coxa, femur and tibia bodies of each leg.
-    links: [[RigidBodyHandle; 3]; NUM_LEGS],
     /// The joints, leg-major.
     joints: [SimJoint; NUM_JOINTS],
     ground: ColliderHandle,
@@ -260,6 +258,19 @@ fn link_shapes(urdf: &urdf_rs::Robot, link: &str) -> Result<Vec<(Pose, SharedSha
             Ok((pose, shape))
         })
         .collect()
+}
+
+/// Checks that every joint torque (N.m) of `torques` is a finite number.
+fn check_torques(what: &'static str, torques: &JointVector) -> Result<(), SimError> {
+    match torques.iter().position(|t| !t.is_finite()) {
+        Some(joint) => Err(SimError::BadJointInput {
+            what,
+            joint,
+            value: torques[joint],
+            allowed: "a finite number of N.m".into(),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// A small, fixed pseudo-random generator (SplitMix64) for the terrain's heights: the same
@@ -402,7 +413,6 @@ impl Simulation {
         }
 
         let servo_model = config.servo;
-        let mut links = [[base; 3]; NUM_LEGS];
         let mut servos = [servo_model.servo(&robot.legs()[0].joints[0].limits); NUM_JOINTS];
         let mut feet = [ground; NUM_LEGS];
         let mut joints = Vec::with_capacity(NUM_JOINTS);
@@ -450,7 +460,6 @@ impl Simulation {
                     frame2: axis_frame,
                     axis,
                 });
-                links[i][k] = link;
                 servos[3 * i + k] = servo_model.servo(&joint.limits);
                 parent = link;
             }
@@ -527,7 +536,6 @@ impl Simulation {
             config,
             world,
             base,
-            links,
             joints,
             ground,
             feet,
@@ -600,7 +608,7 @@ impl Simulation {
 
     /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
     pub fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
-        let pose = self.world.bodies[self.links[leg.index()][k.min(2)]].position();
+        let pose = self.world.bodies[self.joints[3 * leg.index() + k.min(2)].child].position();
         Isometry3::from_parts(
             nalgebra::Translation3::from(from_vec(pose.translation)),
             from_rotation(pose.rotation),
@@ -626,15 +634,8 @@ impl Simulation {
                 });
             }
         }
-        if let Some(ff) = feedforward
-            && let Some(joint) = ff.iter().position(|t| !t.is_finite())
-        {
-            return Err(SimError::BadJointInput {
-                what: "feed-forward torque",
-                joint,
-                value: ff[joint],
-                allowed: "a finite number of N.m".into(),
-            });
+        if let Some(ff) = feedforward {
+            check_torques("feed-forward torque", ff)?;
         }
 
         self.advance(|j, servo, in_multibody, q, rate| {
@@ -652,14 +653,7 @@ impl Simulation {
     /// joint receives that torque less the motor's back-EMF damping (see [`crate::servo`]),
     /// which the sensors report.
     pub fn step_torques(&mut self, torques: &JointVector) -> Result<&Sensors, SimError> {
-        if let Some(joint) = torques.iter().position(|t| !t.is_finite()) {
-            return Err(SimError::BadJointInput {
-                what: "torque",
-                joint,
-                value: torques[joint],
-                allowed: "a finite number of N.m".into(),
-            });
-        }
+        check_torques("torque", torques)?;
         self.advance(|j, servo, in_multibody, _, rate| {
             let torque = torques[j].clamp(-servo.stall_torque, servo.stall_torque);
             if in_multibody {
@@ -680,8 +674,8 @@ impl Simulation {
     ) -> Result<&Sensors, SimError> {
         self.start_q = self.sensors.q;
         self.start_dq = self.sensors.dq;
-        for body in [self.base].iter().chain(self.links.iter().flatten()) {
-            self.world.bodies[*body].reset_torques(false);
+        for body in std::iter::once(self.base).chain(self.joints.iter().map(|j| j.child)) {
+            self.world.bodies[body].reset_torques(false);
         }
         for (j, joint) in self.joints.iter().enumerate() {
             let servo = &self.servos[j];

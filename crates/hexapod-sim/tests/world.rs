@@ -157,7 +157,6 @@ fn bad_inputs_are_typed_errors() {
         error.to_string(),
         "duration = -1 s is not allowed (finite and >= 0)"
     );
-    assert_eq!(NUM_JOINTS, 18);
 }
 
 #[test]
@@ -176,7 +175,8 @@ fn an_observer_can_stop_a_walk() {
 }
 
 /// The faster layout (each leg a multibody on an impulse hip) keeps its hips together within
-/// 0.1 mm through a walk, and its torques stay those of the rigid robot's dynamics.
+/// 0.1 mm through a walk, and its torques stay within 5 % of the rigid robot's Newton-Euler
+/// torques.
 #[test]
 fn leg_multibodies_hold_their_hips_within_a_tenth_of_a_millimetre() {
     let robot = Robot::phantomx();
@@ -190,10 +190,19 @@ fn leg_multibodies_hold_their_hips_within_a_tenth_of_a_millimetre() {
         ..WalkConfig::paper()
     };
     let series = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
+    // The same walk again, step by step (settling included), to read the joint error.
+    let planner = hexapod_kin::GaitPlanner::new(&robot, config.gait).unwrap();
+    let mut standing = hexapod_kin::GaitSample::default();
+    planner
+        .evaluate(&planner.standing(), &mut standing)
+        .unwrap();
     let mut sim = Simulation::new(&robot, config.sim).unwrap();
+    sim.hold(&standing.q, config.settle_time).unwrap();
+    assert_eq!(*sim.sensors(), series.start);
     let mut worst: f64 = 0.0;
     for sample in &series.samples {
-        sim.step(&sample.target, Some(&sample.feedforward)).unwrap();
+        let s = *sim.step(&sample.target, Some(&sample.feedforward)).unwrap();
+        assert_eq!(s.q, sample.sensors.q, "a different walk");
         worst = worst.max(sim.joint_error());
     }
     assert!(worst > 0.0 && worst < 1e-4, "{worst}");
@@ -203,11 +212,13 @@ fn leg_multibodies_hold_their_hips_within_a_tenth_of_a_millimetre() {
         "{}",
         s.stance_sum_ratio
     );
-    assert!(s.newton_euler_rms < 0.1 * s.applied_torque_rms, "{s:?}");
+    assert!(s.newton_euler_rms < 0.05 * s.applied_torque_rms, "{s:?}");
 }
 
-/// Torque control: the holding torques the servos settled on keep the robot up, and each
-/// joint receives the commanded torque less its motor's back-EMF damping.
+/// Torque control: the holding torques the servos settled on keep the robot up (the physics),
+/// and the torque reported is the commanded one less the motor's back-EMF damping (the
+/// bookkeeping; that the multibody receives the reported torques is what the Newton-Euler
+/// cross-check of the walk shows).
 #[test]
 fn torque_control_holds_the_robot_with_its_holding_torques() {
     let robot = Robot::phantomx();
