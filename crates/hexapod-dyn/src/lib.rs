@@ -25,6 +25,7 @@ mod crba;
 mod distribution;
 mod error;
 mod forward;
+mod lanes;
 mod model;
 mod paper;
 mod rnea;

@@ -4,7 +4,8 @@ use hexapod_kin::{LegId, NUM_LEGS, Robot};
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::DynError;
-use crate::spatial::{Composite, Force, Motion, RigidInertia, Transform};
+use crate::crba::MassModel;
+use crate::spatial::{Force, Motion, RigidInertia, Transform};
 
 /// Size of a configuration: base position (3), base orientation quaternion (4), 18 joints.
 pub const NQ: usize = 25;
@@ -33,11 +34,6 @@ pub(crate) struct LegModel {
     pub(crate) tree: [Transform; 3],
     /// Coxa, femur, tibia mass properties in their link (DH) frames.
     pub(crate) links: [RigidInertia; 3],
-    /// The same about each link frame's origin, as the mass-matrix recursion uses them.
-    pub(crate) composites: [Composite; 3],
-    /// For each joint whose placement turns only about z (the coxa's mounting yaw, the
-    /// tibia's identity), the sine and cosine of that turn: its link then turns about z alone.
-    pub(crate) placement_yaw: [Option<(f64, f64)>; 3],
     /// Foot point in the tibia frame (m).
     pub(crate) foot: Vector3<f64>,
 }
@@ -50,6 +46,8 @@ pub struct DynModel {
     robot: Robot,
     pub(crate) base: RigidInertia,
     pub(crate) legs: [LegModel; NUM_LEGS],
+    /// What the mass matrix reads, derived from `legs`.
+    pub(crate) mass: MassModel,
     pub(crate) gravity: Vector3<f64>,
 }
 
@@ -65,8 +63,6 @@ impl DynModel {
             let leg = robot.leg(id);
             let links = leg.links.each_ref().map(|l| rigid(&l.inertial));
             LegModel {
-                composites: links.each_ref().map(Composite::from_rigid),
-                placement_yaw: leg.joints.each_ref().map(|j| z_turn(&j.origin.rotation)),
                 tree: leg
                     .joints
                     .each_ref()
@@ -78,9 +74,20 @@ impl DynModel {
         Self {
             robot: robot.clone(),
             base: rigid(&robot.base().inertial),
+            mass: MassModel::new(&legs),
             legs,
             gravity: Vector3::new(0.0, 0.0, -GRAVITY),
         }
+    }
+
+    /// The same model with the links of every leg (coxa, femur, tibia) replaced by `links`.
+    pub(crate) fn with_leg_links(&self, links: &[RigidInertia; 3]) -> Self {
+        let mut model = self.clone();
+        for leg in &mut model.legs {
+            leg.links = *links;
+        }
+        model.mass = MassModel::new(&model.legs);
+        model
     }
 
     /// The same model with another gravity vector (world frame, m/s^2); zero turns it off.
@@ -134,19 +141,6 @@ impl DynModel {
         }
         Ok(())
     }
-}
-
-/// The sine and cosine of `rotation` if it turns about z only (exactly), else `None`.
-fn z_turn(rotation: &UnitQuaternion<f64>) -> Option<(f64, f64)> {
-    let m = rotation.to_rotation_matrix().into_inner();
-    let (c, s) = (m[(0, 0)], m[(1, 0)]);
-    #[rustfmt::skip]
-    let about_z = nalgebra::Matrix3::new(
-        c,   -s,  0.0,
-        s,    c,  0.0,
-        0.0, 0.0, 1.0,
-    );
-    (m == about_z).then_some((s, c))
 }
 
 /// Checks that every value is finite.

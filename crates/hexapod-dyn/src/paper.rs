@@ -7,7 +7,7 @@ use hexapod_kin::LegId;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::model::{DynModel, GRAVITY};
-use crate::spatial::{Composite, RigidInertia};
+use crate::spatial::RigidInertia;
 use crate::{DynError, leg_mass_matrix, leg_rnea};
 
 /// The terms of Eq. 10 for one leg at one configuration.
@@ -78,16 +78,11 @@ impl RodLeg {
     /// `model` with every leg link replaced by this leg's rods, so that the recursion can be
     /// run under the paper's assumptions.
     pub fn apply_to(&self, model: &DynModel) -> DynModel {
-        let mut simplified = model.clone();
-        for leg in &mut simplified.legs {
-            leg.links = std::array::from_fn(|j| RigidInertia {
-                mass: self.masses[j],
-                com: Vector3::new(self.lengths[j] / 2.0, 0.0, 0.0),
-                inertia: Matrix3::from_diagonal(&self.inertias[j]),
-            });
-            leg.composites = leg.links.each_ref().map(Composite::from_rigid);
-        }
-        simplified
+        model.with_leg_links(&std::array::from_fn(|j| RigidInertia {
+            mass: self.masses[j],
+            com: Vector3::new(self.lengths[j] / 2.0, 0.0, 0.0),
+            inertia: Matrix3::from_diagonal(&self.inertias[j]),
+        }))
     }
 
     /// `M` and `G` of Eq. 10 as corrected in `docs/paper-errata.md` (tibia angle as in Table 1,
