@@ -62,9 +62,11 @@ pub fn centroidal(
     let mut momentum = model.base.momentum(&base_velocity);
     let mut first_moment = model.base.mass * model.base.com;
     for (leg, bodies) in model.legs.iter().zip(&data.legs) {
+        let mut in_base = Transform::identity();
         for (link, body) in leg.links.iter().zip(bodies) {
-            momentum = momentum + body.in_base.force_to_parent(&link.momentum(&body.velocity));
-            first_moment += link.mass * body.in_base.point_to_parent(&link.com);
+            in_base = in_base.compose(&body.parent_to_body);
+            momentum = momentum + in_base.force_to_parent(&link.momentum(&body.velocity));
+            first_moment += link.mass * in_base.point_to_parent(&link.com);
         }
     }
     let mass = model.total_mass();

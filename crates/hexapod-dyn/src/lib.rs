@@ -7,8 +7,8 @@
 //!
 //! * [`rnea`], [`rnea_with_foot_forces`], [`nonlinear_effects`], [`gravity`]: recursive
 //!   Newton-Euler inverse dynamics in spatial-vector form.
-//! * [`crba`]: the mass matrix (composite rigid bodies); [`forward_dynamics`] by its Cholesky
-//!   factor; [`integrate`] on SE(3) x R^18.
+//! * [`crba`]: the mass matrix (composite rigid bodies, the six legs at once on SIMD lanes);
+//!   [`forward_dynamics`] by its Cholesky factor; [`integrate`] on SE(3) x R^18.
 //! * [`foot_jacobian`] (3 x 24) and [`leg_foot_jacobian`] (3 x 3, hip fixed).
 //! * [`centroidal`]: mass, centre of mass, its velocity, centroidal momentum and its rate.
 //! * [`leg_rnea`], [`leg_mass_matrix`], [`leg_forward_dynamics`], [`leg_terms`]: one leg with

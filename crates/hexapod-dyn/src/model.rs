@@ -160,8 +160,6 @@ pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<(), Dyn
 pub(crate) struct BodyState {
     /// Pose of the body in its parent (joint placement times joint rotation).
     pub(crate) parent_to_body: Transform,
-    /// Pose of the body in the base frame.
-    pub(crate) in_base: Transform,
     /// Spatial velocity, body coordinates.
     pub(crate) velocity: Motion,
     /// Net spatial force the body receives from its parent joint, body coordinates.
@@ -170,13 +168,8 @@ pub(crate) struct BodyState {
 
 impl Default for BodyState {
     fn default() -> Self {
-        let identity = Transform {
-            rotation: nalgebra::Matrix3::identity(),
-            translation: Vector3::zeros(),
-        };
         Self {
-            parent_to_body: identity,
-            in_base: identity,
+            parent_to_body: Transform::identity(),
             velocity: Motion::default(),
             force: Force::default(),
         }

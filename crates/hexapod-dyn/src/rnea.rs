@@ -26,6 +26,7 @@ pub(crate) fn joint_transform(leg: &LegModel, j: usize, (s, c): (f64, f64)) -> T
 /// and returns the joint torques (N.m) and the force the leg applies to the base (base
 /// coordinates, about the base origin).
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub(crate) fn leg_pass(
     leg: &LegModel,
     base_velocity: &Motion,
@@ -38,13 +39,8 @@ pub(crate) fn leg_pass(
 ) -> ([f64; 3], Force) {
     let mut parent_velocity = *base_velocity;
     let mut parent_acceleration = *base_acceleration;
-    let mut parent_in_base = Transform {
-        rotation: Matrix3::identity(),
-        translation: Vector3::zeros(),
-    };
     for j in 0..3 {
         let x = joint_transform(leg, j, trig[j]);
-        let in_base = parent_in_base.compose(&x);
         let joint_velocity = Motion {
             linear: Vector3::zeros(),
             angular: Vector3::new(0.0, 0.0, v[j]),
@@ -61,14 +57,14 @@ pub(crate) fn leg_pass(
             inertia.momentum(&acceleration) + velocity.cross_force(&inertia.momentum(&velocity));
         bodies[j] = BodyState {
             parent_to_body: x,
-            in_base,
             velocity,
             force,
         };
-        (parent_velocity, parent_acceleration, parent_in_base) = (velocity, acceleration, in_base);
+        (parent_velocity, parent_acceleration) = (velocity, acceleration);
     }
     if let Some(f) = foot_force {
-        let local = bodies[2].in_base.rotation.transpose() * f;
+        let [coxa, femur, tibia] = bodies.each_ref().map(|b| &b.parent_to_body.rotation);
+        let local = (coxa * femur * tibia).tr_mul(f);
         bodies[2].force = bodies[2].force
             - Force {
                 linear: local,

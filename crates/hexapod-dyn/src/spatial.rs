@@ -97,6 +97,14 @@ pub struct Transform {
 }
 
 impl Transform {
+    /// The transform of a child frame that coincides with its parent.
+    pub fn identity() -> Self {
+        Self {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        }
+    }
+
     /// The transform of a child frame with pose `pose` in its parent.
     pub fn from_isometry(pose: &Isometry3<f64>) -> Self {
         Self {
