@@ -5,11 +5,12 @@ use std::ffi::c_int;
 use std::fmt::Display;
 
 use hexapod_kin::{BodyPose, Frame, KinError, LegId, LegJoint, NUM_LEGS};
-use nalgebra::Vector3;
+use nalgebra::{SMatrix, Vector3};
+use numpy::ndarray::Array2;
 use numpy::npyffi::npy_intp;
 use numpy::{
-    PY_ARRAY_API, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
-    PyUntypedArrayMethods,
+    IntoPyArray, PY_ARRAY_API, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
+    PyReadonlyArrayDyn, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -366,5 +367,28 @@ fn in_batch(row: usize, error: KinError) -> KinError {
     KinError::InBatch {
         row,
         source: Box::new(error),
+    }
+}
+
+/// Six 3-vectors (one per leg) from the first `3 * 6` values of `d`, in C order.
+pub(crate) fn six_vectors(d: &[f64]) -> [Vector3<f64>; NUM_LEGS] {
+    std::array::from_fn(|i| Vector3::from_column_slice(&d[3 * i..3 * i + 3]))
+}
+
+/// A (6, 3) numpy array of six 3-vectors (one per leg).
+pub(crate) fn six_vectors_array<'py>(
+    py: Python<'py>,
+    v: &[Vector3<f64>; NUM_LEGS],
+) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((NUM_LEGS, 3), |(i, k)| v[i][k]).into_pyarray(py)
+}
+
+/// Writes `m` into `out` in row-major (C) order.
+pub(crate) fn write_row_major<const R: usize, const C: usize>(
+    m: &SMatrix<f64, R, C>,
+    out: &mut [f64],
+) {
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = m[(k / C, k % C)];
     }
 }

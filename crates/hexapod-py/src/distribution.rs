@@ -17,12 +17,15 @@ use hexapod_dyn::{
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, NUM_LEGS};
 use nalgebra::{Matrix3, Vector3};
 use numpy::IntoPyArray;
-use numpy::ndarray::{Array1, Array2, ArrayD, IxDyn};
+use numpy::ndarray::{Array1, ArrayD, IxDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::Robot;
-use crate::convert::{Input, check_joint_vector, dict, kin_error, pose_from_slice, value_error};
+use crate::convert::{
+    Input, check_joint_vector, dict, kin_error, pose_from_slice, six_vectors, six_vectors_array,
+    value_error,
+};
 
 /// Any length (the batch axis) in a shape pattern.
 const N: Option<usize> = None;
@@ -162,21 +165,9 @@ fn stance_row(values: &[f64]) -> Result<[bool; NUM_LEGS], String> {
     Ok(stance)
 }
 
-/// Six 3-vectors from `3 * 6` values in C order.
-fn vectors(d: &[f64]) -> [Vector3<f64>; NUM_LEGS] {
-    std::array::from_fn(|i| Vector3::from_column_slice(&d[3 * i..3 * i + 3]))
-}
-
 /// Six 3x3 matrices from `9 * 6` values in C order (row-major matrices).
 fn matrices(d: &[f64]) -> [Matrix3<f64>; NUM_LEGS] {
     std::array::from_fn(|i| Matrix3::from_row_slice(&d[9 * i..9 * i + 9]))
-}
-
-/// A (6, 3) numpy array of six 3-vectors.
-fn six_by_three<'py>(py: Python<'py>, v: &[Vector3<f64>; NUM_LEGS]) -> Bound<'py, PyAny> {
-    Array2::from_shape_fn((NUM_LEGS, 3), |(i, k)| v[i][k])
-        .into_pyarray(py)
-        .into_any()
 }
 
 /// An optional 3-vector argument: shape (3,), zero when `None`.
@@ -351,7 +342,7 @@ fn solution_dict<'py>(
         }
     };
     let torques = if torques {
-        six_by_three(py, &s.torques)
+        six_vectors_array(py, &s.torques).into_any()
     } else {
         py.None().into_bound(py)
     };
@@ -366,7 +357,7 @@ fn solution_dict<'py>(
             ),
             ("cause", cause),
             ("details", details.into_any()),
-            ("forces", six_by_three(py, &s.forces)),
+            ("forces", six_vectors_array(py, &s.forces).into_any()),
             ("torques", torques),
             ("objective", s.objective.into_pyobject(py)?.into_any()),
             ("iterations", s.iterations.into_pyobject(py)?.into_any()),
@@ -600,7 +591,7 @@ impl ForceDistributor {
         self.defaults
             .torque_limits
             .as_ref()
-            .map(|t| six_by_three(py, t))
+            .map(|t| six_vectors_array(py, t).into_any())
     }
 
     /// The default force weights, shape (6,), or ``None`` for ``objective="torque"``.
@@ -721,7 +712,7 @@ impl ForceDistributor {
         let request = Self::request(
             &limits,
             stance,
-            vectors(feet.data()?),
+            six_vectors(feet.data()?),
             jacobians,
             Vector3::from_column_slice(com.data()?),
             mass,
@@ -895,7 +886,7 @@ impl ForceDistributor {
                 let request = Self::request(
                     &limits,
                     stance,
-                    vectors(&fd[size * r..size * (r + 1)]),
+                    six_vectors(&fd[size * r..size * (r + 1)]),
                     jd.map_or([Matrix3::zeros(); NUM_LEGS], |jd| {
                         matrices(&jd[9 * NUM_LEGS * r..9 * NUM_LEGS * (r + 1)])
                     }),

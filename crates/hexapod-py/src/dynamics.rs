@@ -10,14 +10,14 @@ use hexapod_dyn::{
     nonlinear_effects, rnea, rnea_with_foot_forces,
 };
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, NUM_LEGS};
-use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
+use nalgebra::{SVector, UnitQuaternion, Vector3};
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::Robot;
-use crate::convert::{Input, dict, outputs, parse_leg, value_error};
+use crate::convert::{Input, dict, outputs, parse_leg, six_vectors, value_error, write_row_major};
 
 /// The return type of the single-array methods.
 type Out<'py> = PyResult<Bound<'py, PyArrayDyn<f64>>>;
@@ -73,19 +73,6 @@ fn following<'py>(
 /// Row `r` of a C-ordered buffer of `D`-vectors.
 fn row<const D: usize>(data: &[f64], r: usize) -> SVector<f64, D> {
     SVector::from_column_slice(&data[D * r..D * (r + 1)])
-}
-
-/// The six foot forces of row `r` of a C-ordered (N, 6, 3) buffer.
-fn feet(data: &[f64], r: usize) -> [Vector3<f64>; NUM_LEGS] {
-    let at = 3 * NUM_LEGS * r;
-    std::array::from_fn(|k| Vector3::from_column_slice(&data[at + 3 * k..at + 3 * k + 3]))
-}
-
-/// Writes `m` into `out` in row-major (C) order.
-fn write_matrix<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>, out: &mut [f64]) {
-    for (k, o) in out.iter_mut().enumerate() {
-        *o = m[(k / C, k % C)];
-    }
 }
 
 /// Checks that every value is finite, with the same error as hexapod-dyn's own checks.
@@ -314,7 +301,14 @@ impl Dynamics {
             let (q, v, a) = (row::<NQ>(qd, r), row::<NV>(vd, r), row::<NV>(ad, r));
             let tau = match fd {
                 None => rnea(model, data, &q, &v, &a)?,
-                Some(fd) => rnea_with_foot_forces(model, data, &q, &v, &a, &feet(fd, r))?,
+                Some(fd) => rnea_with_foot_forces(
+                    model,
+                    data,
+                    &q,
+                    &v,
+                    &a,
+                    &six_vectors(&fd[3 * NUM_LEGS * r..]),
+                )?,
             };
             out.copy_from_slice(tau.as_slice());
             Ok(())
@@ -331,7 +325,7 @@ impl Dynamics {
         let qd = q.data()?;
         let model = &self.model;
         self.run1(py, rows, &[NV, NV], |r, data, out| {
-            write_matrix(crba(model, data, &row::<NQ>(qd, r))?, out);
+            write_row_major(crba(model, data, &row::<NQ>(qd, r))?, out);
             Ok(())
         })
     }
@@ -399,7 +393,7 @@ impl Dynamics {
         let model = &self.model;
         self.run1(py, rows, &[NV], |r, data, out| {
             let (q, v, tau) = (row::<NQ>(qd, r), row::<NV>(vd, r), row::<NV>(td, r));
-            let forces = fd.map(|fd| feet(fd, r));
+            let forces = fd.map(|fd| six_vectors(&fd[3 * NUM_LEGS * r..]));
             let a = forward_dynamics(model, data, &q, &v, &tau, forces.as_ref())?;
             out.copy_from_slice(a.as_slice());
             Ok(())
@@ -451,7 +445,7 @@ impl Dynamics {
         let qd = q.data()?;
         let model = &self.model;
         self.run1(py, rows, &[3, NV], |r, _, out| {
-            write_matrix(&foot_jacobian(model, &row::<NQ>(qd, r), leg)?, out);
+            write_row_major(&foot_jacobian(model, &row::<NQ>(qd, r), leg)?, out);
             Ok(())
         })
     }
@@ -466,7 +460,7 @@ impl Dynamics {
         self.run1(py, rows, &[NUM_LEGS, 3, NV], |r, _, out| {
             let q = row::<NQ>(qd, r);
             for (leg, out) in LegId::ALL.iter().zip(out.chunks_exact_mut(3 * NV)) {
-                write_matrix(&foot_jacobian(model, &q, *leg)?, out);
+                write_row_major(&foot_jacobian(model, &q, *leg)?, out);
             }
             Ok(())
         })
@@ -584,7 +578,7 @@ impl Dynamics {
         let qd = q.data()?;
         let model = &self.model;
         self.run1(py, rows, &[3, 3], |r, _, out| {
-            write_matrix(&leg_mass_matrix(model, leg, &row::<3>(qd, r))?, out);
+            write_row_major(&leg_mass_matrix(model, leg, &row::<3>(qd, r))?, out);
             Ok(())
         })
     }
@@ -610,9 +604,9 @@ impl Dynamics {
             self.run(py, rows, [&[3, 3], &[3, 3], &[3, 3], &[3]], |r, _, outs| {
                 let t = leg_terms(model, leg, &row::<3>(qd, r))?;
                 let [m, b, c, g] = outs;
-                write_matrix(&t.mass_matrix, m);
-                write_matrix(&t.coriolis, b);
-                write_matrix(&t.centrifugal, c);
+                write_row_major(&t.mass_matrix, m);
+                write_row_major(&t.coriolis, b);
+                write_row_major(&t.centrifugal, c);
                 g.copy_from_slice(t.gravity.as_slice());
                 Ok(())
             })?;
@@ -666,7 +660,7 @@ impl Dynamics {
             let q = row::<3>(qd, r);
             finite("leg angles", q.as_slice())?;
             let (mass_matrix, gravity) = closed_form(&rods, &q);
-            write_matrix(&mass_matrix, m);
+            write_row_major(&mass_matrix, m);
             g.copy_from_slice(gravity.as_slice());
             Ok(())
         })?;

@@ -14,14 +14,14 @@ use hexapod_kin::{
     StabilityMargin, SupportMode, WalkCommand,
 };
 use nalgebra::Vector3;
-use numpy::ndarray::{Array1, Array2, ArrayD, IxDyn};
+use numpy::ndarray::{Array1, ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::{PyMemoryError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt};
 
 use crate::Robot;
-use crate::convert::{Input, dict, outputs, parse_leg, value_error};
+use crate::convert::{Input, dict, outputs, parse_leg, six_vectors_array, value_error};
 
 /// Most rows a trajectory may have (a row holds about 190 numbers, 1.5 kB): longer ones are
 /// refused with a `ValueError` before anything is allocated.
@@ -85,11 +85,6 @@ fn pose_row(pose: &BodyPose) -> [f64; 6] {
     let (roll, pitch, yaw) = pose.rpy();
     let p = &pose.position;
     [p.x, p.y, p.z, roll, pitch, yaw].map(|v| v + 0.0)
-}
-
-/// A (6, 3) numpy array of six 3-vectors.
-fn feet_array<'py>(py: Python<'py>, feet: &[Vector3<f64>; NUM_LEGS]) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_fn((NUM_LEGS, 3), |(i, k)| feet[i][k]).into_pyarray(py)
 }
 
 /// A (6,) numpy array.
@@ -930,7 +925,7 @@ impl GaitPlanner {
     /// Neutral foot positions, the centres of the strokes, shape (6, 3), m, body frame.
     #[getter]
     fn neutral_feet<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        feet_array(py, self.inner.neutral_feet())
+        six_vectors_array(py, self.inner.neutral_feet())
     }
 
     /// Checks a walking command (``forward``, ``sideways`` in m/s, body frame; ``yaw_rate``
@@ -1189,7 +1184,7 @@ impl GaitPlanner {
         let py = slf.py();
         let this = slf.get();
         let p = this.inner.params();
-        let neutral = p.neutral_feet.map(|feet| feet_array(py, &feet));
+        let neutral = p.neutral_feet.map(|feet| six_vectors_array(py, &feet));
         let args = (
             this.robot(),
             Gait { inner: p.gait },

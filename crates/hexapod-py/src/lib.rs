@@ -38,7 +38,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{
     FrameArg, Input, check_joint_vector, check_leg_angles, output, parse_leg, per_row,
-    pose_from_slice, value_error,
+    pose_from_slice, six_vectors, value_error, write_row_major,
 };
 
 /// The return type of the kinematics methods.
@@ -81,11 +81,6 @@ fn limits_array<'py>(
         .flat_map(|leg| leg.joints.iter().map(move |j| field(&j.limits)))
         .collect();
     Array1::from(values).into_pyarray(py)
-}
-
-/// The six feet of row `row` of a C-ordered (N, 6, 3) buffer.
-fn feet_row(data: &[[f64; 3]], row: usize) -> [Vector3<f64>; NUM_LEGS] {
-    std::array::from_fn(|i| Vector3::from(data[NUM_LEGS * row + i]))
 }
 
 #[pymethods]
@@ -295,7 +290,7 @@ impl Robot {
         let robot = &self.inner;
         if form == 0 {
             return output(py, &[NUM_JOINTS], false, |out| {
-                let q = robot.ik(&feet_row(targets, 0), frame.get())?;
+                let q = robot.ik(&six_vectors(targets.as_flattened()), frame.get())?;
                 out.copy_from_slice(q.as_slice());
                 Ok(())
             });
@@ -366,7 +361,8 @@ impl Robot {
         let robot = &self.inner;
         let one = |r: usize, out: &mut [f64]| -> Result<(), KinError> {
             let pose: BodyPose = pose_from_slice(&poses[if pose_form == 0 { 0 } else { r }])?;
-            let feet = feet_row(targets, if feet_form == 0 { 0 } else { r });
+            let row = if feet_form == 0 { 0 } else { r };
+            let feet = six_vectors(targets[NUM_LEGS * row..].as_flattened());
             out.copy_from_slice(robot.body_ik(&pose, &feet)?.as_slice());
             Ok(())
         };
@@ -414,7 +410,7 @@ impl Robot {
         let robot = &self.inner;
         per_row(py, form == 1, rows.len(), &[3, 3], |r, out| {
             check_leg_angles(leg, &rows[r])?;
-            write_matrix(
+            write_row_major(
                 &robot.leg_jacobian(leg, &Vector3::from(rows[r]), frame.get()),
                 out,
             );
@@ -444,7 +440,7 @@ impl Robot {
             check_joint_vector(&rows[r])?;
             let (legs, _) = rows[r].as_chunks::<3>();
             for ((leg, q), o) in LegId::ALL.iter().zip(legs).zip(out.chunks_exact_mut(9)) {
-                write_matrix(
+                write_row_major(
                     &robot.leg_jacobian(*leg, &Vector3::from(*q), frame.get()),
                     o,
                 );
@@ -502,13 +498,6 @@ impl Robot {
             self.inner.name(),
             self.inner.total_mass()
         )
-    }
-}
-
-/// Writes a 3x3 matrix into `out` in row-major (C) order.
-fn write_matrix(m: &nalgebra::Matrix3<f64>, out: &mut [f64]) {
-    for (k, o) in out.iter_mut().enumerate() {
-        *o = m[(k / 3, k % 3)];
     }
 }
 
