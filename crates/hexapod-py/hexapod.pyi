@@ -373,16 +373,20 @@ class Dynamics:
         v: _ArrayLike,
         a: _ArrayLike,
         foot_forces: Optional[_ArrayLike] = None,
+        foot_moments: Optional[_ArrayLike] = None,
     ) -> _Array:
         """Inverse dynamics (recursive Newton-Euler): the generalized forces ``tau = M(q) a +
         h(q, v) - sum_k J_k(q)^T F_k`` (body wrench N, N.m in the body frame about its
         origin, then the 18 joint torques N.m) that produce the acceleration ``a`` at
         configuration ``q`` and velocity ``v``, with gravity, and with the optional
         ``foot_forces`` F (the ground's forces on the robot at the feet, N, world frame)
-        inside the recursion.
+        inside the recursion. ``foot_moments`` N (N.m, world axes) adds a moment on each
+        tibia about its foot point, ``- sum_k J_wk^T N_k`` (``J_wk`` the tibia's
+        angular-velocity Jacobian): for a force applied at a contact point ``c`` off the
+        foot point ``p``, ``N = (c - p) x F``.
 
-        Shapes: q (25,), v (24,), a (24,), foot_forces (6, 3) -> (24,); q (N, 25),
-        v (N, 24), a (N, 24), foot_forces (N, 6, 3) -> (N, 24).
+        Shapes: q (25,), v (24,), a (24,), foot_forces and foot_moments (6, 3) -> (24,);
+        q (N, 25), v (N, 24), a (N, 24), foot_forces and foot_moments (N, 6, 3) -> (N, 24).
         """
 
     def mass_matrix(self, q: _ArrayLike) -> _Array:

@@ -101,21 +101,24 @@ class Pinocchio:
         """Pinocchio's tangent vector (24,) in our order (columns of a matrix too)."""
         return np.asarray(pin_v)[..., self.v_index]
 
-    def external_forces(self, pin_q, forces):
-        """The world-frame foot forces (6, 3) as Pinocchio's external forces: each a spatial
-        force in its tibia joint's local frame, f_local = R_tibia^T F applied at the foot
-        point p_foot_local, moment p_foot_local x f_local."""
+    def external_forces(self, pin_q, forces, moments=None):
+        """The world-frame foot forces (6, 3), and moments about the foot points (6, 3, world
+        axes), as Pinocchio's external forces: each a spatial force in its tibia joint's local
+        frame, f_local = R_tibia^T F applied at the foot point p_foot_local, moment
+        p_foot_local x f_local + R_tibia^T N."""
+        if moments is None:
+            moments = np.zeros_like(forces)
         model, data = self.model, self.data
         pin.framesForwardKinematics(model, data, pin_q)
         fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             fext.append(pin.Force.Zero())
-        for joint, frame, force in zip(self.tibia, self.foot, forces):
+        for joint, frame, force, moment in zip(self.tibia, self.foot, forces, moments):
             placement = data.oMi[joint]
             rotation = placement.rotation
             foot_local = rotation.T @ (data.oMf[frame].translation - placement.translation)
             f_local = rotation.T @ force
-            fext[joint] = pin.Force(f_local, np.cross(foot_local, f_local))
+            fext[joint] = pin.Force(f_local, np.cross(foot_local, f_local) + rotation.T @ moment)
         return fext
 
 
@@ -127,6 +130,7 @@ def pinocchio(robot):
 QUANTITIES = [
     "rnea",
     "rnea with foot forces",
+    "rnea with foot wrenches",
     "mass matrix",
     "nonlinear effects",
     "gravity forces",
@@ -148,10 +152,12 @@ def pinocchio_differences(dyn, pinocchio, rng, n=STATES):
     Pinocchio's over n random states, for each of QUANTITIES. Ours come from batch calls."""
     model, data = pinocchio.model, pinocchio.data
     q, v, a, tau, forces = random_states(rng, n)
+    moments = rng.uniform(-0.5, 0.5, size=forces.shape)
     dt = 0.37
     ours = {
         "rnea": dyn.rnea(q, v, a),
         "rnea with foot forces": dyn.rnea(q, v, a, forces),
+        "rnea with foot wrenches": dyn.rnea(q, v, a, forces, foot_moments=moments),
         "mass matrix": dyn.mass_matrix(q),
         "nonlinear effects": dyn.nonlinear_effects(q, v),
         "gravity forces": dyn.gravity_forces(q),
@@ -180,6 +186,8 @@ def pinocchio_differences(dyn, pinocchio, rng, n=STATES):
         fext = pinocchio.external_forces(pq, forces[i])
         check("rnea", i, pinocchio.ours_v(pin.rnea(model, data, pq, pv, pa)))
         check("rnea with foot forces", i, pinocchio.ours_v(pin.rnea(model, data, pq, pv, pa, fext)))
+        wrenches = pinocchio.external_forces(pq, forces[i], moments[i])
+        check("rnea with foot wrenches", i, pinocchio.ours_v(pin.rnea(model, data, pq, pv, pa, wrenches)))
         # crba fills the upper triangle only.
         upper = np.triu(pin.crba(model, data, pq))
         mass = upper + np.triu(upper, 1).T
@@ -531,6 +539,14 @@ def test_bad_shapes_legs_and_forms_raise_value_error(dyn):
         (
             r"foot_forces must have shape \(6, 3\), got shape \(6, 2\)",
             lambda: dyn.rnea(q, zero, zero, np.zeros((6, 2))),
+        ),
+        (
+            r"foot_moments must have shape \(6, 3\), got shape \(3,\)",
+            lambda: dyn.rnea(q, zero, zero, foot_moments=np.zeros(3)),
+        ),
+        (
+            r"foot moments must be finite, but entry 7 is NaN",
+            lambda: dyn.rnea(q, zero, zero, foot_moments=np.where(np.arange(18) == 7, np.nan, 0.0).reshape(6, 3)),
         ),
         (
             r"q must have shape \(25,\) or \(N, 25\)",

@@ -48,7 +48,7 @@ pub fn centroidal(
         a,
         Loads {
             gravity: false,
-            foot_forces: None,
+            ..Loads::GRAVITY
         },
     );
     let rate = Force {

@@ -6,7 +6,7 @@ use nalgebra::{
 };
 
 use crate::model::{Configuration, DynData, DynModel, MassMatrix, Tangent, check_finite};
-use crate::rnea::{Loads, base_rotation, rnea_unchecked};
+use crate::rnea::{Loads, base_rotation, check_feet, rnea_unchecked};
 use crate::{DynError, crba, leg_mass_matrix, leg_rnea};
 use hexapod_kin::LegId;
 
@@ -24,22 +24,12 @@ pub fn forward_dynamics<'a>(
     model.check_configuration(q)?;
     check_finite("velocity", v.as_slice())?;
     check_finite("generalized forces", tau.as_slice())?;
-    if let Some(forces) = foot_forces {
-        for f in forces {
-            check_finite("foot forces", f.as_slice())?;
-        }
-    }
-    rnea_unchecked(
-        model,
-        data,
-        q,
-        v,
-        &Tangent::zeros(),
-        Loads {
-            gravity: true,
-            foot_forces,
-        },
-    );
+    check_feet("foot forces", foot_forces)?;
+    let loads = Loads {
+        foot_forces,
+        ..Loads::GRAVITY
+    };
+    rnea_unchecked(model, data, q, v, &Tangent::zeros(), loads);
     let rhs = tau - data.tau;
     crba(model, data, q)?;
     data.acceleration =

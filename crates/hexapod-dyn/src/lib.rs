@@ -5,8 +5,8 @@
 //! the kinematics. Model and data apart, as Pinocchio's Model/Data: a [`DynModel`] built once,
 //! a [`DynData`] workspace reused by every call; nothing allocates in a call.
 //!
-//! * [`rnea`], [`rnea_with_foot_forces`], [`nonlinear_effects`], [`gravity`]: recursive
-//!   Newton-Euler inverse dynamics in spatial-vector form.
+//! * [`rnea`], [`rnea_with_foot_forces`], [`rnea_with_foot_wrenches`], [`nonlinear_effects`],
+//!   [`gravity`]: recursive Newton-Euler inverse dynamics in spatial-vector form.
 //! * [`crba`]: the mass matrix (composite rigid bodies, the six legs at once on SIMD lanes);
 //!   [`forward_dynamics`] by its Cholesky factor; [`integrate`] on SE(3) x R^18.
 //! * [`foot_jacobian`] (3 x 24) and [`leg_foot_jacobian`] (3 x 3, hip fixed).
@@ -44,4 +44,6 @@ pub use error::DynError;
 pub use forward::{forward_dynamics, integrate, leg_forward_dynamics};
 pub use model::{Configuration, DynData, DynModel, GRAVITY, MassMatrix, NQ, NV, Tangent};
 pub use paper::{LegTerms, RodLeg, leg_terms};
-pub use rnea::{gravity, leg_rnea, nonlinear_effects, rnea, rnea_with_foot_forces};
+pub use rnea::{
+    gravity, leg_rnea, nonlinear_effects, rnea, rnea_with_foot_forces, rnea_with_foot_wrenches,
+};

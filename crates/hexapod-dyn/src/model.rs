@@ -46,8 +46,10 @@ pub struct DynModel {
     robot: Robot,
     pub(crate) base: RigidInertia,
     pub(crate) legs: [LegModel; NUM_LEGS],
-    /// What the mass matrix reads, derived from `legs`.
-    pub(crate) mass: MassModel,
+    /// What the mass matrix reads, derived from `legs`. Boxed: its SIMD lanes are 64-byte
+    /// aligned, and a model held where that alignment is not honoured (a PyO3 class, PyO3
+    /// issue 3607) must still be sound.
+    pub(crate) mass: Box<MassModel>,
     pub(crate) gravity: Vector3<f64>,
 }
 
@@ -74,7 +76,7 @@ impl DynModel {
         Self {
             robot: robot.clone(),
             base: rigid(&robot.base().inertial),
-            mass: MassModel::new(&legs),
+            mass: Box::new(MassModel::new(&legs)),
             legs,
             gravity: Vector3::new(0.0, 0.0, -GRAVITY),
         }
@@ -86,7 +88,7 @@ impl DynModel {
         for leg in &mut model.legs {
             leg.links = *links;
         }
-        model.mass = MassModel::new(&model.legs);
+        model.mass = Box::new(MassModel::new(&model.legs));
         model
     }
 

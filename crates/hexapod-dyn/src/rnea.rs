@@ -22,9 +22,9 @@ pub(crate) fn joint_transform(leg: &LegModel, j: usize, (s, c): (f64, f64)) -> T
 
 /// Both passes of the recursion over one leg, whose coxa hangs from a base moving with
 /// `base_velocity` and `base_acceleration` (base coordinates, gravity folded into the
-/// acceleration). `foot_force` is the force on the foot (N, base coordinates). Fills `bodies`
-/// and returns the joint torques (N.m) and the force the leg applies to the base (base
-/// coordinates, about the base origin).
+/// acceleration). `foot_load` is the force on the foot and the moment about the foot point
+/// (N, N.m, base coordinates). Fills `bodies` and returns the joint torques (N.m) and the force
+/// the leg applies to the base (base coordinates, about the base origin).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn leg_pass(
@@ -34,7 +34,7 @@ pub(crate) fn leg_pass(
     trig: &LegSinCos,
     v: &[f64],
     a: &[f64],
-    foot_force: Option<&Vector3<f64>>,
+    foot_load: Option<(Vector3<f64>, Vector3<f64>)>,
     bodies: &mut [BodyState; 3],
 ) -> ([f64; 3], Force) {
     let mut parent_velocity = *base_velocity;
@@ -62,13 +62,14 @@ pub(crate) fn leg_pass(
         };
         (parent_velocity, parent_acceleration) = (velocity, acceleration);
     }
-    if let Some(f) = foot_force {
+    if let Some((force, moment)) = foot_load {
         let [coxa, femur, tibia] = bodies.each_ref().map(|b| &b.parent_to_body.rotation);
-        let local = (coxa * femur * tibia).tr_mul(f);
+        let to_tibia = coxa * femur * tibia;
+        let local = to_tibia.tr_mul(&force);
         bodies[2].force = bodies[2].force
             - Force {
                 linear: local,
-                angular: leg.foot.cross(&local),
+                angular: leg.foot.cross(&local) + to_tibia.tr_mul(&moment),
             };
     }
     let mut tau = [0.0; 3];
@@ -94,7 +95,19 @@ pub(crate) fn base_rotation(q: &Configuration) -> UnitQuaternion<f64> {
 #[derive(Clone, Copy)]
 pub(crate) struct Loads<'a> {
     pub(crate) gravity: bool,
+    /// The ground's forces on the feet (N, world).
     pub(crate) foot_forces: Option<&'a [Vector3<f64>; NUM_LEGS]>,
+    /// With `foot_forces`, moments on the tibias about their foot points (N.m, world axes).
+    pub(crate) foot_moments: Option<&'a [Vector3<f64>; NUM_LEGS]>,
+}
+
+impl Loads<'_> {
+    /// Gravity alone.
+    pub(crate) const GRAVITY: Loads<'static> = Loads {
+        gravity: true,
+        foot_forces: None,
+        foot_moments: None,
+    };
 }
 
 /// The floating-base recursion; fills `data.legs` and `data.tau`. Inputs are checked by the
@@ -127,9 +140,13 @@ pub(crate) fn rnea_unchecked(
     let trig = robot_sin_cos(&q.as_slice()[7..]);
     for k in 0..NUM_LEGS {
         let rates = 6 + 3 * k..9 + 3 * k;
-        let foot = loads
-            .foot_forces
-            .map(|f| rotation.inverse_transform_vector(&f[k]));
+        let to_base = |v: &Vector3<f64>| rotation.inverse_transform_vector(v);
+        let foot = loads.foot_forces.map(|f| {
+            let moment = loads
+                .foot_moments
+                .map_or(Vector3::zeros(), |n| to_base(&n[k]));
+            (to_base(&f[k]), moment)
+        });
         let (tau, to_base) = leg_pass(
             &model.legs[k],
             &base_velocity,
@@ -137,7 +154,7 @@ pub(crate) fn rnea_unchecked(
             &trig[k],
             &v.as_slice()[rates.clone()],
             &a.as_slice()[rates.clone()],
-            foot.as_ref(),
+            foot,
             &mut data.legs[k],
         );
         data.tau.as_mut_slice()[rates].copy_from_slice(&tau);
@@ -153,14 +170,25 @@ fn check_inputs(
     q: &Configuration,
     v: &Tangent,
     a: &Tangent,
-    foot_forces: Option<&[Vector3<f64>; NUM_LEGS]>,
+    loads: Loads,
 ) -> Result<(), DynError> {
     model.check_configuration(q)?;
     check_finite("velocity", v.as_slice())?;
     check_finite("acceleration", a.as_slice())?;
-    if let Some(forces) = foot_forces {
-        for f in forces {
-            check_finite("foot forces", f.as_slice())?;
+    check_feet("foot forces", loads.foot_forces)?;
+    check_feet("foot moments", loads.foot_moments)
+}
+
+/// Checks that the six vectors, if given, are finite; a bad entry is numbered as in the
+/// (6, 3) array of them, row by row.
+pub(crate) fn check_feet(
+    what: &'static str,
+    feet: Option<&[Vector3<f64>; NUM_LEGS]>,
+) -> Result<(), DynError> {
+    let values = feet.into_iter().flatten().flat_map(|f| f.iter().copied());
+    for (index, value) in values.enumerate() {
+        if !value.is_finite() {
+            return Err(DynError::NonFinite { what, index, value });
         }
     }
     Ok(())
@@ -177,18 +205,8 @@ pub fn rnea<'a>(
     v: &Tangent,
     a: &Tangent,
 ) -> Result<&'a Tangent, DynError> {
-    check_inputs(model, q, v, a, None)?;
-    rnea_unchecked(
-        model,
-        data,
-        q,
-        v,
-        a,
-        Loads {
-            gravity: true,
-            foot_forces: None,
-        },
-    );
+    check_inputs(model, q, v, a, Loads::GRAVITY)?;
+    rnea_unchecked(model, data, q, v, a, Loads::GRAVITY);
     Ok(&data.tau)
 }
 
@@ -203,18 +221,37 @@ pub fn rnea_with_foot_forces<'a>(
     a: &Tangent,
     foot_forces: &[Vector3<f64>; NUM_LEGS],
 ) -> Result<&'a Tangent, DynError> {
-    check_inputs(model, q, v, a, Some(foot_forces))?;
-    rnea_unchecked(
-        model,
-        data,
-        q,
-        v,
-        a,
-        Loads {
-            gravity: true,
-            foot_forces: Some(foot_forces),
-        },
-    );
+    let loads = Loads {
+        foot_forces: Some(foot_forces),
+        ..Loads::GRAVITY
+    };
+    check_inputs(model, q, v, a, loads)?;
+    rnea_unchecked(model, data, q, v, a, loads);
+    Ok(&data.tau)
+}
+
+/// [`rnea_with_foot_forces`] with a moment on each tibia as well: `foot_moments[k]` (N.m,
+/// world axes) about leg k's foot point. A force `F` applied at a contact point `c` rather than
+/// at the foot point `p` adds the moment `(c - p) x F`; a contact's torsional friction is
+/// another. Equals `M a + h - sum_k (J_k^T F_k + J_wk^T N_k)`, `J_wk` the tibia's angular
+/// velocity Jacobian (world axes).
+#[allow(clippy::too_many_arguments)]
+pub fn rnea_with_foot_wrenches<'a>(
+    model: &DynModel,
+    data: &'a mut DynData,
+    q: &Configuration,
+    v: &Tangent,
+    a: &Tangent,
+    foot_forces: &[Vector3<f64>; NUM_LEGS],
+    foot_moments: &[Vector3<f64>; NUM_LEGS],
+) -> Result<&'a Tangent, DynError> {
+    let loads = Loads {
+        gravity: true,
+        foot_forces: Some(foot_forces),
+        foot_moments: Some(foot_moments),
+    };
+    check_inputs(model, q, v, a, loads)?;
+    rnea_unchecked(model, data, q, v, a, loads);
     Ok(&data.tau)
 }
 
@@ -260,7 +297,12 @@ pub fn leg_rnea(
     if let Some(f) = foot_force {
         check_finite("foot force", f.as_slice())?;
     }
-    let foot = foot_force.map(|f| model.robot().leg(leg).hip_vector_to_body(f));
+    let foot = foot_force.map(|f| {
+        (
+            model.robot().leg(leg).hip_vector_to_body(f),
+            Vector3::zeros(),
+        )
+    });
     let mut bodies = [BodyState::default(); 3];
     let (tau, _) = leg_pass(
         &model.legs[leg.index()],
@@ -272,7 +314,7 @@ pub fn leg_rnea(
         &leg_sin_cos(q.as_slice()),
         v.as_slice(),
         a.as_slice(),
-        foot.as_ref(),
+        foot,
         &mut bodies,
     );
     Ok(Vector3::from(tau))

@@ -4,7 +4,7 @@
 use hexapod_dyn::{
     Configuration, DynData, DynError, DynModel, GRAVITY, RodLeg, Tangent, centroidal, crba,
     foot_jacobian, forward_dynamics, integrate, leg_mass_matrix, leg_rnea, leg_terms,
-    nonlinear_effects, rnea, rnea_with_foot_forces,
+    nonlinear_effects, rnea, rnea_with_foot_forces, rnea_with_foot_wrenches,
 };
 use hexapod_kin::{JointVector, LegId, Robot};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -84,6 +84,34 @@ proptest! {
             expected -= foot_jacobian(&model, &q, leg).unwrap().transpose() * f[leg.index()];
         }
         prop_assert!((with - expected).amax() < 1e-10);
+    }
+
+    /// A moment on a tibia is felt by the base as that moment and by each joint of the leg
+    /// along its axis: the joint axes from hexapod-kin's forward kinematics.
+    #[test]
+    fn foot_moments_enter_as_angular_jacobian_transpose(
+        (q, v) in state(),
+        a in vector24(),
+        f in forces(),
+        n in forces(),
+    ) {
+        let model = model();
+        let mut data = DynData::new(&model);
+        let with = *rnea_with_foot_wrenches(&model, &mut data, &q, &v, &a, &f, &n).unwrap();
+        let mut expected = *rnea_with_foot_forces(&model, &mut data, &q, &v, &a, &f).unwrap();
+        let base = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]));
+        for leg in model.robot().legs() {
+            let k = leg.id.index();
+            let moment = n[k];
+            let mut base_rows = expected.fixed_rows_mut::<3>(3);
+            base_rows -= base.inverse_transform_vector(&moment);
+            let frames = leg.link_frames(&q.fixed_rows::<3>(7 + 3 * k).into_owned());
+            for (j, frame) in frames.iter().take(3).enumerate() {
+                let axis = base * (frame.rotation * leg.joints[j].axis.into_inner());
+                expected[6 + 3 * k + j] -= axis.dot(&moment);
+            }
+        }
+        prop_assert!((with - expected).amax() < 1e-10, "{}", (with - expected).amax());
     }
 
     #[test]
@@ -273,6 +301,24 @@ fn bad_input_is_a_typed_error() {
         })
     ));
     let nan = Vector3::new(f64::NAN, 0.0, 0.0);
+    let mut moments = [Vector3::zeros(); 6];
+    moments[4] = nan;
+    assert!(matches!(
+        rnea_with_foot_wrenches(
+            &model,
+            &mut data,
+            &model.neutral(),
+            &zero,
+            &zero,
+            &[Vector3::zeros(); 6],
+            &moments
+        ),
+        Err(DynError::NonFinite {
+            what: "foot moments",
+            index: 12,
+            ..
+        })
+    ));
     assert!(
         leg_rnea(
             &model,
@@ -330,4 +376,18 @@ fn calls_allocate_nothing() {
         std::hint::black_box(integrate(&q, &v, 1e-3));
     }
     assert_eq!(allocations() - before, 0);
+}
+
+/// The types the Python classes hold need no more alignment than Python's allocator gives (16
+/// bytes): PyO3 classes do not honour more (PyO3 issue 3607), and a 64-byte SIMD field read
+/// from a misaligned address faults.
+#[test]
+fn types_held_by_python_objects_need_at_most_16_byte_alignment() {
+    assert!(std::mem::align_of::<DynModel>() <= 16);
+    assert!(std::mem::align_of::<DynData>() <= 16);
+    assert!(std::mem::align_of::<hexapod_dyn::ForceDistributor>() <= 16);
+    assert!(std::mem::align_of::<Robot>() <= 16);
+    assert!(std::mem::align_of::<hexapod_kin::Gait>() <= 16);
+    assert!(std::mem::align_of::<hexapod_kin::GaitState>() <= 16);
+    assert!(std::mem::align_of::<hexapod_kin::GaitPlanner>() <= 16);
 }

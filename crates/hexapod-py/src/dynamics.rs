@@ -7,7 +7,7 @@ use std::sync::{Mutex, PoisonError};
 use hexapod_dyn::{
     Configuration, DynData, DynError, DynModel, GRAVITY, NQ, NV, RodLeg, Tangent, centroidal, crba,
     foot_jacobian, forward_dynamics, integrate, leg_mass_matrix, leg_rnea, leg_terms,
-    nonlinear_effects, rnea, rnea_with_foot_forces,
+    nonlinear_effects, rnea, rnea_with_foot_forces, rnea_with_foot_wrenches,
 };
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, NUM_LEGS};
 use nalgebra::{SVector, UnitQuaternion, Vector3};
@@ -277,10 +277,13 @@ impl Dynamics {
     /// then the 18 joint torques N.m) that produce the acceleration ``a`` at configuration
     /// ``q`` and velocity ``v``, with gravity, and with the optional ``foot_forces`` F (the
     /// ground's forces on the robot at the feet, N, world frame) inside the recursion.
+    /// ``foot_moments`` N (N.m, world axes) adds a moment on each tibia about its foot point,
+    /// ``- sum_k J_wk^T N_k`` (``J_wk`` the tibia's angular-velocity Jacobian): for a force
+    /// applied at a contact point ``c`` off the foot point ``p``, ``N = (c - p) x F``.
     ///
-    /// Shapes: q (25,), v (24,), a (24,), foot_forces (6, 3) -> (24,); q (N, 25), v (N, 24),
-    /// a (N, 24), foot_forces (N, 6, 3) -> (N, 24).
-    #[pyo3(signature = (q, v, a, foot_forces = None))]
+    /// Shapes: q (25,), v (24,), a (24,), foot_forces and foot_moments (6, 3) -> (24,);
+    /// q (N, 25), v (N, 24), a (N, 24), foot_forces and foot_moments (N, 6, 3) -> (N, 24).
+    #[pyo3(signature = (q, v, a, foot_forces = None, foot_moments = None))]
     fn rnea<'py>(
         &self,
         py: Python<'py>,
@@ -288,27 +291,36 @@ impl Dynamics {
         v: &Bound<'py, PyAny>,
         a: &Bound<'py, PyAny>,
         foot_forces: Option<&Bound<'py, PyAny>>,
+        foot_moments: Option<&Bound<'py, PyAny>>,
     ) -> Out<'py> {
         let (q, rows) = leading(q, "q", &[NQ])?;
         let v = following(v, "v", &[NV], rows)?;
         let a = following(a, "a", &[NV], rows)?;
-        let f = foot_forces
-            .map(|f| following(f, "foot_forces", &[NUM_LEGS, 3], rows))
-            .transpose()?;
-        let (qd, vd, ad, fd) = (q.data()?, v.data()?, a.data()?, data_of(&f)?);
+        let feet = |obj: Option<&Bound<'py, PyAny>>, name| {
+            obj.map(|f| following(f, name, &[NUM_LEGS, 3], rows))
+                .transpose()
+        };
+        let (f, m) = (
+            feet(foot_forces, "foot_forces")?,
+            feet(foot_moments, "foot_moments")?,
+        );
+        let (qd, vd, ad) = (q.data()?, v.data()?, a.data()?);
+        let (fd, md) = (data_of(&f)?, data_of(&m)?);
         let model = &self.model;
         self.run1(py, rows, &[NV], |r, data, out| {
             let (q, v, a) = (row::<NQ>(qd, r), row::<NV>(vd, r), row::<NV>(ad, r));
-            let tau = match fd {
-                None => rnea(model, data, &q, &v, &a)?,
-                Some(fd) => rnea_with_foot_forces(
-                    model,
-                    data,
-                    &q,
-                    &v,
-                    &a,
-                    &six_vectors(&fd[3 * NUM_LEGS * r..]),
-                )?,
+            let at = 3 * NUM_LEGS * r;
+            let tau = match (fd, md) {
+                (None, None) => rnea(model, data, &q, &v, &a)?,
+                (Some(fd), None) => {
+                    rnea_with_foot_forces(model, data, &q, &v, &a, &six_vectors(&fd[at..]))?
+                }
+                (fd, Some(md)) => {
+                    let forces =
+                        fd.map_or([Vector3::zeros(); NUM_LEGS], |fd| six_vectors(&fd[at..]));
+                    let moments = six_vectors(&md[at..]);
+                    rnea_with_foot_wrenches(model, data, &q, &v, &a, &forces, &moments)?
+                }
             };
             out.copy_from_slice(tau.as_slice());
             Ok(())

@@ -3,14 +3,15 @@
 //!
 //! - the force distributor's quasi-static prediction of the ground forces for the feet that
 //!   are down (`hexapod_dyn::ForceDistributor`), beside the measured ones;
-//! - the Newton-Euler joint torques of the measured motion with the measured foot forces (the
-//!   paper's Eq. 11, `hexapod_dyn::rnea_with_foot_forces`), beside the applied ones.
+//! - the Newton-Euler joint torques of the measured motion with the measured foot forces at
+//!   their contact points (the paper's Eq. 11, `hexapod_dyn::rnea_with_foot_wrenches`), beside
+//!   the applied ones.
 
 use std::ops::ControlFlow;
 
 use hexapod_dyn::{
     DistributorSettings, DynData, DynModel, ForceDistributor, ForceRequest, NV, Tangent,
-    leg_jacobians, rnea_with_foot_forces,
+    leg_jacobians, rnea_with_foot_forces, rnea_with_foot_wrenches,
 };
 use hexapod_kin::{
     BodyPose, GaitParams, GaitPlanner, GaitSample, JointVector, LegPhase, NUM_LEGS, Robot,
@@ -195,25 +196,16 @@ impl Checks {
         let (_, v_next) = model_state(after);
         // Pinocchio's free-flyer acceleration is the rate of the base-frame components.
         let a: Tangent = (v_next - v) / dt;
+        // The ground pushes at the contact point, off the foot sphere's centre where the
+        // recursion applies the force: the difference is a moment on the tibia.
         let forces = after.feet.map(|f| f.force());
-        let tau = rnea_with_foot_forces(&self.model, &mut self.data, &q, &v, &a, &forces).ok()?;
-        let mut tau = tau.fixed_rows::<18>(NV - 18).into_owned();
-        // The recursion applies each force at the foot centre; the ground applies it at the
-        // contact point. The difference is a moment on the tibia, felt by the leg's joints.
-        let pose = BodyPose {
-            position: before.base_position,
-            rotation: before.base_orientation,
-        };
-        for (leg, foot) in self.model.robot().legs().iter().zip(&after.feet) {
-            let moment = (foot.contact_point - foot.position).cross(&foot.force());
-            let i = 3 * leg.id.index();
-            let frames = leg.link_frames(&before.q.fixed_rows::<3>(i).into_owned());
-            for (k, frame) in frames.iter().take(3).enumerate() {
-                let axis = pose.rotation * (frame.rotation * leg.joints[k].axis.into_inner());
-                tau[i + k] -= axis.dot(&moment);
-            }
-        }
-        Some(tau)
+        let moments = after
+            .feet
+            .map(|f| (f.contact_point - f.position).cross(&f.force()));
+        let tau =
+            rnea_with_foot_wrenches(&self.model, &mut self.data, &q, &v, &a, &forces, &moments)
+                .ok()?;
+        Some(tau.fixed_rows::<18>(NV - 18).into_owned())
     }
 
     /// Feed-forward torques: the Newton-Euler torques of the planned joint motion from the

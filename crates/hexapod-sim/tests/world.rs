@@ -241,3 +241,10 @@ fn torque_control_holds_the_robot_with_its_holding_torques() {
         Err(SimError::BadJointInput { joint: 7, .. })
     ));
 }
+
+/// The simulation needs no more alignment than Python's allocator gives (16 bytes): the PyO3
+/// class that holds it does not honour more (PyO3 issue 3607).
+#[test]
+fn simulation_needs_at_most_16_byte_alignment() {
+    assert!(std::mem::align_of::<hexapod_sim::Simulation>() <= 16);
+}
