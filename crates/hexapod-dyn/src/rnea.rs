@@ -165,18 +165,22 @@ pub(crate) fn rnea_unchecked(
         .copy_from(&base_force.to_vector());
 }
 
-fn check_inputs(
+/// Checks the inputs, then runs the recursion; the result is in `data.tau`.
+fn rnea_checked<'a>(
     model: &DynModel,
+    data: &'a mut DynData,
     q: &Configuration,
     v: &Tangent,
     a: &Tangent,
     loads: Loads,
-) -> Result<(), DynError> {
+) -> Result<&'a Tangent, DynError> {
     model.check_configuration(q)?;
     check_finite("velocity", v.as_slice())?;
     check_finite("acceleration", a.as_slice())?;
     check_feet("foot forces", loads.foot_forces)?;
-    check_feet("foot moments", loads.foot_moments)
+    check_feet("foot moments", loads.foot_moments)?;
+    rnea_unchecked(model, data, q, v, a, loads);
+    Ok(&data.tau)
 }
 
 /// Checks that the six vectors, if given, are finite; a bad entry is numbered as in the
@@ -205,9 +209,7 @@ pub fn rnea<'a>(
     v: &Tangent,
     a: &Tangent,
 ) -> Result<&'a Tangent, DynError> {
-    check_inputs(model, q, v, a, Loads::GRAVITY)?;
-    rnea_unchecked(model, data, q, v, a, Loads::GRAVITY);
-    Ok(&data.tau)
+    rnea_checked(model, data, q, v, a, Loads::GRAVITY)
 }
 
 /// [`rnea`] with the ground's forces on the feet as external forces inside the recursion:
@@ -225,9 +227,7 @@ pub fn rnea_with_foot_forces<'a>(
         foot_forces: Some(foot_forces),
         ..Loads::GRAVITY
     };
-    check_inputs(model, q, v, a, loads)?;
-    rnea_unchecked(model, data, q, v, a, loads);
-    Ok(&data.tau)
+    rnea_checked(model, data, q, v, a, loads)
 }
 
 /// [`rnea_with_foot_forces`] with a moment on each tibia as well: `foot_moments[k]` (N.m,
@@ -250,9 +250,7 @@ pub fn rnea_with_foot_wrenches<'a>(
         foot_forces: Some(foot_forces),
         foot_moments: Some(foot_moments),
     };
-    check_inputs(model, q, v, a, loads)?;
-    rnea_unchecked(model, data, q, v, a, loads);
-    Ok(&data.tau)
+    rnea_checked(model, data, q, v, a, loads)
 }
 
 /// Nonlinear effects `h(q, v)`: Coriolis, centrifugal and gravity forces (dim NV), the
