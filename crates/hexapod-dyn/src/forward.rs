@@ -5,7 +5,9 @@ use nalgebra::{
     Isometry3, Matrix3x6, Matrix6, Matrix6x3, Translation3, UnitQuaternion, Vector3, Vector6,
 };
 
-use crate::model::{Configuration, DynData, DynModel, MassMatrix, Tangent, check_finite};
+use crate::model::{
+    Configuration, DynData, DynModel, MassMatrix, Tangent, check_configuration, check_finite,
+};
 use crate::rnea::{Loads, base_rotation, check_feet, rnea_unchecked};
 use crate::{DynError, crba, leg_mass_matrix, leg_rnea};
 use hexapod_kin::LegId;
@@ -89,7 +91,11 @@ pub fn leg_forward_dynamics(
 /// The configuration reached from `q` by moving with the constant velocity `v` for `dt`
 /// seconds: the base follows the exponential of its body twist on SE(3) (so the quaternion
 /// stays a unit quaternion), the joints move by `v dt`. The same as Pinocchio's `integrate`.
-pub fn integrate(q: &Configuration, v: &Tangent, dt: f64) -> Configuration {
+/// Fails for a non-finite input or a quaternion in `q` that is not of unit length (to 1e-9).
+pub fn integrate(q: &Configuration, v: &Tangent, dt: f64) -> Result<Configuration, DynError> {
+    check_configuration(q)?;
+    check_finite("velocity", v.as_slice())?;
+    check_finite("dt", &[dt])?;
     let rotation = base_rotation(q);
     let base = Isometry3::from_parts(
         Translation3::from(q.fixed_rows::<3>(0).into_owned()),
@@ -105,7 +111,7 @@ pub fn integrate(q: &Configuration, v: &Tangent, dt: f64) -> Configuration {
     for i in 0..18 {
         out[7 + i] += v[6 + i] * dt;
     }
-    out
+    Ok(out)
 }
 
 /// Exponential of the twist `(linear, angular)` (body frame): the pose reached after one unit

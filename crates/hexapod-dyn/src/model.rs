@@ -136,13 +136,18 @@ impl DynModel {
 
     /// Checks a configuration: finite, with a unit quaternion (to 1e-9).
     pub fn check_configuration(&self, q: &Configuration) -> Result<(), DynError> {
-        check_finite("configuration", q.as_slice())?;
-        let norm = q.fixed_rows::<4>(3).norm();
-        if (norm - 1.0).abs() > 1e-9 {
-            return Err(DynError::NotUnitQuaternion { norm });
-        }
-        Ok(())
+        check_configuration(q)
     }
+}
+
+/// [`DynModel::check_configuration`], which needs no model.
+pub(crate) fn check_configuration(q: &Configuration) -> Result<(), DynError> {
+    check_finite("configuration", q.as_slice())?;
+    let norm = q.fixed_rows::<4>(3).norm();
+    if (norm - 1.0).abs() > 1e-9 {
+        return Err(DynError::NotUnitQuaternion { norm });
+    }
+    Ok(())
 }
 
 /// Checks that every value is finite.

@@ -127,7 +127,7 @@ proptest! {
             model.robot().foot_position(leg, &leg_q, hexapod_kin::Frame::World(&pose))
         };
         for leg in LegId::ALL {
-            let numeric = (foot(&integrate(&q, &v, h), leg) - foot(&integrate(&q, &v, -h), leg)) / (2.0 * h);
+            let numeric = (foot(&integrate(&q, &v, h).unwrap(), leg) - foot(&integrate(&q, &v, -h).unwrap(), leg)) / (2.0 * h);
             let analytic = foot_jacobian(&model, &q, leg).unwrap() * v;
             prop_assert!((numeric - analytic).amax() < 1e-7);
         }
@@ -141,8 +141,8 @@ proptest! {
         let a = *forward_dynamics(&model, &mut data, &q, &v, &tau, None).unwrap();
         let m = *crba(&model, &mut data, &q).unwrap();
         let h = 1e-6;
-        let m_plus = *crba(&model, &mut data, &integrate(&q, &v, h)).unwrap();
-        let m_minus = *crba(&model, &mut data, &integrate(&q, &v, -h)).unwrap();
+        let m_plus = *crba(&model, &mut data, &integrate(&q, &v, h).unwrap()).unwrap();
+        let m_minus = *crba(&model, &mut data, &integrate(&q, &v, -h).unwrap()).unwrap();
         let m_dot = (m_plus - m_minus) / (2.0 * h);
         let power = v.dot(&(m * a)) + 0.5 * v.dot(&(m_dot * v));
         prop_assert!((power - v.dot(&tau)).abs() < 1e-6 * (1.0 + v.dot(&tau).abs()), "{power} vs {}", v.dot(&tau));
@@ -187,8 +187,8 @@ proptest! {
         let mut data = DynData::new(&model);
         let c = centroidal(&model, &mut data, &q, &v, &a).unwrap();
         let h = 1e-6;
-        let ahead = centroidal(&model, &mut data, &integrate(&q, &(v + a * h / 2.0), h), &(v + a * h), &a).unwrap();
-        let behind = centroidal(&model, &mut data, &integrate(&q, &(v - a * h / 2.0), -h), &(v - a * h), &a).unwrap();
+        let ahead = centroidal(&model, &mut data, &integrate(&q, &(v + a * h / 2.0), h).unwrap(), &(v + a * h), &a).unwrap();
+        let behind = centroidal(&model, &mut data, &integrate(&q, &(v - a * h / 2.0), -h).unwrap(), &(v - a * h), &a).unwrap();
         prop_assert!(((ahead.com - behind.com) / (2.0 * h) - c.com_velocity).amax() < 1e-6);
         let rate = (ahead.linear_momentum - behind.linear_momentum) / (2.0 * h);
         prop_assert!((rate - c.linear_momentum_rate).amax() < 1e-5 * (1.0 + rate.amax()));
@@ -300,6 +300,16 @@ fn bad_input_is_a_typed_error() {
             ..
         })
     ));
+    let mut far = model.neutral();
+    far[3] = 0.5;
+    assert!(matches!(
+        integrate(&far, &zero, 0.1),
+        Err(DynError::NotUnitQuaternion { .. })
+    ));
+    assert!(matches!(
+        integrate(&model.neutral(), &zero, f64::NAN),
+        Err(DynError::NonFinite { what: "dt", .. })
+    ));
     let nan = Vector3::new(f64::NAN, 0.0, 0.0);
     let mut moments = [Vector3::zeros(); 6];
     moments[4] = nan;
@@ -338,13 +348,13 @@ fn integration_keeps_a_unit_quaternion() {
     let mut q = model.neutral();
     let v = Tangent::from_fn(|i, _| 0.3 + 0.1 * i as f64);
     for _ in 0..10_000 {
-        q = integrate(&q, &v, 1e-3);
+        q = integrate(&q, &v, 1e-3).unwrap();
     }
     assert!((q.fixed_rows::<4>(3).norm() - 1.0).abs() < 1e-12);
     // Pure forward velocity in a level base moves the base along x.
     let mut v = Tangent::zeros();
     v[0] = 0.5;
-    let moved = integrate(&model.neutral(), &v, 2.0);
+    let moved = integrate(&model.neutral(), &v, 2.0).unwrap();
     assert!((moved.fixed_rows::<3>(0) - Vector3::new(1.0, 0.0, 0.0)).amax() < 1e-15);
 }
 
@@ -373,7 +383,7 @@ fn calls_allocate_nothing() {
         leg_rnea(&model, LegId::LeftRear, &lq, &lv, &lv, None).unwrap();
         leg_mass_matrix(&model, LegId::LeftRear, &lq).unwrap();
         hexapod_dyn::leg_forward_dynamics(&model, LegId::LeftRear, &lq, &lv, &lv, None).unwrap();
-        std::hint::black_box(integrate(&q, &v, 1e-3));
+        std::hint::black_box(integrate(&q, &v, 1e-3).unwrap());
     }
     assert_eq!(allocations() - before, 0);
 }

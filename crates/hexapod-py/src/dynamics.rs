@@ -429,14 +429,10 @@ impl Dynamics {
     ) -> Out<'py> {
         let (q, rows) = leading(q, "q", &[NQ])?;
         let v = following(v, "v", &[NV], rows)?;
-        finite("dt", &[dt]).map_err(value_error)?;
         let (qd, vd) = (q.data()?, v.data()?);
-        let model = &self.model;
         self.run1(py, rows, &[NQ], |r, _, out| {
             let (q, v): (Configuration, Tangent) = (row::<NQ>(qd, r), row::<NV>(vd, r));
-            model.check_configuration(&q)?;
-            finite("velocity", v.as_slice())?;
-            out.copy_from_slice(integrate(&q, &v, dt).as_slice());
+            out.copy_from_slice(integrate(&q, &v, dt)?.as_slice());
             Ok(())
         })
     }
