@@ -380,10 +380,10 @@ class Dynamics:
         origin, then the 18 joint torques N.m) that produce the acceleration ``a`` at
         configuration ``q`` and velocity ``v``, with gravity, and with the optional
         ``foot_forces`` F (the ground's forces on the robot at the feet, N, world frame)
-        inside the recursion. ``foot_moments`` N (N.m, world axes) adds a moment on each
-        tibia about its foot point, ``- sum_k J_wk^T N_k`` (``J_wk`` the tibia's
+        inside the recursion. ``foot_moments`` n (N.m, world axes) adds a moment on each
+        tibia about its foot point, ``- sum_k J_wk^T n_k`` (``J_wk`` the tibia's
         angular-velocity Jacobian): for a force applied at a contact point ``c`` off the
-        foot point ``p``, ``N = (c - p) x F``.
+        foot point ``p``, ``n = (c - p) x F``.
 
         Shapes: q (25,), v (24,), a (24,), foot_forces and foot_moments (6, 3) -> (24,);
         q (N, 25), v (N, 24), a (N, 24), foot_forces and foot_moments (N, 6, 3) -> (N, 24).

@@ -48,7 +48,7 @@ pub fn centroidal(
         a,
         Loads {
             gravity: false,
-            ..Loads::GRAVITY
+            feet: None,
         },
     );
     let rate = Force {

@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::DynError;
 use crate::lanes::{
-    CompositeLanes, ForceLanes, Lanes, Mat3, TransformLanes, gather, joint_sin_cos,
+    CompositeLanes, ForceLanes, LANES, Lanes, Mat3, TransformLanes, gather, joint_sin_cos,
 };
 use crate::model::{Configuration, DynData, DynModel, LegModel, MassMatrix, check_finite};
 use crate::spatial::Composite;
@@ -18,7 +18,9 @@ use crate::trig::leg_sin_cos;
 /// What the mass matrix reads from the model, derived from its legs.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct MassModel {
+    /// The legs on lanes, for the recursion.
     lanes: LegLanes,
+    /// Each leg's block at a fixed hip, as its Fourier series.
     series: [LegMassSeries; NUM_LEGS],
 }
 
@@ -45,6 +47,7 @@ struct LegLanes {
 }
 
 impl LegLanes {
+    /// The lanes of `legs`.
     fn new(legs: &[LegModel; NUM_LEGS]) -> Self {
         Self {
             tree: std::array::from_fn(|j| TransformLanes::gather(|k| legs[k].tree[j])),
@@ -149,8 +152,13 @@ fn z_turn(rotation: &Matrix3<f64>) -> Option<(f64, f64)> {
 /// `cos`, `sin` of the angle and of twice the angle.
 const HARMONICS: usize = 5;
 
+/// Samples per angle of the grid the series is fitted on: the discrete Fourier transform on
+/// `N` equally spaced angles recovers harmonics of order up to `(N - 1) / 2` exactly.
+const GRID: usize = HARMONICS;
+
 /// The six distinct entries of a symmetric 3x3 block, as `(row, column)`.
 const BLOCK_ENTRIES: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+const _: () = assert!(BLOCK_ENTRIES.len() <= LANES, "one lane per entry");
 
 /// One leg's mass matrix at a fixed hip as a function of its joint angles, exactly. It does
 /// not depend on the coxa angle (turning the whole leg about the fixed hip axis changes no
@@ -175,10 +183,10 @@ fn harmonics((s, c): (f64, f64)) -> [f64; HARMONICS] {
 impl LegMassSeries {
     /// The series of the six legs, from the recursion on the grid `2 pi m / 5`.
     fn fit(lanes: &LegLanes) -> [Self; NUM_LEGS] {
-        let grid: [(f64, f64); HARMONICS] =
-            std::array::from_fn(|m| (TAU * m as f64 / HARMONICS as f64).sin_cos());
+        let grid: [(f64, f64); GRID] =
+            std::array::from_fn(|m| (TAU * m as f64 / GRID as f64).sin_cos());
         let splat = |(s, c): (f64, f64)| (Lanes::splat(s), Lanes::splat(c));
-        let mut coefficients = [[[[0.0; BLOCK_ENTRIES.len()]; HARMONICS]; HARMONICS]; NUM_LEGS];
+        let mut coefficients = [[[[0.0; LANES]; HARMONICS]; HARMONICS]; NUM_LEGS];
         for &femur in &grid {
             for &tibia in &grid {
                 let trig = [splat((0.0, 1.0)), splat(femur), splat(tibia)];
@@ -189,8 +197,7 @@ impl LegMassSeries {
                         for (b, entries) in row.iter_mut().enumerate() {
                             // The constant harmonic has weight 1/N, the others 2/N.
                             let weight = |h: usize| if h == 0 { 1.0 } else { 2.0 };
-                            let scale = weight(a) * weight(b) * u[a] * w[b]
-                                / (HARMONICS * HARMONICS) as f64;
+                            let scale = weight(a) * weight(b) * u[a] * w[b] / (GRID * GRID) as f64;
                             for (e, &(i, j)) in BLOCK_ENTRIES.iter().enumerate() {
                                 entries[e] += scale * block[i][j][k];
                             }
@@ -200,8 +207,7 @@ impl LegMassSeries {
             }
         }
         coefficients.map(|leg| Self {
-            coefficients: leg
-                .map(|row| row.map(|entries| gather(|e| entries.get(e).copied().unwrap_or(0.0)))),
+            coefficients: leg.map(|row| row.map(Lanes::new)),
         })
     }
 
@@ -217,13 +223,12 @@ impl LegMassSeries {
             }
             sum = partial.mul_add(Lanes::splat(ua), sum);
         }
-        let [xx, yy, zz, xy, xz, yz, _, _] = sum.to_array();
-        #[rustfmt::skip]
-        let m = Matrix3::new(
-            xx, xy, xz,
-            xy, yy, yz,
-            xz, yz, zz,
-        );
+        let entries = sum.to_array();
+        let mut m = Matrix3::zeros();
+        for (&(i, j), &value) in BLOCK_ENTRIES.iter().zip(&entries) {
+            m[(i, j)] = value;
+            m[(j, i)] = value;
+        }
         m
     }
 }
@@ -280,8 +285,9 @@ mod tests {
     use super::*;
     use hexapod_kin::Robot;
 
-    /// The series equals the recursion it was fitted to, at angles off its grid and at any
-    /// coxa angle.
+    /// The series equals the recursion it was fitted to at angles off its grid: it holds every
+    /// harmonic the recursion has. (That the true matrix ignores the coxa angle is checked
+    /// against Newton-Euler in `tests/dynamics.rs`.)
     #[test]
     fn leg_series_equals_the_recursion() {
         let model = DynModel::new(&Robot::phantomx());

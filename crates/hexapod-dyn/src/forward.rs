@@ -27,10 +27,7 @@ pub fn forward_dynamics<'a>(
     check_finite("velocity", v.as_slice())?;
     check_finite("generalized forces", tau.as_slice())?;
     check_feet("foot forces", foot_forces)?;
-    let loads = Loads {
-        foot_forces,
-        ..Loads::GRAVITY
-    };
+    let loads = Loads::gravity_and(foot_forces);
     rnea_unchecked(model, data, q, v, &Tangent::zeros(), loads);
     let rhs = tau - data.tau;
     crba(model, data, q)?;

@@ -1,7 +1,8 @@
 //! The six legs side by side, one per lane of a SIMD vector. The legs share their structure
 //! (three revolute joints about z, hung from the base), so an algorithm written on lanes runs
-//! on all six legs at once, for the price of one. Lanes past the sixth carry a massless leg at
-//! the base origin, which adds nothing to any sum.
+//! on all six legs at once, for the price of one. Lanes past the sixth hold zeros in every
+//! gathered value (masses, inertias, placements, even rotations), so whatever an algorithm
+//! computes there is zero and adds nothing to a sum over the lanes.
 
 use hexapod_kin::NUM_LEGS;
 use nalgebra::{Matrix3, Vector3};
@@ -13,8 +14,9 @@ use crate::spatial::{Composite, Transform};
 /// One number per leg.
 pub(crate) type Lanes = f64x8;
 
-/// Number of lanes of [`Lanes`] (at least [`NUM_LEGS`]).
-const LANES: usize = 8;
+/// Number of lanes of [`Lanes`].
+pub(crate) const LANES: usize = 8;
+const _: () = assert!(NUM_LEGS <= LANES, "one lane per leg");
 
 /// The per-leg values `value(k)` of the six legs, zero on the padding lanes.
 pub(crate) fn gather(value: impl Fn(usize) -> f64) -> Lanes {
@@ -33,12 +35,16 @@ pub(crate) fn joint_sin_cos(joints: &[f64]) -> [(Lanes, Lanes); 3] {
 /// A 3-vector per lane.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct Vec3 {
+    /// x components.
     pub(crate) x: Lanes,
+    /// y components.
     pub(crate) y: Lanes,
+    /// z components.
     pub(crate) z: Lanes,
 }
 
 impl Vec3 {
+    /// The per-leg vectors `value(k)`, zero on the padding lanes.
     fn gather(value: impl Fn(usize) -> Vector3<f64>) -> Self {
         Self {
             x: gather(|k| value(k).x),
@@ -47,6 +53,7 @@ impl Vec3 {
         }
     }
 
+    /// Cross product `self x o`.
     #[inline(always)]
     fn cross(&self, o: &Vec3) -> Vec3 {
         Vec3 {
@@ -56,6 +63,7 @@ impl Vec3 {
         }
     }
 
+    /// Dot product.
     #[inline(always)]
     fn dot(&self, o: &Vec3) -> Lanes {
         self.x * o.x + self.y * o.y + self.z * o.z
@@ -67,6 +75,7 @@ impl Vec3 {
         [self.x.to_array(), self.y.to_array(), self.z.to_array()]
     }
 
+    /// The sum over the lanes.
     fn sum(&self) -> Vector3<f64> {
         Vector3::new(
             self.x.reduce_add(),
@@ -115,10 +124,12 @@ impl Mul<Lanes> for Vec3 {
 /// A 3x3 matrix per lane, by columns.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Mat3 {
+    /// The three columns.
     pub(crate) columns: [Vec3; 3],
 }
 
 impl Mat3 {
+    /// `self v`.
     #[inline(always)]
     fn mul_vec(&self, v: &Vec3) -> Vec3 {
         let [a, b, c] = self.columns;
@@ -150,6 +161,7 @@ struct Sym3 {
 }
 
 impl Sym3 {
+    /// `self v`.
     #[inline(always)]
     fn mul_vec(&self, v: &Vec3) -> Vec3 {
         Vec3 {
@@ -184,11 +196,14 @@ pub(crate) struct ForceLanes {
 /// The pose of a child frame in its parent, per lane (see [`crate::spatial::Transform`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct TransformLanes {
+    /// Orientation of the child frame in the parent frame.
     pub(crate) rotation: Mat3,
+    /// Child origin in parent coordinates (m).
     pub(crate) translation: Vec3,
 }
 
 impl TransformLanes {
+    /// The per-leg transforms `value(k)`, zero on the padding lanes.
     pub(crate) fn gather(value: impl Fn(usize) -> Transform) -> Self {
         Self {
             rotation: Mat3 {
@@ -215,12 +230,16 @@ impl TransformLanes {
 /// Mass properties of a set of bodies about a frame's origin, per lane (see [`Composite`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct CompositeLanes {
+    /// Mass (kg).
     mass: Lanes,
+    /// First moment of mass (kg.m), frame coordinates.
     first_moment: Vec3,
+    /// Inertia about the frame's origin (kg.m^2), frame axes.
     inertia: Sym3,
 }
 
 impl CompositeLanes {
+    /// The per-leg composites `value(k)`, zero on the padding lanes.
     pub(crate) fn gather(value: impl Fn(usize) -> Composite) -> Self {
         let entry = |i: usize, j: usize| gather(|k| value(k).inertia[(i, j)]);
         Self {

@@ -94,20 +94,32 @@ pub(crate) fn base_rotation(q: &Configuration) -> UnitQuaternion<f64> {
 /// What the recursion includes besides inertia.
 #[derive(Clone, Copy)]
 pub(crate) struct Loads<'a> {
+    /// Whether gravity acts.
     pub(crate) gravity: bool,
-    /// The ground's forces on the feet (N, world).
-    pub(crate) foot_forces: Option<&'a [Vector3<f64>; NUM_LEGS]>,
-    /// With `foot_forces`, moments on the tibias about their foot points (N.m, world axes).
-    pub(crate) foot_moments: Option<&'a [Vector3<f64>; NUM_LEGS]>,
+    /// What the ground applies at the feet, if anything.
+    pub(crate) feet: Option<FootLoads<'a>>,
 }
 
-impl Loads<'_> {
-    /// Gravity alone.
-    pub(crate) const GRAVITY: Loads<'static> = Loads {
-        gravity: true,
-        foot_forces: None,
-        foot_moments: None,
-    };
+/// The ground's action on the six feet.
+#[derive(Clone, Copy)]
+pub(crate) struct FootLoads<'a> {
+    /// Forces at the foot points (N, world).
+    pub(crate) forces: &'a [Vector3<f64>; NUM_LEGS],
+    /// Moments on the tibias about their foot points (N.m, world axes), if any.
+    pub(crate) moments: Option<&'a [Vector3<f64>; NUM_LEGS]>,
+}
+
+impl<'a> Loads<'a> {
+    /// Gravity and the foot forces `forces`, if given.
+    pub(crate) fn gravity_and(forces: Option<&'a [Vector3<f64>; NUM_LEGS]>) -> Self {
+        Loads {
+            gravity: true,
+            feet: forces.map(|forces| FootLoads {
+                forces,
+                moments: None,
+            }),
+        }
+    }
 }
 
 /// The floating-base recursion; fills `data.legs` and `data.tau`. Inputs are checked by the
@@ -140,12 +152,10 @@ pub(crate) fn rnea_unchecked(
     let trig = robot_sin_cos(&q.as_slice()[7..]);
     for k in 0..NUM_LEGS {
         let rates = 6 + 3 * k..9 + 3 * k;
-        let to_base = |v: &Vector3<f64>| rotation.inverse_transform_vector(v);
-        let foot = loads.foot_forces.map(|f| {
-            let moment = loads
-                .foot_moments
-                .map_or(Vector3::zeros(), |n| to_base(&n[k]));
-            (to_base(&f[k]), moment)
+        let into_base = |v: &Vector3<f64>| rotation.inverse_transform_vector(v);
+        let foot = loads.feet.map(|feet| {
+            let moment = feet.moments.map_or(Vector3::zeros(), |n| into_base(&n[k]));
+            (into_base(&feet.forces[k]), moment)
         });
         let (tau, to_base) = leg_pass(
             &model.legs[k],
@@ -177,8 +187,10 @@ fn rnea_checked<'a>(
     model.check_configuration(q)?;
     check_finite("velocity", v.as_slice())?;
     check_finite("acceleration", a.as_slice())?;
-    check_feet("foot forces", loads.foot_forces)?;
-    check_feet("foot moments", loads.foot_moments)?;
+    if let Some(feet) = loads.feet {
+        check_feet("foot forces", Some(feet.forces))?;
+        check_feet("foot moments", feet.moments)?;
+    }
     rnea_unchecked(model, data, q, v, a, loads);
     Ok(&data.tau)
 }
@@ -209,7 +221,7 @@ pub fn rnea<'a>(
     v: &Tangent,
     a: &Tangent,
 ) -> Result<&'a Tangent, DynError> {
-    rnea_checked(model, data, q, v, a, Loads::GRAVITY)
+    rnea_checked(model, data, q, v, a, Loads::gravity_and(None))
 }
 
 /// [`rnea`] with the ground's forces on the feet as external forces inside the recursion:
@@ -223,18 +235,14 @@ pub fn rnea_with_foot_forces<'a>(
     a: &Tangent,
     foot_forces: &[Vector3<f64>; NUM_LEGS],
 ) -> Result<&'a Tangent, DynError> {
-    let loads = Loads {
-        foot_forces: Some(foot_forces),
-        ..Loads::GRAVITY
-    };
-    rnea_checked(model, data, q, v, a, loads)
+    rnea_checked(model, data, q, v, a, Loads::gravity_and(Some(foot_forces)))
 }
 
 /// [`rnea_with_foot_forces`] with a moment on each tibia as well: `foot_moments[k]` (N.m,
 /// world axes) about leg k's foot point. A force `F` applied at a contact point `c` rather than
 /// at the foot point `p` adds the moment `(c - p) x F`; a contact's torsional friction is
-/// another. Equals `M a + h - sum_k (J_k^T F_k + J_wk^T N_k)`, `J_wk` the tibia's angular
-/// velocity Jacobian (world axes).
+/// another. Equals `M a + h - sum_k (J_k^T F_k + J_wk^T n_k)`, `n_k = foot_moments[k]` and
+/// `J_wk` the tibia's angular-velocity Jacobian (world axes).
 #[allow(clippy::too_many_arguments)]
 pub fn rnea_with_foot_wrenches<'a>(
     model: &DynModel,
@@ -245,10 +253,13 @@ pub fn rnea_with_foot_wrenches<'a>(
     foot_forces: &[Vector3<f64>; NUM_LEGS],
     foot_moments: &[Vector3<f64>; NUM_LEGS],
 ) -> Result<&'a Tangent, DynError> {
+    let feet = FootLoads {
+        forces: foot_forces,
+        moments: Some(foot_moments),
+    };
     let loads = Loads {
         gravity: true,
-        foot_forces: Some(foot_forces),
-        foot_moments: Some(foot_moments),
+        feet: Some(feet),
     };
     rnea_checked(model, data, q, v, a, loads)
 }

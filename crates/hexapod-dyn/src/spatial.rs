@@ -174,8 +174,8 @@ impl RigidInertia {
     }
 }
 
-/// Mass properties of a set of rigid bodies about the origin of one frame: what the
-/// composite-rigid-body algorithm accumulates (10 numbers rather than a 6x6 matrix).
+/// Mass properties of a set of rigid bodies about the origin of one frame (10 numbers rather
+/// than a 6x6 matrix): a link's, or the whole robot's in the mass matrix's base block.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Composite {
     /// Mass (kg).

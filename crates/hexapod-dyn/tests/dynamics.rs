@@ -86,6 +86,26 @@ proptest! {
         prop_assert!((with - expected).amax() < 1e-10);
     }
 
+    /// A leg's mass matrix (its Fourier series) against the scalar Newton-Euler recursion,
+    /// an independent computation: at rest and without gravity's share, the torques for a unit
+    /// acceleration of joint k are column k of `M`.
+    #[test]
+    fn leg_mass_matrix_is_newton_euler_per_unit_acceleration(
+        angles in proptest::array::uniform3(-3.2f64..3.2),
+        leg in 0usize..6,
+    ) {
+        let model = model();
+        let leg = LegId::ALL[leg];
+        let q = Vector3::from(angles);
+        let zero = Vector3::zeros();
+        let at_rest = leg_rnea(&model, leg, &q, &zero, &zero, None).unwrap();
+        let m = leg_mass_matrix(&model, leg, &q).unwrap();
+        for k in 0..3 {
+            let column = leg_rnea(&model, leg, &q, &zero, &Vector3::ith(k, 1.0), None).unwrap() - at_rest;
+            prop_assert!((column - m.column(k)).amax() < 1e-15, "{leg:?} {q:?} column {k}");
+        }
+    }
+
     /// A moment on a tibia is felt by the base as that moment and by each joint of the leg
     /// along its axis: the joint axes from hexapod-kin's forward kinematics.
     #[test]
@@ -376,6 +396,7 @@ fn calls_allocate_nothing() {
     for _ in 0..3 {
         rnea(&model, &mut data, &q, &v, &a).unwrap();
         rnea_with_foot_forces(&model, &mut data, &q, &v, &a, &forces).unwrap();
+        rnea_with_foot_wrenches(&model, &mut data, &q, &v, &a, &forces, &forces).unwrap();
         crba(&model, &mut data, &q).unwrap();
         forward_dynamics(&model, &mut data, &q, &v, &a, Some(&forces)).unwrap();
         centroidal(&model, &mut data, &q, &v, &a).unwrap();

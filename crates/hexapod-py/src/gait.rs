@@ -21,7 +21,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt};
 
 use crate::Robot;
-use crate::convert::{Input, dict, outputs, parse_leg, six_vectors_array, value_error};
+use crate::convert::{
+    Input, dict, outputs, parse_leg, six_vectors, six_vectors_array, value_error,
+};
 
 /// Most rows a trajectory may have (a row holds about 190 numbers, 1.5 kB): longer ones are
 /// refused with a `ValueError` before anything is allocated.
@@ -584,10 +586,7 @@ fn parse_neutral(neutral: Option<&Bound<'_, PyAny>>) -> PyResult<Option<[Vector3
         return Ok(None);
     };
     let (input, _) = Input::with_shape(neutral, "neutral_feet", &[&[Some(NUM_LEGS), Some(3)]])?;
-    let data = input.data()?;
-    Ok(Some(std::array::from_fn(|i| {
-        Vector3::from_column_slice(&data[3 * i..3 * i + 3])
-    })))
+    Ok(Some(six_vectors(input.data()?)))
 }
 
 /// The walking parameters as `GaitPlanner(...)` takes them, parsed; the simulation's walks

@@ -38,7 +38,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{
     FrameArg, Input, check_joint_vector, check_leg_angles, output, parse_leg, per_row,
-    pose_from_slice, six_vectors, value_error, write_row_major,
+    pose_from_slice, six_vectors, six_vectors_array, value_error, write_row_major,
 };
 
 /// The return type of the kinematics methods.
@@ -147,8 +147,10 @@ impl Robot {
     /// Origins of the six hip frames in the body frame, shape (6, 3), m.
     #[getter]
     fn hip_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let legs = self.inner.legs();
-        Array2::from_shape_fn((NUM_LEGS, 3), |(i, k)| legs[i].hip_position[k]).into_pyarray(py)
+        six_vectors_array(
+            py,
+            &self.inner.legs().each_ref().map(|leg| leg.hip_position),
+        )
     }
 
     /// Mounting yaws of the six hip frames about the body z axis, shape (6,), rad.
