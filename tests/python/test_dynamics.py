@@ -268,6 +268,14 @@ def test_configuration_uses_ros_rpy(dyn, pinocchio, rng):
 # --- identities ------------------------------------------------------------------------------
 
 
+def test_foot_moments_alone_act_with_zero_foot_forces(dyn, rng):
+    q, v, a, _, forces = random_states(rng, 5)
+    moments = forces / 10
+    alone = dyn.rnea(q, v, a, foot_moments=moments)
+    assert np.array_equal(alone, dyn.rnea(q, v, a, np.zeros_like(forces), moments))
+    assert relative_difference(alone, dyn.rnea(q, v, a)) > 1e-6
+
+
 def test_batch_equals_single_rows(dyn, rng):
     n = 4
     q, v, a, tau, forces = random_states(rng, n)
@@ -275,6 +283,7 @@ def test_batch_equals_single_rows(dyn, rng):
     batch_and_single = [
         (lambda s: dyn.rnea(q[s], v[s], a[s]), (24,)),
         (lambda s: dyn.rnea(q[s], v[s], a[s], forces[s]), (24,)),
+        (lambda s: dyn.rnea(q[s], v[s], a[s], forces[s], forces[s] / 10), (24,)),
         (lambda s: dyn.mass_matrix(q[s]), (24, 24)),
         (lambda s: dyn.nonlinear_effects(q[s], v[s]), (24,)),
         (lambda s: dyn.gravity_forces(q[s]), (24,)),
