@@ -61,6 +61,7 @@ _Cause = Literal[
 ]
 _Method = Literal["closed_form", "active_set", "conic", "checks"]
 _Articulation = Literal["multibody", "leg-multibodies"]
+_FeedforwardFeet = Literal["down", "down-in-stance"]
 
 __version__: str
 NUM_LEGS: int
@@ -1250,6 +1251,7 @@ class _WalkConfig(_SimConfig, total=False):
     neutral_feet: Optional[_ArrayLike]
     command: Optional[_ArrayLike]
     feedforward: bool
+    feedforward_feet: _FeedforwardFeet
     cross_checks: bool
 
 class _Sensors(TypedDict):
@@ -1521,6 +1523,7 @@ def rollout(
     neutral_feet: Optional[_ArrayLike] = None,
     command: Optional[_ArrayLike] = None,
     feedforward: bool = True,
+    feedforward_feet: _FeedforwardFeet = "down",
     cross_checks: bool = True,
     time_step: float = 1e-3,
     gravity: float = 9.81,
@@ -1542,7 +1545,10 @@ def rollout(
     yaw_rate)``, m/s, m/s, rad/s, body frame, given at the start and blended in over the
     ramp time; default ``None``: straight ahead at the planner's largest forward speed),
     ``feedforward`` (default ``True``: add the Newton-Euler torques of the planned motion,
-    with the distributor's forces, to the servos' duty), ``cross_checks`` (default ``True``:
+    with the distributor's forces, to the servos' duty), ``feedforward_feet`` (the feet
+    those forces are planned for: ``"down"``, the default, the feet on the ground; or
+    ``"down-in-stance"``, those of them the gait has in stance, which unloads a lifting foot
+    at once), ``cross_checks`` (default ``True``:
     the force distributor's prediction and the Newton-Euler torques every step). The gait:
     ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
     ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's

@@ -281,6 +281,17 @@ def test_rollout_without_checks_has_nan_rows():
     assert empty["summary"]["steps"] == 0
 
 
+def test_feedforward_for_the_stance_feet_unloads_the_swing_feet():
+    short = dict(duration=2.5, settle_time=0.2)
+    down = hexapod.rollout(**short)["summary"]
+    stance = hexapod.rollout(feedforward_feet="down-in-stance", **short)["summary"]
+    assert stance["swing_force"] < 0.8 * down["swing_force"]
+    with pytest.raises(
+        ValueError, match=r"^feedforward_feet must be 'down' or 'down-in-stance', got 'swing'$"
+    ):
+        hexapod.rollout(duration=0.0, feedforward_feet="swing")
+
+
 def test_walk_summary(walk, robot):
     summary = walk["summary"]
     for key, value in summary.items():

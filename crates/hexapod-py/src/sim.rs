@@ -14,7 +14,7 @@
 use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
-use hexapod_sim::rollout::{WalkConfig, WalkSample, WalkSeries, WalkSummary};
+use hexapod_sim::rollout::{FeedforwardFeet, WalkConfig, WalkSample, WalkSeries, WalkSummary};
 use hexapod_sim::run::RunConfig;
 use hexapod_sim::{
     Articulation, FootContact, Sensors, ServoModel, SimConfig, SimError,
@@ -52,7 +52,7 @@ const SIM_KEYWORDS: [&str; 9] = [
 ];
 
 /// The keyword arguments of a walk besides the world's: the walk's and the gait planner's.
-const WALK_KEYWORDS: [&str; 13] = [
+const WALK_KEYWORDS: [&str; 14] = [
     "duration",
     "settle_time",
     "gait",
@@ -65,6 +65,7 @@ const WALK_KEYWORDS: [&str; 13] = [
     "neutral_feet",
     "command",
     "feedforward",
+    "feedforward_feet",
     "cross_checks",
 ];
 
@@ -467,6 +468,13 @@ impl WalkArgs {
         }
         if let Some(feedforward) = options.flag("feedforward")? {
             config.feedforward = feedforward;
+        }
+        if let Some(name) = options.string("feedforward_feet")? {
+            config.feedforward_feet = FeedforwardFeet::from_name(&name).ok_or_else(|| {
+                value_error(format!(
+                    "feedforward_feet must be 'down' or 'down-in-stance', got '{name}'"
+                ))
+            })?;
         }
         if let Some(cross_checks) = options.flag("cross_checks")? {
             config.cross_checks = cross_checks;
@@ -1038,7 +1046,10 @@ impl Simulation {
 /// yaw_rate)``, m/s, m/s, rad/s, body frame, given at the start and blended in over the
 /// ramp time; default ``None``: straight ahead at the planner's largest forward speed),
 /// ``feedforward`` (default ``True``: add the Newton-Euler torques of the planned motion,
-/// with the distributor's forces, to the servos' duty), ``cross_checks`` (default ``True``:
+/// with the distributor's forces, to the servos' duty), ``feedforward_feet`` (the feet those
+/// forces are planned for: ``"down"``, the default, the feet on the ground; or
+/// ``"down-in-stance"``, those of them the gait has in stance, which unloads a lifting foot at
+/// once), ``cross_checks`` (default ``True``:
 /// the force distributor's prediction and the Newton-Euler torques every step). The gait:
 /// ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
 /// ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's walk).

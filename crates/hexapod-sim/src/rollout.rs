@@ -25,6 +25,37 @@ use crate::{Sensors, SimConfig, SimError, Simulation};
 /// 2 kB each. Longer runs step a [`Simulation`] directly.
 pub const MAX_STEPS: u64 = 2_000_000;
 
+/// Which feet the feed-forward plans the ground's forces for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FeedforwardFeet {
+    /// The feet that are down at the start of the step. A foot the gait has just lifted keeps
+    /// its share of the weight until it leaves the ground.
+    #[default]
+    Down,
+    /// The feet that are down and in the gait's stance: a foot is unloaded as soon as the gait
+    /// lifts it. On the paper's walk the swing feet then carry half as much (1.6 against
+    /// 3.2 N), and the robot walks 80 % of the plan against 81 % (README, "The paper's walk").
+    DownInStance,
+}
+
+impl FeedforwardFeet {
+    /// Every choice.
+    pub const ALL: [FeedforwardFeet; 2] = [FeedforwardFeet::Down, FeedforwardFeet::DownInStance];
+
+    /// The choice's name in configurations (TOML, Python): `down` or `down-in-stance`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FeedforwardFeet::Down => "down",
+            FeedforwardFeet::DownInStance => "down-in-stance",
+        }
+    }
+
+    /// The choice of this [`FeedforwardFeet::name`].
+    pub fn from_name(name: &str) -> Option<FeedforwardFeet> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+}
+
 /// A walk experiment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkConfig {
@@ -42,6 +73,8 @@ pub struct WalkConfig {
     /// Add the Newton-Euler torques of the planned motion, with the distributor's forces, to
     /// the servos' duty (computed-torque feed-forward).
     pub feedforward: bool,
+    /// The feet whose forces the feed-forward plans.
+    pub feedforward_feet: FeedforwardFeet,
     /// Run the distributor and Newton-Euler cross-checks every step.
     pub cross_checks: bool,
 }
@@ -60,6 +93,7 @@ impl WalkConfig {
             duration: 10.0,
             settle_time: 0.5,
             feedforward: true,
+            feedforward_feet: FeedforwardFeet::Down,
             cross_checks: true,
         }
     }
@@ -317,10 +351,24 @@ pub fn rollout_keeping_partial(
                 Some(checks) => checks.predict(&before, contacts),
                 None => None,
             };
-            let feedforward = match (&mut checks, &predicted) {
-                (Some(checks), Some(forces)) if config.feedforward => checks
-                    .feedforward(&before, &plan, forces)
-                    .unwrap_or_else(JointVector::zeros),
+            let stance = plan.phases.map(|p| p == LegPhase::Stance);
+            let feedforward = match &mut checks {
+                Some(checks) if config.feedforward => {
+                    let feet = match config.feedforward_feet {
+                        FeedforwardFeet::Down => contacts,
+                        FeedforwardFeet::DownInStance => {
+                            std::array::from_fn(|i| contacts[i] && stance[i])
+                        }
+                    };
+                    let forces = if feet == contacts {
+                        predicted
+                    } else {
+                        checks.predict(&before, feet)
+                    };
+                    forces
+                        .and_then(|f| checks.feedforward(&before, &plan, &f))
+                        .unwrap_or_else(JointVector::zeros)
+                }
                 _ => JointVector::zeros(),
             };
             let after = *sim.step(&plan.q, config.feedforward.then_some(&feedforward))?;
@@ -334,7 +382,7 @@ pub fn rollout_keeping_partial(
                 sensors,
                 target: plan.q,
                 feedforward,
-                stance: plan.phases.map(|p| p == LegPhase::Stance),
+                stance,
                 cycle_phase: plan.cycle_phase,
                 planned_position: plan.body_pose.position,
                 predicted_forces: predicted.filter(|_| config.cross_checks),

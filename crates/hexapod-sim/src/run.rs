@@ -8,7 +8,7 @@ use hexapod_kin::{Gait, GaitParams, LegId, Robot, SupportMode, WalkCommand};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use crate::rollout::{WalkConfig, WalkSummary};
+use crate::rollout::{FeedforwardFeet, WalkConfig, WalkSummary};
 use crate::{Articulation, SimConfig, SimError, Terrain};
 
 /// The gait section of a run.
@@ -141,6 +141,8 @@ pub struct RunConfig {
     pub settle_time: f64,
     /// Newton-Euler feed-forward on the servos.
     pub feedforward: bool,
+    /// The feet whose forces the feed-forward plans: a [`FeedforwardFeet::name`].
+    pub feedforward_feet: String,
     /// Distributor and Newton-Euler cross-checks every step.
     pub cross_checks: bool,
     /// Seed of the rough terrain.
@@ -164,6 +166,7 @@ impl Default for RunConfig {
             duration: w.duration,
             settle_time: w.settle_time,
             feedforward: w.feedforward,
+            feedforward_feet: w.feedforward_feet.name().into(),
             cross_checks: w.cross_checks,
             seed: 0,
             urdf: None,
@@ -236,6 +239,14 @@ impl RunConfig {
                 "multibody, leg-multibodies",
             )
         })?;
+        let feedforward_feet =
+            FeedforwardFeet::from_name(&self.feedforward_feet).ok_or_else(|| {
+                unknown(
+                    "feedforward_feet",
+                    &self.feedforward_feet,
+                    "down, down-in-stance",
+                )
+            })?;
         let terrain = match self.sim.terrain.as_str() {
             "flat" => Terrain::Flat,
             "slope" => Terrain::Slope {
@@ -276,6 +287,7 @@ impl RunConfig {
             duration: self.duration,
             settle_time: self.settle_time,
             feedforward: self.feedforward,
+            feedforward_feet,
             cross_checks: self.cross_checks,
         })
     }
@@ -431,5 +443,22 @@ mod tests {
         );
         let error = RunConfig::from_toml("speed = 3\n").unwrap_err().to_string();
         assert!(error.contains("unknown field `speed`"), "{error}");
+        let error = RunConfig::from_toml("feedforward_feet = \"swing\"\n")
+            .unwrap()
+            .walk_config()
+            .unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "feedforward_feet = \"swing\" is not one of: down, down-in-stance"
+        );
+    }
+
+    #[test]
+    fn every_feedforward_choice_is_read_by_its_name() {
+        for feet in FeedforwardFeet::ALL {
+            let text = format!("feedforward_feet = \"{}\"\n", feet.name());
+            let config = RunConfig::from_toml(&text).unwrap().walk_config().unwrap();
+            assert_eq!(config.feedforward_feet, feet);
+        }
     }
 }

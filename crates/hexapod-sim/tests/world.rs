@@ -4,7 +4,7 @@
 use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, Robot};
-use hexapod_sim::rollout::{WalkConfig, rollout};
+use hexapod_sim::rollout::{FeedforwardFeet, WalkConfig, rollout};
 use hexapod_sim::{Articulation, SimConfig, SimError, Simulation, Terrain};
 use nalgebra::{Isometry3, Vector3};
 
@@ -247,4 +247,31 @@ fn torque_control_holds_the_robot_with_its_holding_torques() {
 #[test]
 fn simulation_needs_at_most_16_byte_alignment() {
     assert!(std::mem::align_of::<hexapod_sim::Simulation>() <= 16);
+}
+
+/// Planning the feed-forward for the feet that are down and in the gait's stance unloads a
+/// lifting foot at once: the swing feet carry less than with the feet that are merely down,
+/// and one tripod alone is down on more of the steps.
+#[test]
+fn feedforward_for_the_stance_feet_unloads_the_swing_feet() {
+    let robot = Robot::phantomx();
+    let walk = |feet| {
+        let config = WalkConfig {
+            duration: 4.0,
+            feedforward_feet: feet,
+            ..WalkConfig::paper()
+        };
+        rollout(&robot, &config, |_| ControlFlow::Continue(()))
+            .unwrap()
+            .summary()
+    };
+    let down = walk(FeedforwardFeet::Down);
+    let stance = walk(FeedforwardFeet::DownInStance);
+    assert!(
+        stance.swing_force < 0.7 * down.swing_force,
+        "swing feet {} N against {} N",
+        stance.swing_force,
+        down.swing_force
+    );
+    assert!(stance.matched_fraction > down.matched_fraction);
 }
