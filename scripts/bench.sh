@@ -26,6 +26,8 @@ stat -c %s "${TMPDIR:-/tmp}/hexapod-bench-walk.mcap"
 # it solves, with its answers) for the QP reference script instead of timing them.
 HEXAPOD_QP_INSTANCES="$PWD/target/qp-instances.json" \
   cargo bench -p hexapod-dyn --bench distribution > /dev/null 2>&1
+echo "### Clarabel's settings on the six-foot accelerating instance (warm solves)"
+cargo run --release -q -p hexapod-dyn --example clarabel_settings
 echo "### Pinocchio C++ on the dynamics"
 bash scripts/bench_pinocchio.sh
 echo "### Python: batch IK against numpy"

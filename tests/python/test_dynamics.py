@@ -273,6 +273,9 @@ def test_foot_moments_alone_act_with_zero_foot_forces(dyn, rng):
     moments = forces / 10
     alone = dyn.rnea(q, v, a, foot_moments=moments)
     assert np.array_equal(alone, dyn.rnea(q, v, a, np.zeros_like(forces), moments))
+    # Zero moments: the wrench recursion gives the force-only one.
+    with_zero = dyn.rnea(q, v, a, forces, foot_moments=np.zeros_like(forces))
+    assert relative_difference(with_zero, dyn.rnea(q, v, a, forces)) <= 1e-15
     assert relative_difference(alone, dyn.rnea(q, v, a)) > 1e-6
 
 

@@ -279,6 +279,8 @@ def test_rollout_without_checks_has_nan_rows():
     empty = hexapod.rollout(duration=0.0, settle_time=0.0)
     check_fields(empty, WALK_SHAPES, rows=0)
     assert empty["summary"]["steps"] == 0
+    # No walk after a settling: no time walked either.
+    assert hexapod.rollout(duration=0.0, settle_time=0.3)["summary"]["duration"] == 0.0
 
 
 def test_feedforward_for_the_stance_feet_unloads_the_swing_feet():
@@ -300,6 +302,7 @@ def test_walk_summary(walk, robot):
     assert isinstance(summary["distributor_steps"], int) and summary["distributor_steps"] > 0
     assert summary["duration"] == pytest.approx(2.0)
     assert summary["weight"] == walk["weight"]
+    assert summary["weight"] == pytest.approx(robot.total_mass * G)
     assert summary["stance_sum_ratio"] == pytest.approx(1.0, abs=0.05)
     assert summary["stance_normal_force"].shape == (6,)
     assert summary["peak_torque"].shape == (18,)

@@ -211,12 +211,21 @@ fn sim_config(options: &Options<'_>) -> PyResult<SimConfig> {
     Ok(config)
 }
 
+/// The names a keyword allows, quoted, for its error message: `'a' or 'b'`, `'a', 'b' or 'c'`.
+fn one_of(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+    match quoted.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
 /// The `articulation` keyword: an [`Articulation::name`].
 fn parse_articulation(name: &str) -> PyResult<Articulation> {
     Articulation::from_name(name).ok_or_else(|| {
-        value_error(format!(
-            "articulation must be 'multibody' or 'leg-multibodies', got '{name}'"
-        ))
+        let allowed = one_of(&Articulation::ALL.map(Articulation::name));
+        value_error(format!("articulation must be {allowed}, got '{name}'"))
     })
 }
 
@@ -471,9 +480,8 @@ impl WalkArgs {
         }
         if let Some(name) = options.string("feedforward_feet")? {
             config.feedforward_feet = FeedforwardFeet::from_name(&name).ok_or_else(|| {
-                value_error(format!(
-                    "feedforward_feet must be 'down' or 'down-in-stance', got '{name}'"
-                ))
+                let allowed = one_of(&FeedforwardFeet::ALL.map(FeedforwardFeet::name));
+                value_error(format!("feedforward_feet must be {allowed}, got '{name}'"))
             })?;
         }
         if let Some(cross_checks) = options.flag("cross_checks")? {
@@ -1090,7 +1098,8 @@ impl Simulation {
     text_signature = "(robot=None, *, config=None, duration=10.0, settle_time=0.5, gait='tripod', \
                       step_length=0.04, step_height=0.03, step_time=2.0, samples=41, \
                       support='paper', ramp_time=None, neutral_feet=None, command=None, \
-                      feedforward=True, cross_checks=True, time_step=0.001, gravity=9.81, \
+                      feedforward=True, feedforward_feet='down', cross_checks=True, \
+                      time_step=0.001, gravity=9.81, \
                       friction=0.8, restitution=0.0, solver_iterations=2, terrain='flat', \
                       compliance_slope=0.16378456323700455, armature=0.0, \
                       articulation='multibody')"
@@ -1161,6 +1170,7 @@ pub(crate) fn rollout_batch<'py>(
             format!("configs[{i}]: {}", error.value(py)),
         )
     };
+    let robot = robot_or_default(robot);
     let mut walks = Vec::new();
     let mut total = 0;
     for (i, item) in configs.try_iter()?.enumerate() {
@@ -1174,6 +1184,9 @@ pub(crate) fn rollout_batch<'py>(
         };
         let walk = WalkArgs::parse(py, Some(items), "rollout()").map_err(|e| in_config(i, e))?;
         total += walk.steps().map_err(|e| in_config(i, e))?;
+        // Every walk is checked before any runs.
+        hexapod_sim::rollout::check(&robot, &walk.config)
+            .map_err(|e| value_error(format!("configs[{i}]: {}", walk.message(&e))))?;
         walks.push(walk);
     }
     if total > MAX_STEPS {
@@ -1181,7 +1194,6 @@ pub(crate) fn rollout_batch<'py>(
             "the walks are {total} steps in all, more than the {MAX_STEPS} one call may take"
         )));
     }
-    let robot = robot_or_default(robot);
     let configs: Vec<WalkConfig> = walks.iter().map(|walk| walk.config).collect();
     let results: Vec<Result<Recorded, SimError>> = py.detach(|| {
         hexapod_sim::rollout::rollout_batch(&robot, &configs)

@@ -82,13 +82,18 @@ fn get<'a>(value: &'a Value, key: &str) -> Result<&'a Value, String> {
 
 /// A number as the log writes it: a float32 (exactly, in a float64), `null` for NaN.
 fn number(value: &Value, name: &str) -> Result<f64, String> {
+    number_named(value, || name.to_owned())
+}
+
+/// [`number`] with the field's name built only for the error message.
+fn number_named(value: &Value, name: impl FnOnce() -> String) -> Result<f64, String> {
     match value {
         Value::Null => Ok(f64::NAN),
         Value::Number(n) => n
             .as_f64()
             .map(|x| f64::from(x as f32))
-            .ok_or_else(|| format!("`{name}` is not a number")),
-        _ => Err(format!("`{name}` is not a number: {value}")),
+            .ok_or_else(|| format!("`{}` is not a number", name())),
+        _ => Err(format!("`{}` is not a number: {value}", name())),
     }
 }
 
@@ -126,7 +131,9 @@ const XYZW: &[&str] = &["x", "y", "z", "w"];
 fn vector(value: &Value, key: &str, axes: &[&str], out: &mut Vec<f64>) -> Result<(), String> {
     let object = get(value, key)?;
     for axis in axes {
-        out.push(number(get(object, axis)?, &format!("{key}.{axis}"))?);
+        out.push(number_named(get(object, axis)?, || {
+            format!("{key}.{axis}")
+        })?);
     }
     Ok(())
 }
@@ -176,7 +183,9 @@ fn predicted_forces(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
     let start = out.len();
     for force in items(message, "forces", NUM_LEGS)? {
         for axis in XYZ {
-            out.push(number(get(force, axis)?, &format!("forces.{axis}"))?);
+            out.push(number_named(get(force, axis)?, || {
+                format!("forces.{axis}")
+            })?);
         }
     }
     if flag(get(message, "available")?, "available")? == 0.0 {

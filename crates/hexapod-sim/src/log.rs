@@ -450,6 +450,12 @@ impl LogRates {
             scene_every: every("output.scene_rate", scene_hz)?,
         })
     }
+
+    /// Whether step `step` (from 1) records anything: each topic records at the end of each
+    /// of its intervals, steps `every`, `2 every`, ...
+    fn records(&self, step: usize) -> bool {
+        step.is_multiple_of(self.data_every) || step.is_multiple_of(self.scene_every)
+    }
 }
 
 /// An open log.
@@ -642,10 +648,14 @@ impl WalkLog {
 
     /// Writes one step of the walk (the topics due at this step, by the log's rates).
     pub fn write(&mut self, sample: &WalkSample) -> Result<(), LogError> {
+        self.steps += 1;
+        self.write_step(self.steps, sample)
+    }
+
+    /// Writes step `step` (from 1) of the walk: the topics due at it.
+    fn write_step(&mut self, step: usize, sample: &WalkSample) -> Result<(), LogError> {
         // Record at the end of each interval: steps `every`, `2 every`, ... (the last step of
         // a walk of whole intervals included).
-        self.steps += 1;
-        let step = self.steps;
         if step.is_multiple_of(self.rates.scene_every) {
             let s = &sample.sensors;
             let base = Isometry3::from_parts(s.base_position.into(), s.base_orientation);
@@ -882,14 +892,20 @@ const BATCH: usize = 100;
 /// Batches in flight between the simulation and the log's thread (1 s of a 1 kHz walk).
 const QUEUE: usize = 10;
 
+/// Steps queued for the log's thread: their numbers (from 1) and samples.
+type Batch = Vec<(usize, WalkSample)>;
+
 /// A [`WalkLog`] written on a thread of its own, so that encoding and compression run beside
-/// the simulation instead of inside its loop. Steps go over in batches whose buffers come
-/// back for reuse: after the first few, queueing a step allocates nothing.
+/// the simulation instead of inside its loop. Only the steps that record something are
+/// queued, in batches whose buffers come back for reuse: after the first few, queueing a step
+/// allocates nothing.
 #[derive(Debug)]
 pub struct BackgroundLog {
-    batch: Vec<WalkSample>,
-    sender: Option<std::sync::mpsc::SyncSender<Vec<WalkSample>>>,
-    recycled: std::sync::mpsc::Receiver<Vec<WalkSample>>,
+    rates: LogRates,
+    steps: usize,
+    batch: Batch,
+    sender: Option<std::sync::mpsc::SyncSender<Batch>>,
+    recycled: std::sync::mpsc::Receiver<Batch>,
     worker: Option<std::thread::JoinHandle<Result<WalkLog, LogError>>>,
     partial: PathBuf,
 }
@@ -897,13 +913,13 @@ pub struct BackgroundLog {
 impl BackgroundLog {
     /// Moves `log` to a new thread that writes the steps it is sent.
     pub fn spawn(mut log: WalkLog) -> BackgroundLog {
-        let partial = log.partial.clone();
-        let (sender, receiver) = std::sync::mpsc::sync_channel::<Vec<WalkSample>>(QUEUE);
+        let (partial, rates) = (log.partial.clone(), log.rates);
+        let (sender, receiver) = std::sync::mpsc::sync_channel::<Batch>(QUEUE);
         let (give_back, recycled) = std::sync::mpsc::channel();
         let worker = std::thread::spawn(move || {
             for mut batch in receiver {
-                for sample in &batch {
-                    log.write(sample)?;
+                for (step, sample) in &batch {
+                    log.write_step(*step, sample)?;
                 }
                 batch.clear();
                 // The simulation may have finished and gone: then the buffer is dropped.
@@ -912,6 +928,8 @@ impl BackgroundLog {
             Ok(log)
         });
         BackgroundLog {
+            rates,
+            steps: 0,
             batch: Vec::with_capacity(BATCH),
             sender: Some(sender),
             recycled,
@@ -934,7 +952,11 @@ impl BackgroundLog {
     /// Queues one step for the log. False when the log's thread has stopped on an error,
     /// which [`BackgroundLog::finish`] then returns.
     pub fn write(&mut self, sample: &WalkSample) -> bool {
-        self.batch.push(*sample);
+        self.steps += 1;
+        if !self.rates.records(self.steps) {
+            return true;
+        }
+        self.batch.push((self.steps, *sample));
         self.batch.len() < BATCH || self.send_batch()
     }
 

@@ -11,11 +11,10 @@ use std::ops::ControlFlow;
 
 use hexapod_dyn::{
     DistributorSettings, DynData, DynModel, ForceDistributor, ForceRequest, NV, Tangent,
-    leg_jacobians, rnea_with_foot_forces, rnea_with_foot_wrenches,
+    joint_effort_limits, leg_jacobians, rnea_with_foot_forces, rnea_with_foot_wrenches,
 };
 use hexapod_kin::{
-    BodyPose, GaitParams, GaitPlanner, GaitSample, JointVector, LegPhase, NUM_LEGS, Robot,
-    WalkCommand,
+    GaitParams, GaitPlanner, GaitSample, JointVector, LegPhase, NUM_LEGS, Robot, WalkCommand,
 };
 use nalgebra::Vector3;
 
@@ -163,17 +162,22 @@ pub struct Progress<'a> {
     pub steps: usize,
 }
 
-/// The simulation state in the dynamic model's layout: configuration and velocity.
-fn model_state(s: &Sensors) -> (hexapod_dyn::Configuration, Tangent) {
-    let q = DynModel::configuration(&s.base_position, &s.base_orientation, &s.q);
+/// The configuration of the dynamic model with the base of `s` and the joint angles `q`.
+fn model_configuration(s: &Sensors, q: &JointVector) -> hexapod_dyn::Configuration {
+    DynModel::configuration(&s.base_position, &s.base_orientation, q)
+}
+
+/// The velocity of the dynamic model with the base motion of `s` (in the base frame) and the
+/// joint rates `dq`.
+fn model_velocity(s: &Sensors, dq: &JointVector) -> Tangent {
     let to_base = s.base_orientation.inverse();
     let mut v = Tangent::zeros();
     v.fixed_rows_mut::<3>(0)
         .copy_from(&(to_base * s.base_linear_velocity));
     v.fixed_rows_mut::<3>(3)
         .copy_from(&(to_base * s.base_angular_velocity));
-    v.fixed_rows_mut::<18>(6).copy_from(&s.dq);
-    (q, v)
+    v.fixed_rows_mut::<18>(6).copy_from(dq);
+    v
 }
 
 /// The two cross-checks and the feed-forward, with their workspaces allocated once.
@@ -198,26 +202,22 @@ impl Checks {
         })
     }
 
-    /// The distributor's quasi-static forces for the feet `stance` at the state `s`.
-    fn predict(
-        &mut self,
-        s: &Sensors,
-        stance: [bool; NUM_LEGS],
-    ) -> Option<[Vector3<f64>; NUM_LEGS]> {
-        let pose = BodyPose {
-            position: s.base_position,
-            rotation: s.base_orientation,
-        };
+    /// The quasi-static request of the state `s` with the feet that are down in stance.
+    fn request(&self, s: &Sensors) -> ForceRequest {
         let robot = self.model.robot();
-        let request = ForceRequest::quasi_static(
-            stance,
+        ForceRequest::quasi_static(
+            s.contacts(),
             s.feet.map(|f| f.position),
-            leg_jacobians(robot, &s.q, &pose),
+            leg_jacobians(robot, &s.q, &s.base_pose()),
             s.com,
             robot.total_mass(),
             self.friction.max(1e-3),
-        );
-        match self.distributor.solve(&request) {
+        )
+    }
+
+    /// The distributor's forces for `request`, if it solves it.
+    fn predict(&mut self, request: &ForceRequest) -> Option<[Vector3<f64>; NUM_LEGS]> {
+        match self.distributor.solve(request) {
             Ok(solution) if solution.is_solved() => Some(solution.forces),
             _ => None,
         }
@@ -226,8 +226,9 @@ impl Checks {
     /// Newton-Euler joint torques of the step from `before` to `after` (the start state and
     /// the end velocity), with the measured foot forces of `after`.
     fn newton_euler(&mut self, before: &Sensors, after: &Sensors, dt: f64) -> Option<JointVector> {
-        let (q, v) = model_state(before);
-        let (_, v_next) = model_state(after);
+        let q = model_configuration(before, &before.q);
+        let v = model_velocity(before, &before.dq);
+        let v_next = model_velocity(after, &after.dq);
         // Pinocchio's free-flyer acceleration is the rate of the base-frame components.
         let a: Tangent = (v_next - v) / dt;
         // The ground pushes at the contact point, off the foot sphere's centre where the
@@ -250,10 +251,8 @@ impl Checks {
         plan: &GaitSample,
         forces: &[Vector3<f64>; NUM_LEGS],
     ) -> Option<JointVector> {
-        let mut planned = *s;
-        planned.q = plan.q;
-        planned.dq = plan.dq;
-        let (q, v) = model_state(&planned);
+        let q = model_configuration(s, &plan.q);
+        let v = model_velocity(s, &plan.dq);
         let mut a = Tangent::zeros();
         a.fixed_rows_mut::<18>(6).copy_from(&plan.ddq);
         let tau = rnea_with_foot_forces(&self.model, &mut self.data, &q, &v, &a, forces).ok()?;
@@ -261,10 +260,13 @@ impl Checks {
     }
 }
 
-/// Checks the walk `config` on `robot` without running it: durations, the world, the gait
-/// and the command. Returns the command it resolves to.
+/// Checks the walk `config` on `robot` without running it: durations, the world's settings
+/// and its build from the robot's geometry, the gait and the command. Returns the command it
+/// resolves to.
 pub fn check(robot: &Robot, config: &WalkConfig) -> Result<WalkCommand, SimError> {
-    planner_and_command(robot, config).map(|(_, command)| command)
+    let (_, command) = planner_and_command(robot, config)?;
+    Simulation::new(robot, config.sim)?;
+    Ok(command)
 }
 
 fn planner_and_command(
@@ -330,47 +332,55 @@ pub fn rollout_keeping_partial(
     let mut state = planner.standing();
     let mut plan = GaitSample::default();
     planner.evaluate(&state, &mut plan)?;
-    sim.hold(&plan.q, config.settle_time)?;
+    // A divergence while settling ends the walk before its first step, as one during it does.
+    let mut failure = sim.hold(&plan.q, config.settle_time).err();
     let start = *sim.sensors();
     let settle_steps = sim.steps();
     planner.set_command(&mut state, command)?;
 
     let dt = config.sim.time_step;
-    let steps = (config.duration / dt).round() as usize;
+    let steps = if failure.is_some() {
+        0
+    } else {
+        (config.duration / dt).round() as usize
+    };
     let mut samples = Vec::with_capacity(steps);
     let mut interrupted = false;
-    let mut failure = None;
     for step in 1..=steps {
         let mut advance = || -> Result<WalkSample, SimError> {
             let lag = step as f64 * dt - state.time();
             planner.advance(&mut state, lag)?;
             planner.evaluate(&state, &mut plan)?;
             let before = *sim.sensors();
-            let contacts = before.contacts();
-            let predicted = match &mut checks {
-                Some(checks) => checks.predict(&before, contacts),
-                None => None,
-            };
             let stance = plan.phases.map(|p| p == LegPhase::Stance);
-            let feedforward = match &mut checks {
-                Some(checks) if config.feedforward => {
-                    let feet = match config.feedforward_feet {
-                        FeedforwardFeet::Down => contacts,
-                        FeedforwardFeet::DownInStance => {
-                            std::array::from_fn(|i| contacts[i] && stance[i])
-                        }
-                    };
+            let mut predicted = None;
+            let mut feedforward = JointVector::zeros();
+            if let Some(checks) = &mut checks {
+                // One request (and one set of leg Jacobians) per step; the feed-forward's may
+                // differ from the cross-check's in its stance feet only.
+                let mut request = checks.request(&before);
+                let contacts = request.stance;
+                let feet = match config.feedforward_feet {
+                    FeedforwardFeet::Down => contacts,
+                    FeedforwardFeet::DownInStance => {
+                        std::array::from_fn(|i| contacts[i] && stance[i])
+                    }
+                };
+                if config.cross_checks || (config.feedforward && feet == contacts) {
+                    predicted = checks.predict(&request);
+                }
+                if config.feedforward {
                     let forces = if feet == contacts {
                         predicted
                     } else {
-                        checks.predict(&before, feet)
+                        request.stance = feet;
+                        checks.predict(&request)
                     };
-                    forces
-                        .and_then(|f| checks.feedforward(&before, &plan, &f))
-                        .unwrap_or_else(JointVector::zeros)
+                    if let Some(tau) = forces.and_then(|f| checks.feedforward(&before, &plan, &f)) {
+                        feedforward = tau;
+                    }
                 }
-                _ => JointVector::zeros(),
-            };
+            }
             let after = *sim.step(&plan.q, config.feedforward.then_some(&feedforward))?;
             let newton_euler_torque = match &mut checks {
                 Some(checks) if config.cross_checks => checks.newton_euler(&before, &after, dt),
@@ -410,12 +420,10 @@ pub fn rollout_keeping_partial(
         config: *config,
         command,
         weight: robot.total_mass() * config.sim.gravity,
-        stall_torque: JointVector::from_iterator(
-            robot
-                .legs()
-                .iter()
-                .flat_map(|leg| leg.joints.iter().map(|j| j.limits.effort)),
-        ),
+        stall_torque: {
+            let limits = joint_effort_limits(robot);
+            JointVector::from_fn(|j, _| limits[j / 3][j % 3])
+        },
         start,
         samples,
         interrupted,
@@ -564,11 +572,7 @@ impl WalkSeries {
             for j in 0..peak.len() {
                 peak[j] = peak[j].max(sensors.torque[j].abs());
             }
-            let (r, p, _) = BodyPose {
-                position: sensors.base_position,
-                rotation: sensors.base_orientation,
-            }
-            .rpy();
+            let (r, p, _) = sensors.base_pose().rpy();
             widen(&mut height, sensors.base_position.z);
             widen(&mut roll, r);
             widen(&mut pitch, p);
@@ -597,7 +601,7 @@ impl WalkSeries {
         };
         WalkSummary {
             steps: self.samples.len(),
-            duration: end.time,
+            duration: self.samples.len() as f64 * dt,
             distance: (end.base_position - self.start.base_position).xy().norm(),
             planned_distance: planned_end.xy().norm(),
             weight,

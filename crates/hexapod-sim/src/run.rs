@@ -92,7 +92,7 @@ impl Default for SimSection {
             friction: s.friction,
             restitution: s.restitution,
             solver_iterations: s.solver_iterations,
-            articulation: "multibody".into(),
+            articulation: Articulation::default().name().into(),
             terrain: "flat".into(),
             slope: 0.1,
             rough_amplitude: 0.005,
@@ -236,7 +236,7 @@ impl RunConfig {
             unknown(
                 "sim.articulation",
                 &self.sim.articulation,
-                "multibody, leg-multibodies",
+                &Articulation::ALL.map(Articulation::name).join(", "),
             )
         })?;
         let feedforward_feet =
@@ -244,7 +244,7 @@ impl RunConfig {
                 unknown(
                     "feedforward_feet",
                     &self.feedforward_feet,
-                    "down, down-in-stance",
+                    &FeedforwardFeet::ALL.map(FeedforwardFeet::name).join(", "),
                 )
             })?;
         let terrain = match self.sim.terrain.as_str() {

@@ -94,6 +94,14 @@ impl Default for Sensors {
 }
 
 impl Sensors {
+    /// The base's pose (world frame).
+    pub fn base_pose(&self) -> hexapod_kin::BodyPose {
+        hexapod_kin::BodyPose {
+            position: self.base_position,
+            rotation: self.base_orientation,
+        }
+    }
+
     /// Sum of the feet's normal forces along world z (N).
     pub fn total_normal_force(&self) -> f64 {
         self.feet.iter().map(|f| f.normal_force.z).sum()
@@ -807,10 +815,7 @@ impl Simulation {
             from_vec(base.linvel() + base.angvel().cross(origin - base.center_of_mass()));
         // From the model at the sensed pose (Rapier has the bodies' mass properties only
         // once it has stepped).
-        let pose = hexapod_kin::BodyPose {
-            position: s.base_position,
-            rotation: s.base_orientation,
-        };
+        let pose = s.base_pose();
         s.com = hexapod_dyn::robot_com(&self.robot, &s.q, &pose);
 
         for (i, foot) in self.feet.iter().enumerate() {

@@ -102,6 +102,7 @@ fn a_run_writes_its_log_report_and_figures_and_never_half_overwrites() {
     );
     let log = std::fs::read(dir.join("walk.mcap")).unwrap();
     assert!(log.starts_with(b"\x89MCAP0\r\n"), "not an MCAP file");
+    assert!(log.ends_with(b"\x89MCAP0\r\n"), "the log is not finished");
     assert!(!dir.join("walk.mcap.partial").exists());
     let report: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap(),
