@@ -12,7 +12,7 @@ use numpy::{
     IntoPyArray, PY_ARRAY_API, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
     PyReadonlyArrayDyn, PyUntypedArrayMethods,
 };
-use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
@@ -329,8 +329,7 @@ pub(crate) fn parse_leg(leg: &Bound<'_, PyAny>) -> PyResult<LegId> {
         Ok(number) => LegId::from_number(number).map_err(kin_error),
         Err(_) => Err(value_error(format!(
             "leg must be an integer from 1 to 6 (1 LF, 2 LM, 3 LR, 4 RR, 5 RM, 6 RF), got {}",
-            leg.repr()
-                .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+            repr(leg)
         ))),
     }
 }
@@ -391,4 +390,27 @@ pub(crate) fn write_row_major<const R: usize, const C: usize>(
     for (k, o) in out.iter_mut().enumerate() {
         *o = m[(k / C, k % C)];
     }
+}
+
+/// The name of the type of `value`.
+fn type_name(value: &Bound<'_, PyAny>) -> String {
+    value
+        .get_type()
+        .name()
+        .map_or_else(|_| "?".to_owned(), |n| n.to_string())
+}
+
+/// `repr(value)`.
+pub(crate) fn repr(value: &Bound<'_, PyAny>) -> String {
+    value
+        .repr()
+        .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+}
+
+/// A `TypeError`: `name` must be `expected`.
+pub(crate) fn wrong_type(name: &str, expected: &str, value: &Bound<'_, PyAny>) -> PyErr {
+    PyTypeError::new_err(format!(
+        "{name} must be {expected}, got {}",
+        type_name(value)
+    ))
 }

@@ -16,13 +16,13 @@ use hexapod_kin::{
 use nalgebra::Vector3;
 use numpy::ndarray::{Array1, ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
-use pyo3::exceptions::{PyMemoryError, PyTypeError};
+use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt};
 
 use crate::Robot;
 use crate::convert::{
-    Input, dict, outputs, parse_leg, six_vectors, six_vectors_array, value_error,
+    Input, dict, outputs, parse_leg, repr, six_vectors, six_vectors_array, value_error, wrong_type,
 };
 
 /// Most rows a trajectory may have (a row holds about 190 numbers, 1.5 kB): longer ones are
@@ -536,8 +536,7 @@ fn parse_gait(gait: Option<&Bound<'_, PyAny>>) -> PyResult<KinGait> {
         Ok("tetrapod") => Ok(KinGait::tetrapod()),
         _ => Err(value_error(format!(
             "gait must be 'tripod', 'ripple', 'wave', 'tetrapod' or a hexapod.Gait, got {}",
-            gait.repr()
-                .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+            repr(gait)
         ))),
     }
 }
@@ -566,17 +565,9 @@ fn parse_samples(samples: Option<&Bound<'_, PyAny>>) -> PyResult<(usize, Option<
             .map_err(|_| value_error(format!("samples = {n} is too large"))),
         Err(_) if samples.is_instance_of::<PyInt>() => Err(value_error(format!(
             "samples = {} is too large",
-            samples
-                .repr()
-                .map_or_else(|_| "?".to_owned(), |r| r.to_string())
+            repr(samples)
         ))),
-        Err(_) => Err(PyTypeError::new_err(format!(
-            "samples must be an int, got {}",
-            samples
-                .get_type()
-                .name()
-                .map_or_else(|_| "?".to_owned(), |n| n.to_string())
-        ))),
+        Err(_) => Err(wrong_type("samples", "an int", samples)),
     }
 }
 

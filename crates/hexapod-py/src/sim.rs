@@ -29,7 +29,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList, PyString};
 
 use crate::Robot;
-use crate::convert::{Input, dict, value_error};
+use crate::convert::{Input, dict, repr, value_error, wrong_type};
 use crate::gait::GaitArgs;
 
 /// Most steps one call may take: `hold`'s, a rollout's settling, a rollout's walk, and a
@@ -68,29 +68,6 @@ const WALK_KEYWORDS: [&str; 14] = [
     "feedforward_feet",
     "cross_checks",
 ];
-
-/// The name of the type of `value`.
-fn type_name(value: &Bound<'_, PyAny>) -> String {
-    value
-        .get_type()
-        .name()
-        .map_or_else(|_| "?".to_owned(), |n| n.to_string())
-}
-
-/// `repr(value)`.
-fn repr(value: &Bound<'_, PyAny>) -> String {
-    value
-        .repr()
-        .map_or_else(|_| "?".to_owned(), |r| r.to_string())
-}
-
-/// A `TypeError`: `name` must be `expected`.
-fn wrong_type(name: &str, expected: &str, value: &Bound<'_, PyAny>) -> PyErr {
-    PyTypeError::new_err(format!(
-        "{name} must be {expected}, got {}",
-        type_name(value)
-    ))
-}
 
 // ------------------------------------------------------------------------------- settings
 

@@ -309,6 +309,15 @@ pub struct RunOutcome {
 }
 
 impl RunOutcome {
+    /// Simulated time over wall-clock time (0 when no time was measured).
+    pub fn real_time_factor(&self) -> f64 {
+        if self.wall_time > 0.0 {
+            self.summary.duration / self.wall_time
+        } else {
+            0.0
+        }
+    }
+
     /// The report as JSON.
     pub fn to_json(&self) -> Value {
         let s = &self.summary;
@@ -354,7 +363,7 @@ impl RunOutcome {
             "newton_euler_rms": s.newton_euler_rms,
             "applied_torque_rms": s.applied_torque_rms,
             "wall_time": self.wall_time,
-            "real_time_factor": if self.wall_time > 0.0 { simulated / self.wall_time } else { 0.0 },
+            "real_time_factor": self.real_time_factor(),
         })
     }
 
@@ -393,7 +402,7 @@ impl RunOutcome {
             "\nStall torque {:.2} N.m. Wall time {:.2} s ({:.1}x real time).",
             s.stall_torque.min(),
             self.wall_time,
-            s.duration / self.wall_time.max(1e-9)
+            self.real_time_factor()
         );
         out
     }

@@ -295,7 +295,7 @@ fn main() -> ExitCode {
     println!(
         "wall time {wall_time:.2} s for {:.2} s walked ({:.1}x real time)",
         outcome.summary.duration,
-        outcome.summary.duration / wall_time.max(1e-9)
+        outcome.real_time_factor()
     );
     if let Some(error) = &error {
         eprintln!("walk: {error}");
