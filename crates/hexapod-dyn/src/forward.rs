@@ -1,13 +1,10 @@
 //! Forward dynamics (mass matrix and Cholesky solve) and configuration integration.
 
 use hexapod_kin::NUM_LEGS;
-use nalgebra::{
-    Isometry3, Matrix3x6, Matrix6, Matrix6x3, Translation3, UnitQuaternion, Vector3, Vector6,
-};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use crate::model::{
-    Configuration, DynData, DynModel, MassMatrix, Tangent, check_configuration, check_finite,
-};
+use crate::ArrowheadFactor;
+use crate::model::{Configuration, DynData, DynModel, Tangent, check_configuration, check_finite};
 use crate::rnea::{Loads, base_rotation, check_feet, rnea_unchecked};
 use crate::{DynError, crba, leg_mass_matrix, leg_rnea};
 use hexapod_kin::LegId;
@@ -31,39 +28,10 @@ pub fn forward_dynamics<'a>(
     rnea_unchecked(model, data, q, v, &Tangent::zeros(), loads);
     let rhs = tau - data.tau;
     crba(model, data, q)?;
-    data.acceleration =
-        solve_mass_matrix(&data.mass_matrix, &rhs).ok_or(DynError::SingularMassMatrix)?;
+    let mut factor = ArrowheadFactor::default();
+    factor.factor(&data.mass_matrix)?;
+    data.acceleration = factor.solve(&rhs);
     Ok(&data.acceleration)
-}
-
-/// Solves `M a = b` for the hexapod's mass matrix, whose legs couple only through the base
-/// (a 6x6 base block, six 3x3 leg blocks on the diagonal, and the 6x3 couplings): each leg
-/// block is inverted on its own and the base is solved on the 6x6 Schur complement
-/// `S = M_bb - sum_k C_k D_k^-1 C_k^T` by Cholesky. `None` if a block is singular or the
-/// complement not positive definite.
-fn solve_mass_matrix(m: &MassMatrix, b: &Tangent) -> Option<Tangent> {
-    let mut schur: Matrix6<f64> = m.fixed_view::<6, 6>(0, 0).into_owned();
-    let mut base_rhs: Vector6<f64> = b.fixed_rows::<6>(0).into_owned();
-    // Per leg: Y = D^-1 C^T and z = D^-1 b_leg.
-    let mut legs = [(Matrix3x6::zeros(), Vector3::zeros()); NUM_LEGS];
-    for (k, leg) in legs.iter_mut().enumerate() {
-        let at = 6 + 3 * k;
-        // The 3x3 inverse in closed form: a generic factorization costs more than this.
-        let inverse = m.fixed_view::<3, 3>(at, at).into_owned().try_inverse()?;
-        let coupling: Matrix6x3<f64> = m.fixed_view::<6, 3>(0, at).into_owned();
-        let y = inverse * coupling.transpose();
-        let z = inverse * b.fixed_rows::<3>(at);
-        schur -= coupling * y;
-        base_rhs -= coupling * z;
-        *leg = (y, z);
-    }
-    let base = schur.cholesky()?.solve(&base_rhs);
-    let mut a = Tangent::zeros();
-    a.fixed_rows_mut::<6>(0).copy_from(&base);
-    for (k, (y, z)) in legs.iter().enumerate() {
-        a.fixed_rows_mut::<3>(6 + 3 * k).copy_from(&(z - y * base));
-    }
-    Some(a)
 }
 
 /// Forward dynamics of one leg with its hip fixed (the paper's setting): joint accelerations

@@ -8,7 +8,8 @@
 //! * [`rnea`], [`rnea_with_foot_forces`], [`rnea_with_foot_wrenches`], [`nonlinear_effects`],
 //!   [`gravity`]: recursive Newton-Euler inverse dynamics in spatial-vector form.
 //! * [`crba`]: the mass matrix (composite rigid bodies, the six legs at once on SIMD lanes);
-//!   [`forward_dynamics`] by its Cholesky factor; [`integrate`] on SE(3) x R^18.
+//!   [`forward_dynamics`] by its [`ArrowheadFactor`] (the legs couple only through the base);
+//!   [`integrate`] on SE(3) x R^18.
 //! * [`foot_jacobian`] (3 x 24) and [`leg_foot_jacobian`] (3 x 3, hip fixed).
 //! * [`centroidal`]: mass, centre of mass, its velocity, centroidal momentum and its rate.
 //! * [`leg_rnea`], [`leg_mass_matrix`], [`leg_forward_dynamics`], [`leg_terms`]: one leg with
@@ -19,6 +20,7 @@
 //! `v = [base linear velocity (3), base angular velocity (3), joint rates (18)]`, the base
 //! parts in the base frame; spatial vectors are `[linear; angular]`.
 
+mod arrowhead;
 mod centroidal;
 mod contact;
 mod crba;
@@ -32,6 +34,7 @@ mod rnea;
 pub mod spatial;
 mod trig;
 
+pub use arrowhead::ArrowheadFactor;
 pub use centroidal::{Centroidal, centroidal};
 pub use contact::{FootJacobian, foot_jacobian, leg_foot_jacobian};
 pub use crba::{crba, leg_mass_matrix};

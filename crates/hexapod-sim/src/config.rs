@@ -63,6 +63,111 @@ impl Articulation {
     }
 }
 
+/// Which engine steps the world. Both simulate the same robot, servos, ground and sensors;
+/// README "Engines" says when to pick which, and BENCHMARKS.md how closely they agree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Engine {
+    /// Rapier: the robot as multibodies ([`Articulation`]) with rigid contacts solved by
+    /// projected Gauss-Seidel.
+    #[default]
+    Rapier,
+    /// The workspace's own engine on hexapod-dyn: reduced coordinates (nq 25, nv 24), the
+    /// mass matrix factorized along the robot's tree, and soft contacts with exact Coulomb
+    /// cones solved by Newton's method ([`ContactModel`]). Several times faster.
+    Native,
+}
+
+impl Engine {
+    /// Every engine.
+    pub const ALL: [Engine; 2] = [Engine::Rapier, Engine::Native];
+
+    /// The engine's name in configurations (TOML `engine`, `walk --engine`, Python):
+    /// `rapier` or `native`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Rapier => "rapier",
+            Engine::Native => "native",
+        }
+    }
+
+    /// The engine of this [`Engine::name`].
+    pub fn from_name(name: &str) -> Option<Engine> {
+        Self::ALL.into_iter().find(|e| e.name() == name)
+    }
+}
+
+/// The native engine's contact model and the tolerance it is solved to.
+///
+/// Each contact (a foot sphere, or a corner of the body box, against the ground) is a soft
+/// constraint, as in MuJoCo: along the normal a spring and a damper, integrated implicitly
+/// with the step, that push only (the normal force is never negative); across it Coulomb
+/// friction in the exact (elliptic, here circular) cone `|f_t| <= mu f_n`, with `mu` the
+/// configuration's `friction`. The spring and damper are set in time units against the
+/// effective mass `m` of the contact point (the inverse of the mean diagonal of `J M^-1 J^T`
+/// at that step): stiffness `k = m / (time_constant^2 damping_ratio^2)` (N/m) and damping
+/// `c = 2 m / time_constant` (N.s/m), so the contact behaves alike under a light foot and the
+/// heavy body. Stiction is regularized: a foot held by friction may creep at
+/// `friction_regularization * dt / m` m/s per N of friction force (for the 1 ms step and a
+/// foot of about 1 kg effective mass, 1 um/s per N at the default).
+///
+/// Each step's contact forces minimize one convex function of the velocity (Castro et al.,
+/// "An unconstrained convex formulation of compliant contact", 2022; MuJoCo's primal
+/// problem), solved by Newton's method with an exact line search, warm-started from the
+/// previous step, to a relative `tolerance` on its gradient.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactModel {
+    /// Time constant (s, in `[1e-4, 1]`) of the normal spring-damper against the contact's
+    /// effective mass. Default 0.002 s, the stiffest MuJoCo resolves at a 1 ms step (its
+    /// `solref` rule of twice the step): the standing feet sink about 0.05 mm.
+    pub time_constant: f64,
+    /// Damping ratio (in `[0.1, 10]`) of the normal spring-damper. Default 1, critical: a foot
+    /// lands without bouncing, as on Rapier's contacts with restitution 0.
+    pub damping_ratio: f64,
+    /// Stiction's regularization `sigma` (in `[1e-8, 1]`): the friction compliance relative to
+    /// the contact's effective mass. Default 1e-3 (Castro et al.'s): near-rigid stiction whose
+    /// creep is negligible against the slip of a walk, and a well-conditioned solve.
+    pub friction_regularization: f64,
+    /// Relative tolerance (in `[1e-14, 1e-2]`) on the gradient of the contact problem, scaled
+    /// by the momentum and the contact impulses. Default 1e-8.
+    pub tolerance: f64,
+    /// Newton iterations per step at most (in `[1, 1000]`). Default 50; a warm-started step
+    /// takes one to three.
+    pub max_iterations: usize,
+}
+
+impl Default for ContactModel {
+    fn default() -> Self {
+        Self {
+            time_constant: 0.002,
+            damping_ratio: 1.0,
+            friction_regularization: 1e-3,
+            tolerance: 1e-8,
+            max_iterations: 50,
+        }
+    }
+}
+
+impl ContactModel {
+    /// Checks every value against its allowed range.
+    pub fn validate(&self) -> Result<(), SimError> {
+        check("contact.time_constant", self.time_constant, 1e-4, 1.0)?;
+        check("contact.damping_ratio", self.damping_ratio, 0.1, 10.0)?;
+        check(
+            "contact.friction_regularization",
+            self.friction_regularization,
+            1e-8,
+            1.0,
+        )?;
+        check("contact.tolerance", self.tolerance, 1e-14, 1e-2)?;
+        check(
+            "contact.max_iterations",
+            self.max_iterations as f64,
+            1.0,
+            1000.0,
+        )
+    }
+}
+
 /// Settings of the simulated world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
@@ -72,17 +177,22 @@ pub struct SimConfig {
     pub gravity: f64,
     /// Coulomb friction coefficient of foot and ground (in `[0, 10]`). Default 0.8.
     pub friction: f64,
-    /// Restitution of foot and ground (in `[0, 1]`). Default 0.
+    /// Restitution of foot and ground (in `[0, 1]`; Rapier only, 0 for the native engine, whose
+    /// contacts' damping sets their dissipation). Default 0.
     pub restitution: f64,
-    /// Projected Gauss-Seidel iterations of the contact solver per step (in `[1, 50]`).
+    /// Projected Gauss-Seidel iterations of Rapier's contact solver per step (in `[1, 50]`).
     /// Default 2: one lets the contact forces alternate from step to step (BENCHMARKS.md).
     pub solver_iterations: usize,
     /// The ground.
     pub terrain: Terrain,
     /// The servo model of every joint.
     pub servo: ServoModel,
-    /// How the joints are simulated.
+    /// How Rapier simulates the joints (the native engine always uses reduced coordinates).
     pub articulation: Articulation,
+    /// The engine that steps the world.
+    pub engine: Engine,
+    /// The native engine's contacts.
+    pub contact: ContactModel,
 }
 
 impl Default for SimConfig {
@@ -96,6 +206,8 @@ impl Default for SimConfig {
             terrain: Terrain::Flat,
             servo: ServoModel::default(),
             articulation: Articulation::default(),
+            engine: Engine::default(),
+            contact: ContactModel::default(),
         }
     }
 }
@@ -128,6 +240,14 @@ impl SimConfig {
                 check("terrain.size / terrain.cell", size / cell, 2.0, 2000.0)?;
             }
         }
+        if self.engine == Engine::Native && self.restitution != 0.0 {
+            return Err(SimError::NotForEngine {
+                name: "restitution",
+                engine: Engine::Native.name(),
+                allowed: "0 (the contacts' damping_ratio sets their dissipation)",
+            });
+        }
+        self.contact.validate()?;
         self.servo.validate()
     }
 }
@@ -219,6 +339,16 @@ pub enum SimError {
     /// A configuration file or URDF that cannot be read.
     #[error("{0}")]
     Config(String),
+    /// A setting the chosen engine does not model.
+    #[error("{name} is not modelled by the {engine} engine: allowed is {allowed}")]
+    NotForEngine {
+        /// The setting.
+        name: &'static str,
+        /// The engine's [`Engine::name`].
+        engine: &'static str,
+        /// What the engine allows.
+        allowed: &'static str,
+    },
     /// A duration that is not a finite, non-negative number of seconds.
     #[error("{name} = {value} s is not allowed (finite and >= 0)")]
     BadDuration {

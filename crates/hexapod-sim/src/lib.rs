@@ -1,8 +1,10 @@
-//! Simulation of the hexapod on Rapier and the `walk` program.
+//! Simulation of the hexapod and the `walk` program.
 //!
-//! - [`Simulation`] (module `world`): the robot from its URDF as a reduced-coordinate
-//!   multibody ([`Articulation`]), a ground ([`Terrain`]), AX-12 servos ([`servo`]) and the
-//!   [`Sensors`] read after every step.
+//! - [`Simulation`] (module `world`): the robot from its URDF, a ground ([`Terrain`]), AX-12
+//!   servos ([`servo`]) and the [`Sensors`] read after every step, on one of two engines
+//!   ([`Engine`]): Rapier (module `rapier`: multibodies, [`Articulation`]) or the native one
+//!   (module `native`: hexapod-dyn's dynamics and soft contacts solved by Newton's method,
+//!   [`ContactModel`]); module `geometry` holds what both build from.
 //! - [`rollout`]: a walk of the gait engine run natively, with the force distributor's and
 //!   the Newton-Euler cross-checks, returned as time series, and its [`rollout::WalkSummary`].
 //! - [`run`]: a walk as `walk` and its TOML file configure it, and its report.
@@ -10,14 +12,17 @@
 //! - [`standing_report`]: the standing pose and its static torques, without simulation.
 
 mod config;
+mod geometry;
 pub mod log;
+mod native;
 pub mod plots;
 pub mod rollout;
 pub mod run;
+mod rapier;
 pub mod servo;
 mod world;
 
-pub use config::{Articulation, SimConfig, SimError, Terrain};
+pub use config::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};
 pub use servo::{Drive, Servo, ServoModel};
 pub use world::{FootContact, Sensors, Simulation};
 

@@ -1,0 +1,178 @@
+//! What both engines build the world from: the robot's collision shapes from its URDF, the
+//! ground of a [`Terrain`] and where the robot stands on it, and the conversions between
+//! nalgebra (the workspace's types) and glam (Rapier's and parry's).
+
+use hexapod_kin::{Frame, NUM_LEGS, Robot};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use rapier3d_f64::parry::utils::Array2;
+use rapier3d_f64::prelude::*;
+
+use crate::config::{SimError, Terrain};
+
+/// Clearance (m) between the feet and the ground when the robot is placed.
+const PLACEMENT_CLEARANCE: f64 = 1e-4;
+
+pub(crate) fn to_vec(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x, v.y, v.z)
+}
+
+pub(crate) fn from_vec(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
+    let q = iso.rotation.quaternion();
+    Pose::from_parts(
+        to_vec(&iso.translation.vector),
+        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+    )
+}
+
+pub(crate) fn from_rotation(r: Rotation) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w, r.x, r.y, r.z))
+}
+
+pub(crate) fn from_pose(pose: &Pose) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        nalgebra::Translation3::from(from_vec(pose.translation)),
+        from_rotation(pose.rotation),
+    )
+}
+
+/// The collision shapes of `link` in the URDF, with their poses in the link frame.
+pub(crate) fn link_shapes(urdf: &urdf_rs::Robot, link: &str) -> Result<Vec<(Pose, SharedShape)>, SimError> {
+    let Some(link) = urdf.links.iter().find(|l| l.name == link) else {
+        return Err(SimError::Geometry(format!("no link '{link}' in the URDF")));
+    };
+    link.collision
+        .iter()
+        .map(|c| {
+            let [x, y, z] = *c.origin.xyz;
+            let [roll, pitch, yaw] = *c.origin.rpy;
+            let pose = to_pose(&Isometry3::new(
+                Vector3::new(x, y, z),
+                nalgebra::Rotation3::from_euler_angles(roll, pitch, yaw).scaled_axis(),
+            ));
+            let shape = match &c.geometry {
+                urdf_rs::Geometry::Box { size } => {
+                    SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)
+                }
+                urdf_rs::Geometry::Sphere { radius } => SharedShape::ball(*radius),
+                urdf_rs::Geometry::Cylinder { radius, length } => {
+                    // URDF cylinders run along z, parry's along y.
+                    let along_z =
+                        Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2));
+                    return Ok((pose * along_z, SharedShape::cylinder(length / 2.0, *radius)));
+                }
+                urdf_rs::Geometry::Capsule { radius, length } => {
+                    let along_z =
+                        Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2));
+                    return Ok((
+                        pose * along_z,
+                        SharedShape::capsule_y(length / 2.0, *radius),
+                    ));
+                }
+                urdf_rs::Geometry::Mesh { filename, .. } => {
+                    return Err(SimError::Geometry(format!(
+                        "link '{}': mesh collision geometry ({filename}) is not supported; \
+                         use boxes, spheres, cylinders or capsules",
+                        link.name
+                    )));
+                }
+            };
+            Ok((pose, shape))
+        })
+        .collect()
+}
+
+/// A small, fixed pseudo-random generator (SplitMix64) for the terrain's heights: the same
+/// seed gives the same ground on every platform.
+fn split_mix(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// The ground's shape for `terrain` and its pose in the world, and the highest ground (m)
+/// under a disc of `radius` about the origin, where the robot is placed.
+pub(crate) fn ground_shape(terrain: &Terrain, radius: f64) -> (SharedShape, Pose, f64) {
+    match *terrain {
+        Terrain::Flat => (SharedShape::halfspace(Vector::Z), Pose::IDENTITY, 0.0),
+        Terrain::Slope { angle } => (
+            SharedShape::halfspace(Vector::new(-angle.sin(), 0.0, angle.cos())),
+            Pose::IDENTITY,
+            radius * angle.abs().tan(),
+        ),
+        Terrain::Rough {
+            amplitude,
+            cell,
+            size,
+            seed,
+        } => {
+            let n = (size / cell).round() as usize + 1;
+            let mut state = seed;
+            let heights: Vec<f64> = (0..n * n)
+                .map(|_| amplitude * (2.0 * split_mix(&mut state) - 1.0))
+                .collect();
+            let side = (n - 1) as f64 * cell;
+            // Parry's heightfields are y-up: turn y into world z.
+            let y_up_to_z_up =
+                Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2));
+            (
+                SharedShape::heightfield(Array2::new(n, n, heights), Vector::new(side, 1.0, side)),
+                y_up_to_z_up,
+                amplitude,
+            )
+        }
+    }
+}
+
+/// The robot's collision shapes, read from its URDF once for both engines.
+pub(crate) struct RobotShapes {
+    /// Each foot's sphere and its pose in the tibia frame, in [`hexapod_kin::LegId::ALL`]
+    /// order.
+    pub(crate) feet: [(Pose, SharedShape); NUM_LEGS],
+    /// The body's shapes and their poses in the base frame.
+    pub(crate) body: Vec<(Pose, SharedShape)>,
+    /// Height (m) of the base origin above the highest ground under the standing robot, so
+    /// that its lowest foot is [`PLACEMENT_CLEARANCE`] clear of it.
+    pub(crate) standing_height: f64,
+    /// The largest horizontal distance (m) of a foot from the base origin in the standing
+    /// pose: the radius of the disc the robot stands over.
+    pub(crate) reach: f64,
+}
+
+impl RobotShapes {
+    /// The shapes of `robot`, from its URDF `urdf`; a foot must have exactly one collision
+    /// shape.
+    pub(crate) fn new(robot: &Robot, urdf: &urdf_rs::Robot) -> Result<Self, SimError> {
+        let feet_body = robot.feet_positions(&robot.standing_pose(), Frame::Body);
+        let mut lowest_foot = f64::INFINITY;
+        let mut feet = Vec::with_capacity(NUM_LEGS);
+        for leg in robot.legs() {
+            let shapes = link_shapes(urdf, &leg.foot_name)?;
+            let [(pose, shape)] = <[_; 1]>::try_from(shapes).map_err(|shapes| {
+                SimError::Geometry(format!(
+                    "foot link '{}' has {} collision shapes; one is needed",
+                    leg.foot_name,
+                    shapes.len()
+                ))
+            })?;
+            let aabb = shape.compute_aabb(&pose);
+            lowest_foot = lowest_foot.min(feet_body[leg.id.index()].z + aabb.mins.z);
+            feet.push((to_pose(&leg.foot_origin) * pose, shape));
+        }
+        let feet = feet
+            .try_into()
+            .map_err(|_| SimError::Geometry("the robot does not have six feet".into()))?;
+        Ok(Self {
+            feet,
+            body: link_shapes(urdf, &robot.base().name)?,
+            standing_height: PLACEMENT_CLEARANCE - lowest_foot,
+            reach: feet_body.iter().map(|f| f.xy().norm()).fold(0.0, f64::max),
+        })
+    }
+}

@@ -1,0 +1,301 @@
+//! The native engine's contacts: where a sphere touches the ground, and the regularized
+//! Coulomb law of one contact (its impulse, the Hessian of its cost and the cost).
+
+use nalgebra::{Matrix3, Matrix3x6, Vector2, Vector3};
+use rapier3d_f64::parry::query;
+use rapier3d_f64::parry::shape::{Ball, HeightField};
+use rapier3d_f64::prelude::{Pose, SharedShape};
+
+use crate::config::{ContactModel, SimError, Terrain};
+use crate::geometry::{from_vec, ground_shape, to_vec};
+
+/// Where a sphere touches the ground.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Touch {
+    /// The ground's normal there (unit, world frame, out of the ground).
+    pub(crate) normal: Vector3<f64>,
+    /// The sphere's deepest point in the ground (m, world frame).
+    pub(crate) point: Vector3<f64>,
+    /// Signed distance (m) from the sphere to the ground, negative when they overlap.
+    pub(crate) distance: f64,
+}
+
+/// The ground as the native engine queries it.
+#[derive(Clone)]
+pub(crate) enum Ground {
+    /// The plane `normal . p = 0` (flat ground and slopes): answered in closed form.
+    Plane {
+        /// Unit normal, out of the ground.
+        normal: Vector3<f64>,
+    },
+    /// A heightfield, queried through parry.
+    Field {
+        /// The heightfield (y-up in its own frame).
+        shape: SharedShape,
+        /// Its pose in the world.
+        pose: Pose,
+        /// Its highest point (m, world z): nothing above it can touch.
+        top: f64,
+    },
+}
+
+impl Ground {
+    /// The ground of `terrain`, and its highest point (m) under a disc of `reach` (m) about the
+    /// origin.
+    pub(crate) fn new(terrain: &Terrain, reach: f64) -> Result<(Ground, f64), SimError> {
+        let (shape, pose, top) = ground_shape(terrain, reach);
+        let ground = if let Some(plane) = shape.as_halfspace() {
+            Ground::Plane {
+                normal: from_vec(pose.rotation * plane.normal),
+            }
+        } else if shape.as_heightfield().is_some() {
+            let Terrain::Rough { amplitude, .. } = *terrain else {
+                return Err(SimError::Geometry("a heightfield for a plane terrain".into()));
+            };
+            Ground::Field {
+                shape,
+                pose,
+                top: amplitude,
+            }
+        } else {
+            return Err(SimError::Geometry("an unknown ground shape".into()));
+        };
+        Ok((ground, top))
+    }
+
+    /// Where the sphere of `radius` (m, 0 for a point) centred at `centre` (m, world)
+    /// overlaps the ground; `None` if it does not.
+    pub(crate) fn touch(&self, centre: &Vector3<f64>, radius: f64) -> Option<Touch> {
+        match self {
+            Ground::Plane { normal } => {
+                let distance = normal.dot(centre) - radius;
+                (distance < 0.0).then(|| Touch {
+                    normal: *normal,
+                    point: centre - normal * radius,
+                    distance,
+                })
+            }
+            Ground::Field { shape, pose, top } => {
+                if centre.z - radius > *top {
+                    return None;
+                }
+                let field: &HeightField = shape.as_heightfield()?;
+                let contact = query::contact(
+                    pose,
+                    field,
+                    &Pose::from_translation(to_vec(centre)),
+                    &Ball::new(radius),
+                    0.0,
+                )
+                .ok()
+                .flatten()?;
+                (contact.dist < 0.0).then(|| Touch {
+                    normal: from_vec(contact.normal1),
+                    point: from_vec(contact.point2),
+                    distance: contact.dist,
+                })
+            }
+        }
+    }
+}
+
+/// One contact of a step: a point of a body (the base or a tibia) in the ground, its
+/// Jacobian in the contact frame, and its law's constants.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Contact {
+    /// The leg whose tibia the point is on; `None` for the base.
+    pub(crate) leg: Option<usize>,
+    /// The contact frame's axes (world): rows are the two tangents and the normal.
+    pub(crate) frame: Matrix3<f64>,
+    /// Jacobian of the contact point's velocity in the contact frame: over the base's six
+    /// velocities and, for a tibia, over its leg's three joint rates.
+    pub(crate) base: Matrix3x6<f64>,
+    /// See [`Contact::base`].
+    pub(crate) joints: Matrix3<f64>,
+    /// Friction coefficient.
+    pub(crate) mu: f64,
+    /// The law's regularization (s/kg): tangential and normal.
+    pub(crate) r_t: f64,
+    /// See [`Contact::r_t`].
+    pub(crate) r_n: f64,
+    /// The normal velocity (m/s) at which the spring-damper gives no force.
+    pub(crate) free_normal_speed: f64,
+    /// The impulse (N.s, contact frame: tangents, normal) of the last solve.
+    pub(crate) impulse: Vector3<f64>,
+}
+
+/// What a contact's law gives at one contact velocity.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Response {
+    /// Impulse on the robot (N.s, contact frame).
+    pub(crate) impulse: Vector3<f64>,
+    /// Minus the derivative of the impulse with respect to the contact velocity: the
+    /// Hessian of the contact's cost (kg, symmetric positive semi-definite).
+    pub(crate) hessian: Matrix3<f64>,
+    /// The contact's cost (J).
+    pub(crate) cost: f64,
+}
+
+/// The unit tangents of a contact frame with normal `n`: the world x axis projected on the
+/// ground, or y where the normal is near x.
+pub(crate) fn contact_frame(n: &Vector3<f64>) -> Matrix3<f64> {
+    let axis = if n.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let t1 = (axis - n * n.dot(&axis)).normalize();
+    let t2 = n.cross(&t1);
+    Matrix3::from_rows(&[t1.transpose(), t2.transpose(), n.transpose()])
+}
+
+impl Contact {
+    /// Sets the law's constants for a contact `distance` m deep (negative) whose effective
+    /// inverse mass is `inverse_mass` (1/kg, the mean diagonal of its Delassus block) over a
+    /// step of `dt` s. The spring-damper gives the normal impulse
+    /// `dt (k (-distance - dt v_n) - c v_n)` with `k` and `c` of [`ContactModel`]; the
+    /// impulse is `-(v_n - free_normal_speed) / r_n`.
+    pub(crate) fn set_law(
+        &mut self,
+        model: &ContactModel,
+        mu: f64,
+        distance: f64,
+        inverse_mass: f64,
+        dt: f64,
+    ) {
+        let (tau, zeta) = (model.time_constant, model.damping_ratio);
+        // k = m / (tau zeta)^2, c = 2 m / tau, so c / k = 2 tau zeta^2.
+        let dissipation = 2.0 * tau * zeta * zeta;
+        self.mu = mu;
+        self.r_n = inverse_mass * (tau * zeta).powi(2) / (dt * (dt + dissipation));
+        self.r_t = model.friction_regularization * inverse_mass;
+        self.free_normal_speed = -distance / (dt + dissipation);
+    }
+
+    /// The contact velocity (m/s, contact frame) of the robot velocity whose base part is
+    /// `base` and whose leg part (this contact's leg) is `leg`.
+    #[inline]
+    pub(crate) fn velocity(&self, base: &nalgebra::Vector6<f64>, leg: &Vector3<f64>) -> Vector3<f64> {
+        self.base * base + self.joints * leg
+    }
+
+    /// The regularized law at contact velocity `vc` (m/s, contact frame): the impulse is the
+    /// projection of `-R^-1 (vc - v_free)` on the friction cone in the metric of
+    /// `R = diag(r_t, r_t, r_n)`, and the cost is `|impulse|_R^2 / 2`. In coordinates scaled
+    /// by `R^1/2` the cone has slope `mu (r_t / r_n)^1/2` and the projection is Euclidean:
+    /// inside (stiction), onto the polar cone (separation), or onto the cone's surface
+    /// (sliding).
+    pub(crate) fn response(&self, vc: &Vector3<f64>) -> Response {
+        let (st, sn) = (self.r_t.sqrt(), self.r_n.sqrt());
+        let yt = Vector2::new(-vc.x / st, -vc.y / st);
+        let yn = -(vc.z - self.free_normal_speed) / sn;
+        let slope = self.mu * st / sn;
+        let t = yt.norm();
+        let (pt, pn, dp) = if t <= slope * yn {
+            (yt, yn, Matrix3::identity())
+        } else if slope * t <= -yn {
+            return Response {
+                impulse: Vector3::zeros(),
+                hessian: Matrix3::zeros(),
+                cost: 0.0,
+            };
+        } else {
+            let s2 = slope * slope;
+            let pn = (yn + slope * t) / (1.0 + s2);
+            let dir = yt / t;
+            let outer = dir * dir.transpose();
+            let tangential =
+                outer * (s2 / (1.0 + s2)) + (nalgebra::Matrix2::identity() - outer) * (slope * pn / t);
+            let cross = dir * (slope / (1.0 + s2));
+            let mut dp = Matrix3::zeros();
+            dp.fixed_view_mut::<2, 2>(0, 0).copy_from(&tangential);
+            dp.fixed_view_mut::<2, 1>(0, 2).copy_from(&cross);
+            dp.fixed_view_mut::<1, 2>(2, 0).copy_from(&cross.transpose());
+            dp[(2, 2)] = 1.0 / (1.0 + s2);
+            (dir * (slope * pn), pn, dp)
+        };
+        let scale = Vector3::new(1.0 / st, 1.0 / st, 1.0 / sn);
+        Response {
+            impulse: Vector3::new(pt.x, pt.y, pn).component_mul(&scale),
+            hessian: Matrix3::from_fn(|i, j| scale[i] * dp[(i, j)] * scale[j]),
+            cost: 0.5 * (pt.norm_squared() + pn * pn),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn contact(mu: f64) -> Contact {
+        let mut c = Contact {
+            leg: None,
+            frame: Matrix3::identity(),
+            base: Matrix3x6::zeros(),
+            joints: Matrix3::zeros(),
+            mu: 0.0,
+            r_t: 0.0,
+            r_n: 0.0,
+            free_normal_speed: 0.0,
+            impulse: Vector3::zeros(),
+        };
+        c.set_law(&ContactModel::default(), mu, -1e-4, 2.0, 1e-3);
+        c
+    }
+
+    /// The impulse is minus the gradient of the cost, and the Hessian its derivative, by
+    /// central differences, in every zone of the cone.
+    #[test]
+    fn impulse_and_hessian_are_the_cost_derivatives() {
+        let c = contact(0.8);
+        for vc in [
+            Vector3::new(0.0, 0.0, 0.0),       // stiction
+            Vector3::new(0.01, -0.02, 0.0),    // sliding
+            Vector3::new(0.3, 0.1, -0.01),     // sliding, pressed
+            Vector3::new(0.0, 0.0, 1.0),       // separating
+        ] {
+            let r = c.response(&vc);
+            for i in 0..3 {
+                let h = 1e-7 * (1.0 + vc[i].abs());
+                let mut e = Vector3::zeros();
+                e[i] = h;
+                let (up, down) = (c.response(&(vc + e)), c.response(&(vc - e)));
+                let gradient = (up.cost - down.cost) / (2.0 * h);
+                assert!(
+                    (gradient + r.impulse[i]).abs() <= 1e-5 * (1.0 + r.impulse.norm()),
+                    "{vc}: {gradient} against {}",
+                    -r.impulse[i]
+                );
+                let column = -(up.impulse - down.impulse) / (2.0 * h);
+                let scale = 1e-5 * (1.0 + r.hessian.amax());
+                assert!((column - r.hessian.column(i)).amax() <= scale, "{vc}");
+            }
+            assert!(r.impulse.z >= 0.0);
+            assert!(r.impulse.xy().norm() <= 0.8 * r.impulse.z * (1.0 + 1e-12));
+        }
+    }
+
+    #[test]
+    fn a_pressed_contact_pushes_with_its_spring() {
+        let c = contact(0.8);
+        // At rest, 0.1 mm deep: the spring k = m / tau^2 with m = 1 / 2 kg.
+        let r = c.response(&Vector3::zeros());
+        let k = 0.5 / 0.002f64.powi(2);
+        assert!((r.impulse.z / 1e-3 - k * 1e-4).abs() < 1e-9 * k * 1e-4);
+        assert_eq!(r.impulse.xy(), Vector2::zeros());
+    }
+
+    #[test]
+    fn frames_are_orthonormal_and_right_handed() {
+        for n in [
+            Vector3::z(),
+            Vector3::new(-0.3f64.sin(), 0.0, 0.3f64.cos()),
+            Vector3::x(),
+        ] {
+            let f = contact_frame(&n);
+            assert!((f * f.transpose() - Matrix3::identity()).amax() < 1e-15);
+            assert!((f.determinant() - 1.0).abs() < 1e-15);
+            assert_eq!(f.row(2).transpose(), n);
+        }
+    }
+}

@@ -1,0 +1,334 @@
+//! The native engine: the robot in hexapod-dyn's reduced coordinates (`nq` 25, `nv` 24), its
+//! mass matrix and bias forces from hexapod-dyn every step, the servos implicit in joint
+//! space, and soft contacts with exact Coulomb cones solved by Newton's method
+//! ([`ContactModel`](crate::ContactModel), [`solver`]).
+//!
+//! One step of `dt` from `(q, v)`, semi-implicit Euler as MuJoCo's:
+//!
+//! 1. `M(q)` ([`hexapod_dyn::crba`]) and the bias forces `h(q, v)` with gravity
+//!    ([`hexapod_dyn::nonlinear_effects`]).
+//! 2. Each servo is a joint torque `tau_0 - (D + dt K) v'` in the end-of-step rate `v'`
+//!    ([`crate::servo`]): `A = M + armature + dt D + dt^2 K` on the joint diagonal, and the
+//!    velocity without contacts `v* = v + A^-1 (dt (tau_0 - h) - dt (D + dt K) v)`.
+//! 3. The contacts at `q`: each foot sphere and each corner of the body's boxes against the
+//!    ground ([`contact::Ground`]), with the point's Jacobian in the contact frame.
+//! 4. `v'` from the contact problem ([`solver`]), and `q' = q (+) dt v'`
+//!    ([`hexapod_dyn::integrate`]).
+
+pub(crate) mod contact;
+pub(crate) mod solver;
+
+use hexapod_dyn::{
+    ArrowheadFactor, Configuration, DynData, DynModel, MassMatrix, Tangent, crba, integrate,
+    nonlinear_effects,
+};
+use hexapod_kin::{LegId, NUM_JOINTS, NUM_LEGS, Robot};
+use nalgebra::{Isometry3, Matrix3, Matrix3x6, Translation3, UnitQuaternion, Vector3};
+
+use crate::config::{ContactModel, SimConfig, SimError};
+use crate::geometry::{RobotShapes, from_vec};
+use crate::servo::{Drive, Servo};
+use crate::world::{FootContact, Sensors};
+use contact::{Contact, Ground, contact_frame};
+use solver::{Problem, Solver};
+
+/// Where the points of one leg are, at one configuration (base frame).
+#[derive(Debug, Clone, Copy, Default)]
+struct LegPlacement {
+    /// Each joint's axis (unit) and a point on it.
+    axes: [Vector3<f64>; 3],
+    /// See [`LegPlacement::axes`].
+    origins: [Vector3<f64>; 3],
+    /// The link frames (coxa, femur, tibia) in the base frame.
+    links: [Isometry3<f64>; 3],
+    /// The foot sphere's centre.
+    foot: Vector3<f64>,
+}
+
+/// A sphere fixed on a body: its centre (m, in that body's frame) and radius (m, 0 for a
+/// point).
+#[derive(Debug, Clone, Copy)]
+struct Sphere {
+    centre: Vector3<f64>,
+    radius: f64,
+}
+
+/// The native world of one simulation.
+#[derive(Clone)]
+pub(crate) struct NativeWorld {
+    model: DynModel,
+    data: DynData,
+    /// Configuration and velocity at the end of the last step.
+    q: Configuration,
+    v: Tangent,
+    /// The velocity change of the last step: the next solve's warm start.
+    last_change: Tangent,
+    /// Where the legs' points are at `q`.
+    legs: [LegPlacement; NUM_LEGS],
+    feet: [Sphere; NUM_LEGS],
+    /// The body's contact points and spheres (base frame).
+    body: Vec<Sphere>,
+    ground: Ground,
+    contact: ContactModel,
+    friction: f64,
+    armature: f64,
+    dt: f64,
+    a: MassMatrix,
+    factor: ArrowheadFactor,
+    solver: Solver,
+    /// The contact of each foot in [`Solver::contacts`] in the last step.
+    foot_contacts: [Option<usize>; NUM_LEGS],
+}
+
+impl NativeWorld {
+    /// The world with `robot` in its standing pose, level above the origin with its feet just
+    /// clear of the ground, at rest.
+    pub(crate) fn new(
+        robot: &Robot,
+        config: &SimConfig,
+        shapes: &RobotShapes,
+    ) -> Result<Self, SimError> {
+        let model =
+            DynModel::new(robot).with_gravity(Vector3::new(0.0, 0.0, -config.gravity));
+        let feet = shapes.feet.each_ref().map(|(pose, shape)| Sphere {
+            centre: from_vec(pose.translation),
+            radius: shape.as_ball().map_or(0.0, |b| b.radius),
+        });
+        if let Some(leg) = shapes.feet.iter().position(|(_, s)| s.as_ball().is_none()) {
+            return Err(SimError::Geometry(format!(
+                "the native engine needs a sphere as the collision shape of foot {}",
+                leg + 1
+            )));
+        }
+        let mut body = Vec::new();
+        for (pose, shape) in &shapes.body {
+            if let Some(cuboid) = shape.as_cuboid() {
+                let h = from_vec(cuboid.half_extents);
+                for corner in 0..8 {
+                    let sign = |bit: usize| if corner & bit == 0 { -1.0 } else { 1.0 };
+                    let local = Vector3::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z);
+                    body.push(Sphere {
+                        centre: from_vec(pose.transform_point(crate::geometry::to_vec(&local))),
+                        radius: 0.0,
+                    });
+                }
+            } else if let Some(ball) = shape.as_ball() {
+                body.push(Sphere {
+                    centre: from_vec(pose.translation),
+                    radius: ball.radius,
+                });
+            } else {
+                return Err(SimError::Geometry(
+                    "the native engine takes boxes and spheres as the body's collision shapes"
+                        .into(),
+                ));
+            }
+        }
+        let (ground, top) = Ground::new(&config.terrain, shapes.reach)?;
+        let q = DynModel::configuration(
+            &Vector3::new(0.0, 0.0, top + shapes.standing_height),
+            &UnitQuaternion::identity(),
+            &robot.standing_pose(),
+        );
+        let capacity = NUM_LEGS + body.len();
+        let mut world = Self {
+            data: DynData::new(&model),
+            model,
+            q,
+            v: Tangent::zeros(),
+            last_change: Tangent::zeros(),
+            legs: [LegPlacement::default(); NUM_LEGS],
+            feet,
+            body,
+            ground,
+            contact: config.contact,
+            friction: config.friction,
+            armature: config.servo.armature,
+            dt: config.time_step,
+            a: MassMatrix::zeros(),
+            factor: ArrowheadFactor::default(),
+            solver: Solver::new(capacity),
+            foot_contacts: [None; NUM_LEGS],
+        };
+        world.place_legs();
+        Ok(world)
+    }
+
+    /// The configuration (hexapod-dyn's layout) at the end of the last step.
+    pub(crate) fn configuration(&self) -> &Configuration {
+        &self.q
+    }
+
+    /// Newton iterations of the last step's contact solve.
+    pub(crate) fn solver_iterations(&self) -> usize {
+        self.solver.iterations
+    }
+
+    /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
+    pub(crate) fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
+        self.base_pose() * self.legs[leg.index()].links[k.min(2)]
+    }
+
+    fn base_rotation(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::new_normalize(nalgebra::Quaternion::new(
+            self.q[6], self.q[3], self.q[4], self.q[5],
+        ))
+    }
+
+    fn base_pose(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(self.q[0], self.q[1], self.q[2]),
+            self.base_rotation(),
+        )
+    }
+
+    /// Recomputes [`NativeWorld::legs`] at `q`.
+    fn place_legs(&mut self) {
+        let robot = self.model.robot();
+        for (k, leg) in robot.legs().iter().enumerate() {
+            let q = self.q.fixed_rows::<3>(7 + 3 * k).into_owned();
+            let frames = leg.link_frames(&q);
+            let place = &mut self.legs[k];
+            for j in 0..3 {
+                place.axes[j] = frames[j].rotation * leg.joints[j].axis.into_inner();
+                place.origins[j] = frames[j].translation.vector;
+                place.links[j] = frames[j];
+            }
+            place.foot = frames[2].transform_point(&self.feet[k].centre.into()).coords;
+        }
+    }
+
+    /// One step with each joint driven by `drives` (leg-major) of `servos`; on failure (a
+    /// state the dynamics refuse), what went wrong.
+    pub(crate) fn step(
+        &mut self,
+        drives: &[Drive; NUM_JOINTS],
+        servos: &[Servo; NUM_JOINTS],
+    ) -> Result<(), String> {
+        let dt = self.dt;
+        let diverged = |e: hexapod_dyn::DynError| format!("the dynamics failed: {e}");
+        let bias = *nonlinear_effects(&self.model, &mut self.data, &self.q, &self.v)
+            .map_err(diverged)?;
+        self.a.copy_from(crba(&self.model, &mut self.data, &self.q).map_err(diverged)?);
+        // The servos, implicit: A = M + armature + dt D + dt^2 K, and the impulse without
+        // contacts dt (tau_0 - h) - dt (D + dt K) v.
+        let mut impulse = -bias * dt;
+        for (j, (drive, servo)) in drives.iter().zip(servos).enumerate() {
+            let dof = 6 + j;
+            let (torque, stiffness, damping) = match *drive {
+                Drive::Spring { stiffness, rest } => {
+                    (stiffness * (rest - self.q[7 + j]), stiffness, servo.damping)
+                }
+                Drive::Constant { torque } => (torque, 0.0, servo.damping),
+                Drive::Explicit { torque } => (torque, 0.0, 0.0),
+            };
+            let implicit = dt * (damping + dt * stiffness);
+            self.a[(dof, dof)] += self.armature + implicit;
+            impulse[dof] += dt * torque - implicit * self.v[dof];
+        }
+        self.factor.factor(&self.a).map_err(diverged)?;
+        let free = self.v + self.factor.solve(&impulse);
+
+        self.find_contacts();
+        let guess = self.v + self.last_change;
+        let problem = Problem {
+            a: &self.a,
+            free: &free,
+            tolerance: self.contact.tolerance,
+            max_iterations: self.contact.max_iterations,
+        };
+        let v = self.solver.solve(&problem, &guess).map_err(diverged)?;
+        self.q = integrate(&self.q, &v, dt).map_err(diverged)?;
+        let quaternion = self.q.fixed_rows::<4>(3).normalize();
+        self.q.fixed_rows_mut::<4>(3).copy_from(&quaternion);
+        self.last_change = v - self.v;
+        self.v = v;
+        self.place_legs();
+        Ok(())
+    }
+
+    /// Fills [`Solver::contacts`] with the points in the ground at `q`, their frames,
+    /// Jacobians and laws.
+    fn find_contacts(&mut self) {
+        let pose = self.base_pose();
+        let rotation = pose.rotation.to_rotation_matrix().into_inner();
+        let factor = &self.factor;
+        let (model, dt, friction) = (&self.contact, self.dt, self.friction);
+        let contacts = &mut self.solver.contacts;
+        contacts.clear();
+        self.foot_contacts = [None; NUM_LEGS];
+        let mut add = |leg: Option<&LegPlacement>, k: usize, centre: &Vector3<f64>, radius: f64| {
+            let world_centre = pose.transform_point(&(*centre).into()).coords;
+            let touch = self.ground.touch(&world_centre, radius)?;
+            let frame = contact_frame(&touch.normal);
+            let to_contact = frame * rotation;
+            let point = pose.inverse_transform_point(&touch.point.into()).coords;
+            let mut base = Matrix3x6::zeros();
+            base.fixed_view_mut::<3, 3>(0, 0).copy_from(&to_contact);
+            base.fixed_view_mut::<3, 3>(0, 3)
+                .copy_from(&(-to_contact * point.cross_matrix()));
+            let joints = leg.map_or(Matrix3::zeros(), |place| {
+                Matrix3::from_fn(|i, j| {
+                    let column = place.axes[j].cross(&(point - place.origins[j]));
+                    to_contact.row(i).dot(&column.transpose())
+                })
+            });
+            let leg_index = leg.map(|_| k);
+            let delassus = factor.delassus(&base, leg_index.map(|k| (k, &joints)));
+            let mut contact = Contact {
+                leg: leg_index,
+                frame,
+                base,
+                joints,
+                mu: friction,
+                r_t: 0.0,
+                r_n: 0.0,
+                free_normal_speed: 0.0,
+                impulse: Vector3::zeros(),
+            };
+            contact.set_law(model, friction, touch.distance, delassus.trace() / 3.0, dt);
+            contacts.push(contact);
+            Some(contacts.len() - 1)
+        };
+        for k in 0..NUM_LEGS {
+            let place = self.legs[k];
+            self.foot_contacts[k] = add(Some(&place), k, &place.foot, self.feet[k].radius);
+        }
+        for sphere in &self.body {
+            add(None, 0, &sphere.centre, sphere.radius);
+        }
+    }
+
+    /// Fills the joint, base and foot sensors from the state; with `after_step`, also the
+    /// contact forces of the step just taken.
+    pub(crate) fn read_sensors(&self, s: &mut Sensors, after_step: bool) {
+        let pose = self.base_pose();
+        for j in 0..NUM_JOINTS {
+            s.q[j] = self.q[7 + j];
+            s.dq[j] = self.v[6 + j];
+        }
+        s.base_position = pose.translation.vector;
+        s.base_orientation = pose.rotation;
+        s.base_linear_velocity = pose.rotation * self.v.fixed_rows::<3>(0);
+        s.base_angular_velocity = pose.rotation * self.v.fixed_rows::<3>(3);
+        for (k, foot) in s.feet.iter_mut().enumerate() {
+            let centre = pose.transform_point(&self.legs[k].foot.into()).coords;
+            *foot = FootContact {
+                position: centre,
+                contact_point: centre,
+                ..FootContact::default()
+            };
+            let Some(i) = self.foot_contacts[k].filter(|_| after_step) else {
+                continue;
+            };
+            let c = &self.solver.contacts[i];
+            let [t1, t2, n] = [0, 1, 2].map(|r| c.frame.row(r).transpose());
+            foot.in_contact = c.impulse.z > 0.0;
+            foot.normal_force = n * (c.impulse.z / self.dt);
+            foot.friction_force = (t1 * c.impulse.x + t2 * c.impulse.y) / self.dt;
+            if foot.in_contact {
+                foot.contact_point = centre - n * self.feet[k].radius;
+            }
+        }
+    }
+}

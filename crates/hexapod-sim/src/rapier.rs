@@ -1,0 +1,415 @@
+//! The Rapier engine: the robot as reduced-coordinate multibodies (one for the whole robot, or
+//! one per leg with impulse hips: [`Articulation`]) built from the URDF, and the ground.
+
+use hexapod_kin::{LegId, NUM_JOINTS, NUM_LEGS, Robot};
+use nalgebra::{Isometry3, Matrix3, Vector3};
+use rapier3d_f64::prelude::*;
+
+use crate::config::{Articulation, SimConfig, SimError};
+use crate::geometry::{RobotShapes, from_pose, from_rotation, from_vec, ground_shape, to_pose, to_vec};
+use crate::servo::{Drive, Servo};
+use crate::world::{FootContact, Sensors};
+
+/// Collision group of the ground.
+const GROUND: Group = Group::GROUP_1;
+/// Collision group of the feet.
+const FEET: Group = Group::GROUP_2;
+/// Collision group of the body.
+const BODY: Group = Group::GROUP_3;
+/// The spatial axis of a revolute multibody joint's coordinate (angular x of its frames).
+const REVOLUTE_AXIS: usize = 3;
+
+/// Where a joint lives in the Rapier world.
+#[derive(Debug, Clone, Copy)]
+enum JointKind {
+    /// A multibody joint: its multibody, link id and index in the generalized velocity.
+    Reduced {
+        multibody: MultibodyIndex,
+        link: usize,
+        dof: usize,
+    },
+    /// An impulse joint between two rigid bodies.
+    Impulse,
+}
+
+/// One revolute joint of the robot in the Rapier world.
+#[derive(Debug, Clone, Copy)]
+struct SimJoint {
+    kind: JointKind,
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+    /// The joint frame in the parent (x along the axis) and in the child.
+    frame1: Pose,
+    frame2: Pose,
+    /// The axis in the child link frame.
+    axis: Vector,
+}
+
+impl SimJoint {
+    /// Angle (rad) and rate (rad/s) of an impulse joint, from its bodies' poses and
+    /// velocities: the turn about x between its two frames.
+    fn impulse_state(&self, bodies: &RigidBodySet) -> (f64, f64) {
+        let (parent, child) = (&bodies[self.parent], &bodies[self.child]);
+        let relative = (*parent.position() * self.frame1).rotation.inverse()
+            * (*child.position() * self.frame2).rotation;
+        let angle = 2.0 * relative.x.atan2(relative.w);
+        let axis = *child.rotation() * self.axis;
+        (
+            (angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI,
+            axis.dot(child.angvel() - parent.angvel()),
+        )
+    }
+}
+
+/// The Rapier world of one simulation.
+pub(crate) struct RapierWorld {
+    world: PhysicsWorld,
+    base: RigidBodyHandle,
+    /// The joints, leg-major.
+    joints: [SimJoint; NUM_JOINTS],
+    ground: ColliderHandle,
+    feet: [ColliderHandle; NUM_LEGS],
+}
+
+fn to_matrix(m: &Matrix3<f64>) -> Matrix {
+    Matrix::from_cols(
+        Vector::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
+        Vector::new(m[(0, 1)], m[(1, 1)], m[(2, 1)]),
+        Vector::new(m[(0, 2)], m[(1, 2)], m[(2, 2)]),
+    )
+}
+
+fn mass_properties(inertial: &hexapod_kin::Inertial) -> MassProperties {
+    MassProperties::with_inertia_matrix(
+        to_vec(&inertial.com),
+        inertial.mass,
+        to_matrix(&inertial.inertia),
+    )
+}
+
+impl RapierWorld {
+    /// The world with `robot` in its standing pose, level above the origin with its feet just
+    /// clear of the ground, at rest; `servos` give the joints' damping.
+    pub(crate) fn new(
+        robot: &Robot,
+        config: &SimConfig,
+        shapes: &RobotShapes,
+        servos: &[Servo; NUM_JOINTS],
+    ) -> Result<Self, SimError> {
+        let q0 = robot.standing_pose();
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -config.gravity);
+        let params = &mut world.integration_parameters;
+        params.dt = config.time_step;
+        params.num_solver_iterations = 1;
+        params.num_internal_pgs_iterations = config.solver_iterations;
+        // The stabilization pass made the standing robot's contact forces alternate between
+        // 70 % and 130 % of its share from one step to the next (BENCHMARKS.md).
+        params.num_internal_stabilization_iterations = 0;
+
+        let (ground_shape, ground_pose, ground_top) = ground_shape(&config.terrain, shapes.reach);
+        let ground_collider = ColliderBuilder::new(ground_shape)
+            .position(ground_pose)
+            .friction(config.friction)
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .restitution(config.restitution)
+            .restitution_combine_rule(CoefficientCombineRule::Min)
+            .collision_groups(InteractionGroups::new(
+                GROUND,
+                FEET | BODY,
+                InteractionTestMode::And,
+            ));
+        let ground_body = world.bodies.insert(RigidBodyBuilder::fixed());
+        let ground =
+            world
+                .colliders
+                .insert_with_parent(ground_collider, ground_body, &mut world.bodies);
+
+        let base_pose = Isometry3::translation(0.0, 0.0, ground_top + shapes.standing_height);
+        let base = world.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(to_pose(&base_pose))
+                .additional_mass_properties(mass_properties(&robot.base().inertial))
+                .can_sleep(false),
+        );
+        for (pose, shape) in &shapes.body {
+            world.colliders.insert_with_parent(
+                ColliderBuilder::new(shape.clone())
+                    .position(*pose)
+                    .density(0.0)
+                    .friction(config.friction)
+                    .collision_groups(InteractionGroups::new(
+                        BODY,
+                        GROUND,
+                        InteractionTestMode::And,
+                    )),
+                base,
+                &mut world.bodies,
+            );
+        }
+
+        let mut feet = [ground; NUM_LEGS];
+        let mut joints = Vec::with_capacity(NUM_JOINTS);
+        let mut on_impulse_joints = [false; NUM_JOINTS];
+        for (leg, (foot_pose, foot_shape)) in robot.legs().iter().zip(&shapes.feet) {
+            let i = leg.id.index();
+            let q = q0.fixed_rows::<3>(3 * i).into_owned();
+            let frames = leg.link_frames(&q);
+            let mut parent = base;
+            for k in 0..3 {
+                let joint = &leg.joints[k];
+                let link = world.bodies.insert(
+                    RigidBodyBuilder::dynamic()
+                        .pose(to_pose(&(base_pose * frames[k])))
+                        .additional_mass_properties(mass_properties(&leg.links[k].inertial))
+                        .can_sleep(false),
+                );
+                // Rapier turns a revolute joint about the x axis of its frames: align x with
+                // the URDF axis in both, the parent's frame placed by the joint's origin.
+                let axis = to_vec(&joint.axis);
+                let axis_frame = Pose::from_rotation(Rotation::from_rotation_arc(Vector::X, axis));
+                let frame1 = to_pose(&joint.origin) * axis_frame;
+                let generic = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                    .local_frame1(frame1)
+                    .local_frame2(axis_frame)
+                    .contacts_enabled(false)
+                    .build();
+                let on_impulse_hip = k == 0 && config.articulation == Articulation::LegMultibodies;
+                if on_impulse_hip {
+                    on_impulse_joints[3 * i + k] = true;
+                    world.impulse_joints.insert(parent, link, generic, true);
+                } else {
+                    world
+                        .multibody_joints
+                        .insert(parent, link, generic, true)
+                        .ok_or_else(|| {
+                            SimError::Geometry(format!("joint '{}' closes a loop", joint.name))
+                        })?;
+                }
+                joints.push(SimJoint {
+                    kind: JointKind::Impulse,
+                    parent,
+                    child: link,
+                    frame1,
+                    frame2: axis_frame,
+                    axis,
+                });
+                parent = link;
+            }
+            feet[i] = world.colliders.insert_with_parent(
+                ColliderBuilder::new(foot_shape.clone())
+                    .position(*foot_pose)
+                    .density(0.0)
+                    .friction(config.friction)
+                    .friction_combine_rule(CoefficientCombineRule::Min)
+                    .restitution(config.restitution)
+                    .restitution_combine_rule(CoefficientCombineRule::Min)
+                    .collision_groups(InteractionGroups::new(
+                        FEET,
+                        GROUND,
+                        InteractionTestMode::And,
+                    )),
+                parent,
+                &mut world.bodies,
+            );
+        }
+        let mut joints: [SimJoint; NUM_JOINTS] = joints
+            .try_into()
+            .map_err(|_| SimError::Geometry("the robot does not have 18 joints".into()))?;
+
+        // Multibody joints: where they are, the standing pose, and the servos' damping and
+        // armature; the roots' free joints take the bodies' poses.
+        let mut multibodies: Vec<MultibodyIndex> = Vec::new();
+        for (j, joint) in joints.iter_mut().enumerate() {
+            if on_impulse_joints[j] {
+                continue;
+            }
+            let Some(id) = world.multibody_joints.rigid_body_link(joint.child).copied() else {
+                return Err(SimError::Geometry(
+                    "a leg link is not in a multibody".into(),
+                ));
+            };
+            let mb = world
+                .multibody_joints
+                .get_multibody_mut(id.multibody)
+                .ok_or_else(|| SimError::Geometry("no multibody".into()))?;
+            let link = mb
+                .link(id.id)
+                .filter(|l| !l.is_root())
+                .ok_or_else(|| SimError::Geometry("a joint is a multibody's root".into()))?;
+            let dof = link.assembly_id();
+            joint.kind = JointKind::Reduced {
+                multibody: id.multibody,
+                link: id.id,
+                dof,
+            };
+            if !multibodies.contains(&id.multibody) {
+                multibodies.push(id.multibody);
+                mb.damping_mut().fill(0.0);
+                mb.armature_mut().fill(0.0);
+            }
+            let mut displacement = vec![0.0; mb.ndofs()];
+            displacement[dof] = q0[j];
+            mb.apply_displacements(&displacement);
+            mb.damping_mut()[dof] = servos[j].damping;
+            mb.armature_mut()[dof] = config.servo.armature;
+        }
+        for index in &multibodies {
+            let mb = world
+                .multibody_joints
+                .get_multibody_mut(*index)
+                .ok_or_else(|| SimError::Geometry("no multibody".into()))?;
+            mb.forward_kinematics(&world.bodies, true);
+            mb.update_rigid_bodies(&mut world.bodies, true);
+        }
+
+        Ok(RapierWorld {
+            world,
+            base,
+            joints,
+            ground,
+            feet,
+        })
+    }
+
+    /// The Rapier world, for inspection (bodies, colliders, contacts).
+    pub(crate) fn physics(&self) -> &PhysicsWorld {
+        &self.world
+    }
+
+    /// Whether joint `j` is in a multibody, where its servo is integrated implicitly.
+    pub(crate) fn is_implicit(&self, j: usize) -> bool {
+        matches!(self.joints[j].kind, JointKind::Reduced { .. })
+    }
+
+    /// The largest gap (m) between the two sides of a joint.
+    pub(crate) fn joint_error(&self) -> f64 {
+        let bodies = &self.world.bodies;
+        self.joints
+            .iter()
+            .map(|j| {
+                let a = (*bodies[j.parent].position() * j.frame1).translation;
+                let b = (*bodies[j.child].position() * j.frame2).translation;
+                (a - b).length()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
+    pub(crate) fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
+        from_pose(self.world.bodies[self.joints[3 * leg.index() + k.min(2)].child].position())
+    }
+
+    /// One step with each joint driven by `drives` (leg-major).
+    pub(crate) fn step(&mut self, drives: &[Drive; NUM_JOINTS]) {
+        for body in std::iter::once(self.base).chain(self.joints.iter().map(|j| j.child)) {
+            self.world.bodies[body].reset_torques(false);
+        }
+        for (joint, drive) in self.joints.iter().zip(drives) {
+            if let JointKind::Reduced {
+                multibody, link, ..
+            } = joint.kind
+            {
+                let (stiffness, rest) = match *drive {
+                    Drive::Spring { stiffness, rest } => (stiffness, rest),
+                    _ => (0.0, 0.0),
+                };
+                self.world
+                    .multibody_joints
+                    .get_multibody_mut(multibody)
+                    .and_then(|mb| mb.link_mut(link))
+                    .expect("the robot's multibodies live as long as the simulation")
+                    .joint
+                    .set_spring(REVOLUTE_AXIS, stiffness, rest);
+            }
+            if let Drive::Constant { torque } | Drive::Explicit { torque } = *drive {
+                // A torque pair about the joint axis: exactly the generalized force `torque`
+                // on this joint and nothing on any other.
+                let axis = *self.world.bodies[joint.child].rotation() * joint.axis;
+                self.world.bodies[joint.child].add_torque(axis * torque, false);
+                self.world.bodies[joint.parent].add_torque(-axis * torque, false);
+            }
+        }
+        self.world.step();
+    }
+
+    /// Fills the joint, base and foot sensors from the world; with `after_step`, also the
+    /// contact forces of the step just taken (over the step `dt`, s).
+    pub(crate) fn read_sensors(&self, s: &mut Sensors, after_step: bool, dt: f64) {
+        let bodies = &self.world.bodies;
+        for (j, joint) in self.joints.iter().enumerate() {
+            (s.q[j], s.dq[j]) = match joint.kind {
+                JointKind::Reduced {
+                    multibody,
+                    link,
+                    dof,
+                } => {
+                    let mb = self
+                        .world
+                        .multibody_joints
+                        .get_multibody(multibody)
+                        .expect("the robot's multibodies live as long as the simulation");
+                    let link = mb.link(link).expect("joint links were found at build time");
+                    (
+                        link.joint.coords()[REVOLUTE_AXIS],
+                        mb.generalized_velocity()[dof],
+                    )
+                }
+                JointKind::Impulse => joint.impulse_state(bodies),
+            };
+        }
+
+        let base = &bodies[self.base];
+        let pose = base.position();
+        let origin = pose.translation;
+        s.base_position = from_vec(origin);
+        s.base_orientation = from_rotation(pose.rotation);
+        s.base_angular_velocity = from_vec(base.angvel());
+        s.base_linear_velocity =
+            from_vec(base.linvel() + base.angvel().cross(origin - base.center_of_mass()));
+
+        for (i, foot) in self.feet.iter().enumerate() {
+            let collider = &self.world.colliders[*foot];
+            let centre = from_vec(collider.position().translation);
+            let mut contact = FootContact {
+                position: centre,
+                contact_point: centre,
+                ..FootContact::default()
+            };
+            if after_step
+                && let Some(pair) = self.world.narrow_phase.contact_pair(self.ground, *foot)
+                && let Some(rigid) = pair.rigid()
+            {
+                // The normal points from collider 1 into collider 2; the impulses act on
+                // collider 1's body (their opposite on collider 2's).
+                let foot_is_first = pair.collider1 == *foot;
+                let sign = if foot_is_first { -1.0 } else { 1.0 };
+                let mut weighted = Vector3::zeros();
+                let mut total = 0.0;
+                for manifold in rigid.solver_manifolds() {
+                    for point in &manifold.points {
+                        if point.data.impulse > 0.0 {
+                            contact.in_contact = true;
+                        }
+                        let local = if foot_is_first {
+                            point.local_p1
+                        } else {
+                            point.local_p2
+                        };
+                        weighted += from_vec(collider.position().transform_point(local))
+                            * point.data.impulse;
+                        total += point.data.impulse;
+                        contact.normal_force +=
+                            from_vec(manifold.data.normal * (sign * point.data.impulse / dt));
+                        contact.friction_force +=
+                            from_vec(point.data.warmstart_tangent_world * (-sign / dt));
+                    }
+                }
+                if total > 0.0 {
+                    contact.contact_point = weighted / total;
+                }
+            }
+            s.feet[i] = contact;
+        }
+    }
+}
