@@ -1,21 +1,34 @@
-//! The paper's experiment in the Rapier simulation: tripod, step length 40 mm, step height
-//! 30 mm, step time 2 s, 10 s on level ground, AX-12 servos. Checked against the paper's
-//! results (docs/paper-errata.md, "Results to reproduce") and against the project's own distributor and
-//! Newton-Euler dynamics.
+//! The paper's experiment in the simulation, on both engines: tripod, step length 40 mm, step
+//! height 30 mm, step time 2 s, 10 s on level ground, AX-12 servos. Checked against the
+//! paper's results (docs/paper-errata.md, "Results to reproduce") and against the project's
+//! own distributor and Newton-Euler dynamics, with the same bounds on Rapier and the native
+//! engine.
 
 use std::ops::ControlFlow;
 
 use hexapod::kin::{LegId, Robot};
+use hexapod::sim::Engine;
 use hexapod::sim::rollout::{WalkConfig, WalkSeries, rollout};
 
-fn paper_walk() -> WalkSeries {
+fn paper_walk(engine: Engine) -> WalkSeries {
     let robot = Robot::phantomx();
-    rollout(&robot, &WalkConfig::paper(), |_| ControlFlow::Continue(())).unwrap()
+    let mut config = WalkConfig::paper();
+    config.sim.engine = engine;
+    rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap()
 }
 
 #[test]
 fn the_paper_walk_reproduces_the_papers_results() {
-    let series = paper_walk();
+    check_the_papers_results(Engine::Rapier);
+}
+
+#[test]
+fn the_paper_walk_reproduces_the_papers_results_on_the_native_engine() {
+    check_the_papers_results(Engine::Native);
+}
+
+fn check_the_papers_results(engine: Engine) {
+    let series = paper_walk(engine);
     let s = series.summary();
     println!("{s:#?}");
     assert_eq!(s.steps, 10_000);
@@ -96,14 +109,17 @@ fn standing_still_the_six_feet_carry_the_weight() {
 #[test]
 fn the_same_config_gives_bit_identical_sensors() {
     let robot = Robot::phantomx();
-    let config = WalkConfig {
-        duration: 1.5,
-        ..WalkConfig::paper()
-    };
-    let run = || rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
-    let (a, b) = (run(), run());
-    assert_eq!(a.samples.len(), b.samples.len());
-    for (x, y) in a.samples.iter().zip(&b.samples) {
-        assert_eq!(x, y, "at t = {}", x.sensors.time);
+    for engine in Engine::ALL {
+        let mut config = WalkConfig {
+            duration: 1.5,
+            ..WalkConfig::paper()
+        };
+        config.sim.engine = engine;
+        let run = || rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
+        let (a, b) = (run(), run());
+        assert_eq!(a.samples.len(), b.samples.len());
+        for (x, y) in a.samples.iter().zip(&b.samples) {
+            assert_eq!(x, y, "{} at t = {}", engine.name(), x.sensors.time);
+        }
     }
 }

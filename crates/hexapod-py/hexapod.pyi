@@ -61,6 +61,7 @@ _Cause = Literal[
 ]
 _Method = Literal["closed_form", "active_set", "conic", "checks"]
 _Articulation = Literal["multibody", "leg-multibodies"]
+_Engine = Literal["rapier", "native"]
 _FeedforwardFeet = Literal["down", "down-in-stance"]
 
 __version__: str
@@ -1235,6 +1236,7 @@ class _SimConfig(TypedDict, total=False):
     compliance_slope: float
     armature: float
     articulation: _Articulation
+    engine: _Engine
 
 class _WalkConfig(_SimConfig, total=False):
     """One walk of ``rollout_batch``: the keywords of ``rollout``."""
@@ -1275,6 +1277,8 @@ class _Sensors(TypedDict):
 class _WalkSummary(TypedDict):
     """The figures of merit of a walk (the Rust ``WalkSummary``)."""
 
+    engine: _Engine
+    """The engine that simulated the walk."""
     steps: int
     """Steps summarized."""
     duration: float
@@ -1406,7 +1410,11 @@ class Simulation:
     * ``articulation``: ``"multibody"`` (default: the whole robot one multibody, exact
       joints, every servo implicit) or ``"leg-multibodies"`` (each leg a multibody on an
       impulse hip joint held by the contact solver, its servo explicit: about twice as fast,
-      the hips apart by up to ``joint_error``).
+      the hips apart by up to ``joint_error``), for Rapier.
+    * ``engine``: ``"rapier"`` (default) or ``"native"``: the workspace's own engine on its
+      dynamics (reduced coordinates, soft contacts with exact friction cones solved by
+      Newton's method), several times faster, with the same sensors (README, "Engines"). It
+      takes ``restitution`` 0 only and ignores ``solver_iterations`` and ``articulation``.
 
     ``step(targets)`` advances one time step with the servos driving towards the joint
     targets, ``hold(targets, duration)`` many (without the GIL), ``sensors()`` reads the
@@ -1430,6 +1438,7 @@ class Simulation:
         compliance_slope: float = 0.16378456323700455,
         armature: float = 0.0,
         articulation: _Articulation = "multibody",
+        engine: _Engine = "rapier",
     ) -> "Simulation":
         """Builds the world (see the class docstring for the keywords). Raises
         ``ValueError`` naming the first setting out of its range, or for a robot whose
@@ -1534,6 +1543,7 @@ def rollout(
     compliance_slope: float = 0.16378456323700455,
     armature: float = 0.0,
     articulation: _Articulation = "multibody",
+    engine: _Engine = "rapier",
 ) -> _Rollout:
     """Runs a walk of the gait engine in the simulation and records it: builds the world
     (the keywords of ``Simulation``), settles the robot standing for ``settle_time`` s, then

@@ -42,6 +42,7 @@ WALK_SHAPES = {
 BOOL_FIELDS = {"contact", "stance"}
 WALK_EXTRAS = {"summary", "weight", "command", "start"}
 SUMMARY_FIELDS = {
+    "engine",
     "steps",
     "duration",
     "distance",
@@ -75,6 +76,7 @@ DEFAULT_CONFIG = {
     "compliance_slope": 32.0 * (300.0 / 1023.0 * math.pi / 180.0),
     "armature": 0.0,
     "articulation": "multibody",
+    "engine": "rapier",
 }
 # Short walks, each exercising other settings, for the batch.
 SHORT = {"duration": 0.3, "settle_time": 0.1}
@@ -231,6 +233,7 @@ def test_config_keywords_round_trip():
         "compliance_slope": 0.2,
         "armature": 1e-4,
         "articulation": "leg-multibodies",
+        "engine": "rapier",
     }
     sim = hexapod.Simulation(**settings)
     assert sim.config == settings
@@ -404,6 +407,16 @@ SETTING_ERRORS = [
         {"articulation": "rigid"},
         ValueError,
         r"^articulation must be 'multibody' or 'leg-multibodies', got 'rigid'$",
+    ),
+    (
+        {"engine": "mujoco"},
+        ValueError,
+        r"^engine must be 'rapier' or 'native', got 'mujoco'$",
+    ),
+    (
+        {"engine": "native", "restitution": 0.5},
+        ValueError,
+        r"^restitution is not modelled by the native engine: allowed is 0 ",
     ),
     ({"terrain": "moon"}, ValueError, r"^terrain must be 'flat', .*; got 'moon'$"),
     ({"terrain": {"kind": "moon"}}, ValueError, r"^terrain must be .*; got the kind 'moon'$"),
@@ -592,3 +605,27 @@ def test_gil_released(robot):
     assert runs_other_threads(lambda: hexapod.rollout_batch([dict(walk, duration=1.5)] * 2))
     # The check itself: a call that keeps the GIL lets no other thread run.
     assert not runs_other_threads(lambda: sum(range(3_000_000)))
+
+
+def test_native_engine_walks_as_rapier_does(robot):
+    """A 2 s walk on both engines: the same distance, stance forces and sensors' meaning."""
+    walks = {
+        engine: hexapod.rollout(robot, duration=2.0, engine=engine) for engine in ("rapier", "native")
+    }
+    rapier, native = walks["rapier"]["summary"], walks["native"]["summary"]
+    assert (rapier["engine"], native["engine"]) == ("rapier", "native")
+    assert abs(native["distance"] - rapier["distance"]) < 0.05 * rapier["distance"]
+    assert abs(native["stance_sum_ratio"] - 1.0) < 0.01
+    np.testing.assert_allclose(
+        native["stance_normal_force"], rapier["stance_normal_force"], atol=0.5
+    )
+    # The same series, the same sensors, and the batch gives the same walk.
+    assert walks["native"]["q"].shape == walks["rapier"]["q"].shape
+    force_gap = np.abs(walks["native"]["normal_force"] - walks["rapier"]["normal_force"])[..., 2]
+    assert np.median(force_gap) < 0.1
+    [batch] = hexapod.rollout_batch([{"duration": 2.0, "engine": "native"}], robot)
+    np.testing.assert_array_equal(batch["q"], walks["native"]["q"])
+    sim = hexapod.Simulation(robot, engine="native")
+    assert sim.config["engine"] == "native"
+    sim.hold(robot.standing_pose(), 0.5)
+    assert abs(sim.sensors()["normal_force"][:, 2].sum() - robot.total_mass * 9.81) < 0.05

@@ -17,7 +17,7 @@ use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkComm
 use hexapod_sim::rollout::{FeedforwardFeet, WalkConfig, WalkSample, WalkSeries, WalkSummary};
 use hexapod_sim::run::RunConfig;
 use hexapod_sim::{
-    Articulation, FootContact, Sensors, ServoModel, SimConfig, SimError,
+    Articulation, Engine, FootContact, Sensors, ServoModel, SimConfig, SimError,
     Simulation as SimSimulation, Terrain,
 };
 use nalgebra::Vector3;
@@ -39,7 +39,7 @@ use crate::gait::GaitArgs;
 const MAX_STEPS: usize = 1_000_000;
 
 /// The keyword arguments of the simulated world, in the order of [`SimConfig`]'s fields.
-const SIM_KEYWORDS: [&str; 9] = [
+const SIM_KEYWORDS: [&str; 10] = [
     "time_step",
     "gravity",
     "friction",
@@ -49,6 +49,7 @@ const SIM_KEYWORDS: [&str; 9] = [
     "compliance_slope",
     "armature",
     "articulation",
+    "engine",
 ];
 
 /// The keyword arguments of a walk besides the world's: the walk's and the gait planner's.
@@ -184,6 +185,12 @@ fn sim_config(options: &Options<'_>) -> PyResult<SimConfig> {
     set(&mut config.servo.armature, "armature")?;
     if let Some(articulation) = options.string("articulation")? {
         config.articulation = parse_articulation(&articulation)?;
+    }
+    if let Some(engine) = options.string("engine")? {
+        config.engine = Engine::from_name(&engine).ok_or_else(|| {
+            let allowed = one_of(&Engine::ALL.map(Engine::name));
+            value_error(format!("engine must be {allowed}, got '{engine}'"))
+        })?;
     }
     Ok(config)
 }
@@ -349,6 +356,9 @@ fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, 
             armature,
         },
         articulation,
+        engine,
+        // The native engine's contact model keeps its defaults from Python.
+        contact: _,
     } = *config;
     let float = |value: f64| value.into_bound_py_any(py);
     dict(
@@ -369,6 +379,7 @@ fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, 
                 "articulation",
                 Articulation::name(articulation).into_bound_py_any(py)?,
             ),
+            ("engine", engine.name().into_bound_py_any(py)?),
         ],
     )
 }
@@ -724,6 +735,7 @@ fn sensors_dict<'py>(py: Python<'py>, sensors: &Sensors) -> PyResult<Bound<'py, 
 /// The dict of a walk's figures of merit: the fields of [`WalkSummary`].
 fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, PyDict>> {
     let WalkSummary {
+        engine,
         steps,
         duration,
         distance,
@@ -752,6 +764,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
     dict(
         py,
         &[
+            ("engine", engine.name().into_bound_py_any(py)?),
             ("steps", steps.into_bound_py_any(py)?),
             ("duration", float(duration)?),
             ("distance", float(distance)?),
@@ -854,7 +867,11 @@ impl Recorded {
 /// * ``articulation``: ``"multibody"`` (default: the whole robot one multibody, exact joints,
 ///   every servo implicit) or ``"leg-multibodies"`` (each leg a multibody on an impulse hip
 ///   joint held by the contact solver, its servo explicit: about twice as fast, the hips
-///   apart by up to ``joint_error``).
+///   apart by up to ``joint_error``), for Rapier.
+/// * ``engine``: ``"rapier"`` (default) or ``"native"``: the workspace's own engine on its
+///   dynamics (reduced coordinates, soft contacts with exact friction cones solved by Newton's
+///   method), several times faster, with the same sensors (README, "Engines"). It takes
+///   ``restitution`` 0 only and ignores ``solver_iterations`` and ``articulation``.
 ///
 /// ``step(targets)`` advances one time step with the servos driving towards the joint
 /// targets, ``hold(targets, duration)`` many (without the GIL), ``sensors()`` reads the state
@@ -879,7 +896,7 @@ impl Simulation {
         text_signature = "(robot=None, *, time_step=0.001, gravity=9.81, friction=0.8, \
                           restitution=0.0, solver_iterations=2, terrain='flat', \
                           compliance_slope=0.16378456323700455, armature=0.0, \
-                          articulation='multibody')"
+                          articulation='multibody', engine='rapier')"
     )]
     fn new(
         py: Python<'_>,
@@ -1079,7 +1096,7 @@ impl Simulation {
                       time_step=0.001, gravity=9.81, \
                       friction=0.8, restitution=0.0, solver_iterations=2, terrain='flat', \
                       compliance_slope=0.16378456323700455, armature=0.0, \
-                      articulation='multibody')"
+                      articulation='multibody', engine='rapier')"
 )]
 pub(crate) fn rollout<'py>(
     py: Python<'py>,

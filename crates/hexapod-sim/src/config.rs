@@ -107,8 +107,8 @@ impl Engine {
 /// at that step): stiffness `k = m / (time_constant^2 damping_ratio^2)` (N/m) and damping
 /// `c = 2 m / time_constant` (N.s/m), so the contact behaves alike under a light foot and the
 /// heavy body. Stiction is regularized: a foot held by friction may creep at
-/// `friction_regularization * dt / m` m/s per N of friction force (for the 1 ms step and a
-/// foot of about 1 kg effective mass, 1 um/s per N at the default).
+/// `friction_regularization * dt / m` m/s per N of friction force (0.1 um/s per N at the
+/// defaults, for a 1 ms step and a foot's effective mass of about 0.1 kg).
 ///
 /// Each step's contact forces minimize one convex function of the velocity (Castro et al.,
 /// "An unconstrained convex formulation of compliant contact", 2022; MuJoCo's primal
@@ -117,16 +117,24 @@ impl Engine {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactModel {
     /// Time constant (s, in `[1e-4, 1]`) of the normal spring-damper against the contact's
-    /// effective mass. Default 0.002 s, the stiffest MuJoCo resolves at a 1 ms step (its
-    /// `solref` rule of twice the step): the standing feet sink about 0.05 mm.
+    /// effective mass. Default 1 ms: the standing feet sink about 0.06 mm (Rapier's 0.18 mm),
+    /// and the contact forces of the paper's walk follow Rapier's most closely of 0.5-4 ms
+    /// (BENCHMARKS.md). The spring and damper are implicit in the step, so any time constant
+    /// is stable; one much shorter than the step only damps more.
     pub time_constant: f64,
     /// Damping ratio (in `[0.1, 10]`) of the normal spring-damper. Default 1, critical: a foot
     /// lands without bouncing, as on Rapier's contacts with restitution 0.
     pub damping_ratio: f64,
     /// Stiction's regularization `sigma` (in `[1e-8, 1]`): the friction compliance relative to
-    /// the contact's effective mass. Default 1e-3 (Castro et al.'s): near-rigid stiction whose
-    /// creep is negligible against the slip of a walk, and a well-conditioned solve.
+    /// the contact's effective mass. Default 1e-5: the robot standing on its servos creeps
+    /// less than 0.1 um in 2 s (at Castro et al.'s 1e-3, 7 um), and the solve stays well
+    /// conditioned.
     pub friction_regularization: f64,
+    /// Distance (m, in `[0, 0.01]`) within which a point enters the contact problem before it
+    /// touches. Such a contact pushes only if the point would otherwise close the gap within
+    /// `dt + 2 time_constant damping_ratio^2`, so a foot lands decelerating over that time
+    /// instead of being stopped in one step by the damper. Default 0.5 mm.
+    pub margin: f64,
     /// Relative tolerance (in `[1e-14, 1e-2]`) on the gradient of the contact problem, scaled
     /// by the momentum and the contact impulses. Default 1e-8.
     pub tolerance: f64,
@@ -138,9 +146,10 @@ pub struct ContactModel {
 impl Default for ContactModel {
     fn default() -> Self {
         Self {
-            time_constant: 0.002,
+            time_constant: 0.001,
             damping_ratio: 1.0,
-            friction_regularization: 1e-3,
+            friction_regularization: 1e-5,
+            margin: 5e-4,
             tolerance: 1e-8,
             max_iterations: 50,
         }
@@ -158,6 +167,7 @@ impl ContactModel {
             1e-8,
             1.0,
         )?;
+        check("contact.margin", self.margin, 0.0, 0.01)?;
         check("contact.tolerance", self.tolerance, 1e-14, 1e-2)?;
         check(
             "contact.max_iterations",

@@ -18,7 +18,7 @@ use hexapod_kin::{
 };
 use nalgebra::Vector3;
 
-use crate::{Sensors, SimConfig, SimError, Simulation};
+use crate::{Engine, Sensors, SimConfig, SimError, Simulation};
 
 /// The most steps (settling and walk) a rollout runs: it keeps every step in memory, about
 /// 2 kB each. Longer runs step a [`Simulation`] directly.
@@ -462,6 +462,8 @@ pub fn rollout_batch(robot: &Robot, configs: &[WalkConfig]) -> Vec<Result<WalkSe
 /// The figures of merit of a walk: what the paper reports and what the cross-checks give.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WalkSummary {
+    /// The engine that simulated the walk.
+    pub engine: Engine,
     /// Steps summarized.
     pub steps: usize,
     /// Walked time (s).
@@ -600,6 +602,7 @@ impl WalkSeries {
             }
         };
         WalkSummary {
+            engine: self.config.sim.engine,
             steps: self.samples.len(),
             duration: self.samples.len() as f64 * dt,
             distance: (end.base_position - self.start.base_position).xy().norm(),
@@ -638,7 +641,13 @@ impl WalkSummary {
         let w = &mut out;
         let deg = f64::to_degrees;
         // Writing to a String cannot fail.
-        let _ = writeln!(w, "walk of {:.2} s ({} steps):", self.duration, self.steps);
+        let _ = writeln!(
+            w,
+            "walk of {:.2} s ({} steps) on the {} engine:",
+            self.duration,
+            self.steps,
+            self.engine.name()
+        );
         let _ = writeln!(
             w,
             "  distance                 {:.4} m of {:.4} m planned ({:.0} %)",

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use crate::rollout::{FeedforwardFeet, WalkConfig, WalkSummary};
-use crate::{Articulation, SimConfig, SimError, Terrain};
+use crate::{Articulation, Engine, SimConfig, SimError, Terrain};
 
 /// The gait section of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,8 +70,10 @@ pub struct SimSection {
     pub restitution: f64,
     /// PGS iterations per step.
     pub solver_iterations: usize,
-    /// `multibody` (exact joints) or `leg-multibodies` (faster, impulse hips).
+    /// `multibody` (exact joints) or `leg-multibodies` (faster, impulse hips), for Rapier.
     pub articulation: String,
+    /// `rapier` or `native`: the engine that steps the world.
+    pub engine: String,
     /// `flat`, `slope` or `rough`.
     pub terrain: String,
     /// Slope angle (rad), for `terrain = "slope"`.
@@ -93,6 +95,7 @@ impl Default for SimSection {
             restitution: s.restitution,
             solver_iterations: s.solver_iterations,
             articulation: Articulation::default().name().into(),
+            engine: Engine::default().name().into(),
             terrain: "flat".into(),
             slope: 0.1,
             rough_amplitude: 0.005,
@@ -239,6 +242,13 @@ impl RunConfig {
                 &Articulation::ALL.map(Articulation::name).join(", "),
             )
         })?;
+        let engine = Engine::from_name(&self.sim.engine).ok_or_else(|| {
+            unknown(
+                "sim.engine",
+                &self.sim.engine,
+                &Engine::ALL.map(Engine::name).join(", "),
+            )
+        })?;
         let feedforward_feet =
             FeedforwardFeet::from_name(&self.feedforward_feet).ok_or_else(|| {
                 unknown(
@@ -269,6 +279,7 @@ impl RunConfig {
                 solver_iterations: self.sim.solver_iterations,
                 terrain,
                 articulation,
+                engine,
                 ..paper.sim
             },
             gait: GaitParams {
@@ -336,6 +347,7 @@ impl RunOutcome {
             .collect();
         let simulated = s.duration;
         json!({
+            "engine": s.engine.name(),
             "steps": s.steps,
             "simulated_time": simulated,
             "interrupted": self.interrupted,

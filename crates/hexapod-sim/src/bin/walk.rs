@@ -88,6 +88,9 @@ struct Args {
     /// multibody].
     #[arg(long)]
     articulation: Option<String>,
+    /// Engine: rapier or native (several times faster; README "Engines") [default: rapier].
+    #[arg(long)]
+    engine: Option<String>,
     /// Seed of the rough terrain [default: 0].
     #[arg(long)]
     seed: Option<u64>,
@@ -134,7 +137,8 @@ impl Args {
             samples => gait.samples, support => gait.support,
             sideways => command.sideways, yaw_rate => command.yaw_rate,
             time_step => sim.time_step, friction => sim.friction, terrain => sim.terrain,
-            slope => sim.slope, articulation => sim.articulation, seed => seed,
+            slope => sim.slope, articulation => sim.articulation, engine => sim.engine,
+            seed => seed,
             output => output.log, report => output.report, plots => output.plots,
             log_rate => output.log_rate,
         );

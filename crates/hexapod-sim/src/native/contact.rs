@@ -64,19 +64,19 @@ impl Ground {
     }
 
     /// Where the sphere of `radius` (m, 0 for a point) centred at `centre` (m, world)
-    /// overlaps the ground; `None` if it does not.
-    pub(crate) fn touch(&self, centre: &Vector3<f64>, radius: f64) -> Option<Touch> {
+    /// comes within `margin` (m) of the ground; `None` if it does not.
+    pub(crate) fn touch(&self, centre: &Vector3<f64>, radius: f64, margin: f64) -> Option<Touch> {
         match self {
             Ground::Plane { normal } => {
                 let distance = normal.dot(centre) - radius;
-                (distance < 0.0).then(|| Touch {
+                (distance < margin).then(|| Touch {
                     normal: *normal,
                     point: centre - normal * radius,
                     distance,
                 })
             }
             Ground::Field { shape, pose, top } => {
-                if centre.z - radius > *top {
+                if centre.z - radius > *top + margin {
                     return None;
                 }
                 let field: &HeightField = shape.as_heightfield()?;
@@ -85,11 +85,11 @@ impl Ground {
                     field,
                     &Pose::from_translation(to_vec(centre)),
                     &Ball::new(radius),
-                    0.0,
+                    margin,
                 )
                 .ok()
                 .flatten()?;
-                (contact.dist < 0.0).then(|| Touch {
+                (contact.dist < margin).then(|| Touch {
                     normal: from_vec(contact.normal1),
                     point: from_vec(contact.point2),
                     distance: contact.dist,

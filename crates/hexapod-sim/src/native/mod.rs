@@ -259,7 +259,7 @@ impl NativeWorld {
         self.foot_contacts = [None; NUM_LEGS];
         let mut add = |leg: Option<&LegPlacement>, k: usize, centre: &Vector3<f64>, radius: f64| {
             let world_centre = pose.transform_point(&(*centre).into()).coords;
-            let touch = self.ground.touch(&world_centre, radius)?;
+            let touch = self.ground.touch(&world_centre, radius, model.margin)?;
             let frame = contact_frame(&touch.normal);
             let to_contact = frame * rotation;
             let point = pose.inverse_transform_point(&touch.point.into()).coords;
