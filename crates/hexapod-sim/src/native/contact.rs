@@ -280,7 +280,7 @@ mod tests {
         let c = contact(0.8);
         // At rest, 0.1 mm deep: the spring k = m / tau^2 with m = 1 / 2 kg.
         let r = c.response(&Vector3::zeros());
-        let k = 0.5 / 0.002f64.powi(2);
+        let k = 0.5 / ContactModel::default().time_constant.powi(2);
         assert!((r.impulse.z / 1e-3 - k * 1e-4).abs() < 1e-9 * k * 1e-4);
         assert_eq!(r.impulse.xy(), Vector2::zeros());
     }

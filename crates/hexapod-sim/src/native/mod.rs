@@ -332,3 +332,96 @@ impl NativeWorld {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hexapod_dyn::{Tangent, centroidal};
+
+    /// The native world of the built-in robot, its servos, and their drives off: the motor
+    /// unpowered, its back-EMF damping left (`damped`) or not.
+    fn unpowered(damped: bool) -> (NativeWorld, [Servo; NUM_JOINTS], [Drive; NUM_JOINTS]) {
+        let robot = Robot::phantomx();
+        let config = SimConfig::default();
+        let urdf = urdf_rs::read_from_string(robot.urdf()).unwrap();
+        let shapes = RobotShapes::new(&robot, &urdf).unwrap();
+        let world = NativeWorld::new(&robot, &config, &shapes).unwrap();
+        let mut servos = [config.servo.servo(&robot.legs()[0].joints[0].limits); NUM_JOINTS];
+        if !damped {
+            for s in &mut servos {
+                s.damping = 0.0;
+            }
+        }
+        (world, servos, [Drive::Constant { torque: 0.0 }; NUM_JOINTS])
+    }
+
+    /// Kinetic plus gravitational energy (J), with the centre of mass's motion.
+    fn energy(world: &mut NativeWorld) -> (f64, hexapod_dyn::Centroidal) {
+        let c = centroidal(&world.model, &mut world.data, &world.q, &world.v, &Tangent::zeros())
+            .unwrap();
+        let m = *crba(&world.model, &mut world.data, &world.q).unwrap();
+        let kinetic = 0.5 * world.v.dot(&(m * world.v));
+        (kinetic + c.mass * 9.81 * c.com.z, c)
+    }
+
+    /// In flight, tumbling with its legs swinging: the centre of mass falls as gravity says,
+    /// the angular momentum about it stays, and energy is conserved without damping and never
+    /// gained with it.
+    #[test]
+    fn in_flight_momentum_follows_gravity_and_energy_is_not_gained() {
+        for damped in [false, true] {
+            let (mut world, servos, drives) = unpowered(damped);
+            world.q[2] = 2.0;
+            world.v = Tangent::from_fn(|i, _| 0.5 * ((i as f64) * 1.3).sin());
+            let (e0, c0) = energy(&mut world);
+            let steps = (0.3 / world.dt).round() as usize;
+            let mut last = e0;
+            for _ in 0..steps {
+                world.step(&drives, &servos).unwrap();
+                let (e, _) = energy(&mut world);
+                assert!(e <= last + 1e-4 * e0.abs().max(1.0), "{e} after {last}");
+                if damped {
+                    last = e;
+                }
+            }
+            let (e, c) = energy(&mut world);
+            let t = steps as f64 * world.dt;
+            let expected = c0.com_velocity - Vector3::new(0.0, 0.0, 9.81 * t);
+            let fall = (c.com_velocity - expected).norm();
+            println!("damped {damped}: centre of mass's velocity off gravity's by {fall:.2e} m/s");
+            // Semi-implicit Euler in these coordinates: first order in the step (1.7e-4 m/s
+            // at a 0.1 ms step).
+            assert!(fall < 1e-3 * 9.81 * t, "{fall}");
+            let spin = (c.angular_momentum - c0.angular_momentum).norm();
+            println!("damped {damped}: energy {e0:.6} -> {e:.6} J, angular momentum moved {spin:.2e}");
+            assert!(spin < 2e-3 * c0.angular_momentum.norm(), "{spin}");
+            if damped {
+                assert!(e < e0);
+            } else {
+                assert!((e - e0).abs() < 1e-3 * e0.abs(), "{e} against {e0}");
+            }
+        }
+    }
+
+    /// Dropped from 5 cm with the servos off, the robot lands and folds down onto its body:
+    /// energy never exceeds what it had, the impact and the motors' back-EMF dissipate it, and
+    /// it comes to rest on the ground.
+    #[test]
+    fn a_drop_dissipates_and_comes_to_rest() {
+        let (mut world, servos, drives) = unpowered(true);
+        world.q[2] += 0.05;
+        let (e0, _) = energy(&mut world);
+        let mut lowest = f64::INFINITY;
+        for _ in 0..6000 {
+            world.step(&drives, &servos).unwrap();
+            let (e, _) = energy(&mut world);
+            assert!(e <= e0 + 1e-9, "{e} against {e0}");
+            lowest = lowest.min(world.q[2]);
+        }
+        let (e, c) = energy(&mut world);
+        println!("drop: energy {e0:.4} -> {e:.4} J, base down to {lowest:.4} m");
+        assert!(e < e0 - 0.5 * 9.81 * c.mass * 0.05, "{e} against {e0}");
+        assert!(c.com_velocity.norm() < 1e-3, "{}", c.com_velocity.norm());
+        assert!(world.q[2] > 0.0);
+    }
+}
