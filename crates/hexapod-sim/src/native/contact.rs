@@ -112,16 +112,24 @@ pub(crate) struct Contact {
     pub(crate) base: Matrix3x6<f64>,
     /// See [`Contact::base`].
     pub(crate) joints: Matrix3<f64>,
-    /// Friction coefficient.
-    pub(crate) mu: f64,
-    /// The law's regularization (s/kg): tangential and normal.
-    pub(crate) r_t: f64,
-    /// See [`Contact::r_t`].
-    pub(crate) r_n: f64,
-    /// The normal velocity (m/s) at which the spring-damper gives no force.
-    pub(crate) free_normal_speed: f64,
+    /// The contact's law, set by [`Contact::set_law`].
+    law: Law,
     /// The impulse (N.s, contact frame: tangents, normal) of the last solve.
     pub(crate) impulse: Vector3<f64>,
+}
+
+/// The constants of one contact's regularized law, with `R = diag(r_t, r_t, r_n)` (s/kg) its
+/// regularization: what [`Contact::response`] reads.
+#[derive(Debug, Clone, Copy, Default)]
+struct Law {
+    /// `r_t^-1/2` and `r_n^-1/2`.
+    inverse_sqrt_t: f64,
+    /// See [`Law::inverse_sqrt_t`].
+    inverse_sqrt_n: f64,
+    /// The friction cone's slope in coordinates scaled by `R^1/2`: `mu (r_t / r_n)^1/2`.
+    slope: f64,
+    /// The normal velocity (m/s) at which the spring-damper gives no force.
+    free_normal_speed: f64,
 }
 
 /// What a contact's law gives at one contact velocity.
@@ -150,6 +158,24 @@ pub(crate) fn contact_frame(n: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 impl Contact {
+    /// A contact with the Jacobian `base` (over the base's velocities) and `joints` (over the
+    /// rates of leg `leg`, if any) in the contact `frame`; its law is set next.
+    pub(crate) fn new(
+        leg: Option<usize>,
+        frame: Matrix3<f64>,
+        base: Matrix3x6<f64>,
+        joints: Matrix3<f64>,
+    ) -> Self {
+        Self {
+            leg,
+            frame,
+            base,
+            joints,
+            law: Law::default(),
+            impulse: Vector3::zeros(),
+        }
+    }
+
     /// Sets the law's constants for a contact `distance` m deep (negative) whose effective
     /// inverse mass is `inverse_mass` (1/kg, the mean diagonal of its Delassus block) over a
     /// step of `dt` s. The spring-damper gives the normal impulse
@@ -166,17 +192,14 @@ impl Contact {
         let (tau, zeta) = (model.time_constant, model.damping_ratio);
         // k = m / (tau zeta)^2, c = 2 m / tau, so c / k = 2 tau zeta^2.
         let dissipation = 2.0 * tau * zeta * zeta;
-        self.mu = mu;
-        self.r_n = inverse_mass * (tau * zeta).powi(2) / (dt * (dt + dissipation));
-        self.r_t = model.friction_regularization * inverse_mass;
-        self.free_normal_speed = -distance / (dt + dissipation);
-    }
-
-    /// The contact velocity (m/s, contact frame) of the robot velocity whose base part is
-    /// `base` and whose leg part (this contact's leg) is `leg`.
-    #[inline]
-    pub(crate) fn velocity(&self, base: &nalgebra::Vector6<f64>, leg: &Vector3<f64>) -> Vector3<f64> {
-        self.base * base + self.joints * leg
+        let r_n = inverse_mass * (tau * zeta).powi(2) / (dt * (dt + dissipation));
+        let r_t = model.friction_regularization * inverse_mass;
+        self.law = Law {
+            inverse_sqrt_t: 1.0 / r_t.sqrt(),
+            inverse_sqrt_n: 1.0 / r_n.sqrt(),
+            slope: mu * (r_t / r_n).sqrt(),
+            free_normal_speed: -distance / (dt + dissipation),
+        };
     }
 
     /// The regularized law at contact velocity `vc` (m/s, contact frame): the impulse is the
@@ -186,10 +209,10 @@ impl Contact {
     /// inside (stiction), onto the polar cone (separation), or onto the cone's surface
     /// (sliding).
     pub(crate) fn response(&self, vc: &Vector3<f64>) -> Response {
-        let (st, sn) = (self.r_t.sqrt(), self.r_n.sqrt());
-        let yt = Vector2::new(-vc.x / st, -vc.y / st);
-        let yn = -(vc.z - self.free_normal_speed) / sn;
-        let slope = self.mu * st / sn;
+        let law = &self.law;
+        let yt = Vector2::new(-vc.x, -vc.y) * law.inverse_sqrt_t;
+        let yn = (law.free_normal_speed - vc.z) * law.inverse_sqrt_n;
+        let slope = law.slope;
         let t = yt.norm();
         let (pt, pn, dp) = if t <= slope * yn {
             (yt, yn, Matrix3::identity())
@@ -214,7 +237,7 @@ impl Contact {
             dp[(2, 2)] = 1.0 / (1.0 + s2);
             (dir * (slope * pn), pn, dp)
         };
-        let scale = Vector3::new(1.0 / st, 1.0 / st, 1.0 / sn);
+        let scale = Vector3::new(law.inverse_sqrt_t, law.inverse_sqrt_t, law.inverse_sqrt_n);
         Response {
             impulse: Vector3::new(pt.x, pt.y, pn).component_mul(&scale),
             hessian: Matrix3::from_fn(|i, j| scale[i] * dp[(i, j)] * scale[j]),
@@ -228,17 +251,7 @@ mod tests {
     use super::*;
 
     fn contact(mu: f64) -> Contact {
-        let mut c = Contact {
-            leg: None,
-            frame: Matrix3::identity(),
-            base: Matrix3x6::zeros(),
-            joints: Matrix3::zeros(),
-            mu: 0.0,
-            r_t: 0.0,
-            r_n: 0.0,
-            free_normal_speed: 0.0,
-            impulse: Vector3::zeros(),
-        };
+        let mut c = Contact::new(None, Matrix3::identity(), Matrix3x6::zeros(), Matrix3::zeros());
         c.set_law(&ContactModel::default(), mu, -1e-4, 2.0, 1e-3);
         c
     }

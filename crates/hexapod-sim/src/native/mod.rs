@@ -275,17 +275,7 @@ impl NativeWorld {
             });
             let leg_index = leg.map(|_| k);
             let delassus = factor.delassus(&base, leg_index.map(|k| (k, &joints)));
-            let mut contact = Contact {
-                leg: leg_index,
-                frame,
-                base,
-                joints,
-                mu: friction,
-                r_t: 0.0,
-                r_n: 0.0,
-                free_normal_speed: 0.0,
-                impulse: Vector3::zeros(),
-            };
+            let mut contact = Contact::new(leg_index, frame, base, joints);
             contact.set_law(model, friction, touch.distance, delassus.trace() / 3.0, dt);
             contacts.push(contact);
             Some(contacts.len() - 1)

@@ -16,7 +16,7 @@
 //! one [`ArrowheadFactor`].
 
 use hexapod_dyn::{ArrowheadFactor, DynError, MassMatrix, Tangent};
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector3;
 
 use super::contact::Contact;
 
@@ -32,6 +32,8 @@ const LINE_SEARCH_ITERATIONS: usize = 30;
 pub(crate) struct Solver {
     /// The contacts of the step.
     pub(crate) contacts: Vec<Contact>,
+    /// Per contact, its velocity at the iterate and its rate along the Newton step.
+    velocities: Vec<(Vector3<f64>, Vector3<f64>)>,
     hessian: MassMatrix,
     factor: ArrowheadFactor,
     /// Newton iterations of the last solve.
@@ -50,14 +52,14 @@ pub(crate) struct Problem<'a> {
     pub(crate) max_iterations: usize,
 }
 
-/// The base and leg parts of a velocity for `contact`.
+/// The velocity of `contact` (its contact frame) at the robot velocity `v`.
 #[inline]
-fn parts(contact: &Contact, v: &Tangent) -> (Vector6<f64>, Vector3<f64>) {
+fn contact_velocity(contact: &Contact, v: &Tangent) -> Vector3<f64> {
     let base = v.fixed_rows::<6>(0).into_owned();
     let leg = contact
         .leg
         .map_or(Vector3::zeros(), |k| v.fixed_rows::<3>(6 + 3 * k).into_owned());
-    (base, leg)
+    contact.base * base + contact.joints * leg
 }
 
 impl Solver {
@@ -65,16 +67,11 @@ impl Solver {
     pub(crate) fn new(capacity: usize) -> Self {
         Self {
             contacts: Vec::with_capacity(capacity),
+            velocities: Vec::with_capacity(capacity),
             hessian: MassMatrix::zeros(),
             factor: ArrowheadFactor::default(),
             iterations: 0,
         }
-    }
-
-    /// The contact velocity of `contact` at `v`.
-    fn contact_velocity(contact: &Contact, v: &Tangent) -> Vector3<f64> {
-        let (base, leg) = parts(contact, v);
-        contact.velocity(&base, &leg)
     }
 
     /// The total cost `l(v)`.
@@ -83,7 +80,7 @@ impl Solver {
         let contacts: f64 = self
             .contacts
             .iter()
-            .map(|c| c.response(&Self::contact_velocity(c, v)).cost)
+            .map(|c| c.response(&contact_velocity(c, v)).cost)
             .sum();
         0.5 * dv.dot(&(problem.a * dv)) + contacts
     }
@@ -104,52 +101,58 @@ impl Solver {
         // Scales of the convergence test: diag(A)^-1/2, per coordinate.
         let scale = Tangent::from_fn(|i, _| 1.0 / a[(i, i)].sqrt());
         loop {
-            // The gradient A (v - v*) - J^T gamma and the Hessian A + J^T G J.
-            let av = a * v;
-            let mut contact_force = Tangent::zeros();
-            self.hessian.copy_from(a);
+            // The gradient A (v - v*) - J^T gamma; then, unless it is small enough, the
+            // Hessian A + J^T G J and the Newton step.
+            let momentum = a * v - a_free;
+            let mut contact_impulse = Tangent::zeros();
             for c in &mut self.contacts {
-                let (base, leg) = parts(c, &v);
-                let r = c.response(&c.velocity(&base, &leg));
+                let r = c.response(&contact_velocity(c, &v));
                 c.impulse = r.impulse;
-                add_transpose_times(&mut contact_force, c, &r.impulse);
-                add_hessian(&mut self.hessian, c, &r.hessian);
+                add_transpose_times(&mut contact_impulse, c, &r.impulse);
             }
-            let gradient = av - a_free - contact_force;
-            let size = av
+            let gradient = momentum - contact_impulse;
+            let size = (a * v)
                 .component_mul(&scale)
                 .norm()
-                .max(contact_force.component_mul(&scale).norm());
+                .max(contact_impulse.component_mul(&scale).norm());
             if gradient.component_mul(&scale).norm() <= problem.tolerance * size + 1e-300
                 || self.iterations >= problem.max_iterations
             {
                 return Ok(v);
             }
             self.iterations += 1;
+            self.hessian.copy_from(a);
+            self.velocities.clear();
+            for c in &self.contacts {
+                let vc = contact_velocity(c, &v);
+                add_hessian(&mut self.hessian, c, &c.response(&vc).hessian);
+                self.velocities.push((vc, Vector3::zeros()));
+            }
             self.factor.factor(&self.hessian)?;
             let step = -self.factor.solve(&gradient);
-            let alpha = self.line_search(problem, &v, &step, &gradient);
+            for (c, (_, rate)) in self.contacts.iter().zip(&mut self.velocities) {
+                *rate = contact_velocity(c, &step);
+            }
+            let alpha = self.line_search(problem, &step, &momentum, &gradient);
             v += step * alpha;
         }
     }
 
-    /// The step length along `step` that minimizes `l(v + alpha step)`: a safeguarded Newton
+    /// The step length along `step` that minimizes `l(v + alpha step)`, given the momentum
+    /// part of the gradient `A (v - v*)` and the gradient at `v`: a safeguarded Newton
     /// iteration on the slope, which is monotone and piecewise smooth.
-    fn line_search(&self, problem: &Problem, v: &Tangent, step: &Tangent, gradient: &Tangent) -> f64 {
-        let a_step = problem.a * step;
-        let curvature = step.dot(&a_step);
-        let offset = step.dot(&(problem.a * (v - problem.free)));
+    fn line_search(&self, problem: &Problem, step: &Tangent, momentum: &Tangent, gradient: &Tangent) -> f64 {
+        let curvature = step.dot(&(problem.a * step));
+        let offset = step.dot(momentum);
         let start_slope = gradient.dot(step);
         if start_slope >= 0.0 {
             return 0.0;
         }
-        // Contact velocities at v and their rates along the step.
         let slope_at = |alpha: f64| -> (f64, f64) {
             let mut slope = offset + alpha * curvature;
             let mut second = curvature;
-            for c in &self.contacts {
-                let w = Self::contact_velocity(c, step);
-                let r = c.response(&(Self::contact_velocity(c, v) + w * alpha));
+            for (c, (vc, w)) in self.contacts.iter().zip(&self.velocities) {
+                let r = c.response(&(vc + w * alpha));
                 slope -= w.dot(&r.impulse);
                 second += w.dot(&(r.hessian * w));
             }
