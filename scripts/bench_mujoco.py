@@ -6,7 +6,11 @@ as the Rapier simulation (crates/hexapod-sim), so that the two can be compared i
 Reproduce (after ``bash scripts/test.sh``, which creates .venv; ``scripts/bench.sh`` installs
 MuJoCo into it and runs this):
 
-    .venv/bin/python scripts/bench_mujoco.py [--repeats N] [--json PATH]
+    .venv/bin/python scripts/bench_mujoco.py [--repeats N] [--json PATH] [--terrain rough]
+
+``--terrain rough`` walks on the rough ground of the Rust benchmark instead (``ROUGH``: the
+same heights at the grid's vertices, checked by rays; MuJoCo may split a cell into its two
+triangles along the other diagonal), the robot starting above its highest point.
 
 The model is ``assets/phantomx.urdf`` loaded with ``mujoco.MjSpec.from_file`` and changed in
 the spec only:
@@ -99,6 +103,30 @@ COMPLIANCE_SLOPE = 32 * math.radians(300.0 / 1023.0)  # rad
 # and 2, 4, 6 (LM, RR, RF).
 TRIPODS = ((0, 2, 4), (1, 3, 5))
 MIDDLE = (4, 1)
+# The rough ground of the simulation benchmark (crates/hexapod-sim/benches/simulation.rs,
+# ROUGH): a 4 m heightfield of 5 cm cells, heights uniform in [-5, 5] mm from seed 0.
+ROUGH = {"amplitude": 0.005, "cell": 0.05, "size": 4.0, "seed": 0}
+MASK64 = (1 << 64) - 1
+# The geom group of the rough floor alone, for the rays that check it.
+FLOOR_GROUP = 3
+
+
+def rough_heights(amplitude: float, cell: float, size: float, seed: int) -> np.ndarray:
+    """The heights (m) of ``Terrain::Rough`` as the simulation draws them (SplitMix64 from
+    ``seed``, crates/hexapod-sim/src/geometry.rs), as MuJoCo lays out an hfield: (n, n), row r
+    at world y = -size/2 + r cell, column c at x = -size/2 + c cell. The Rust grid is parry's,
+    column-major over (row i at local z = -y, column j at x)."""
+    n = round(size / cell) + 1
+    state, drawn = seed, np.empty(n * n)
+    for k in range(n * n):
+        state = (state + 0x9E3779B97F4A7C15) & MASK64
+        z = state
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & MASK64
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & MASK64
+        z ^= z >> 31
+        drawn[k] = amplitude * (2.0 * ((z >> 11) / float(1 << 53)) - 1.0)
+    parry = drawn.reshape(n, n, order="F")  # [i, j]: local z row i, x column j
+    return parry[::-1, :].copy()  # row r = n - 1 - i, at y = -z_i
 
 
 def servo_gains(robot: hexapod.Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -107,9 +135,12 @@ def servo_gains(robot: hexapod.Robot) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return tau_stall, tau_stall / COMPLIANCE_SLOPE, tau_stall / robot.velocity_limits
 
 
-def build_model(robot: hexapod.Robot, contact_timeconst: float) -> tuple[mujoco.MjModel, dict]:
-    """The MuJoCo model of the URDF with the changes listed in the module docstring, and
-    what the importer's defaults would have made of it (for the report)."""
+def build_model(
+    robot: hexapod.Robot, contact_timeconst: float, rough: bool
+) -> tuple[mujoco.MjModel, dict]:
+    """The MuJoCo model of the URDF with the changes listed in the module docstring, on level
+    ground or on the rough heightfield ``ROUGH``, and what the importer's defaults would have
+    made of it (for the report)."""
     spec = mujoco.MjSpec.from_file(str(URDF))
     spec.body("base_link").add_freejoint(name="base")
     c = spec.compiler
@@ -146,10 +177,29 @@ def build_model(robot: hexapod.Robot, contact_timeconst: float) -> tuple[mujoco.
             geom.solref = [contact_timeconst, 1.0]
         else:
             geom.contype = geom.conaffinity = 0
+    floor = {"type": mujoco.mjtGeom.mjGEOM_PLANE, "size": [0.0, 0.0, 1.0]}
+    if rough:
+        heights = rough_heights(**ROUGH)
+        low, high = float(heights.min()), float(heights.max())
+        half = ROUGH["size"] / 2
+        n = heights.shape[0]
+        # MuJoCo scales the elevations to [0, 1] of size[2] above the geom's origin.
+        spec.add_hfield(
+            name="rough",
+            size=[half, half, high - low, 0.01],
+            nrow=n,
+            ncol=n,
+            userdata=((heights - low) / (high - low)).ravel().tolist(),
+        )
+        floor = {
+            "type": mujoco.mjtGeom.mjGEOM_HFIELD,
+            "hfieldname": "rough",
+            "pos": [0, 0, low],
+            "group": FLOOR_GROUP,
+        }
     spec.worldbody.add_geom(
         name="floor",
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.0, 0.0, 1.0],
+        **floor,
         contype=0,
         conaffinity=1,
         condim=3,
@@ -235,6 +285,28 @@ def check_model(m: mujoco.MjModel, ix: Indices, robot: hexapod.Robot) -> dict:
         "cone": mujoco.mjtCone(m.opt.cone).name,
         "gravity": m.opt.gravity.tolist(),
     }
+
+
+def hfield_error(m: mujoco.MjModel) -> float:
+    """The largest gap (m) between the hfield and ``rough_heights`` at grid vertices near the
+    start, by rays cast down onto the floor."""
+    heights = rough_heights(**ROUGH)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    n, cell, half = heights.shape[0], ROUGH["cell"], ROUGH["size"] / 2
+    floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    geomid = np.zeros(1, np.int32)
+    floor_only = np.zeros(6, np.uint8)
+    floor_only[FLOOR_GROUP] = 1
+    worst = 0.0
+    for r in range(n // 2 - 5, n // 2 + 6):
+        for c in range(n // 2 - 5, n // 2 + 6, 2):
+            x, y = -half + c * cell, -half + r * cell
+            dist = mujoco.mj_ray(m, d, [x, y, 1.0], [0, 0, -1.0], floor_only, 1, -1, geomid)
+            if geomid[0] != floor:
+                return float("inf")
+            worst = max(worst, abs((1.0 - dist) - heights[r, c]))
+    return worst
 
 
 def foot_contacts(m, d, ix: Indices, force: np.ndarray, touching: np.ndarray) -> bool:
@@ -338,6 +410,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=7, help="timed runs (default 7)")
     parser.add_argument("--json", type=pathlib.Path, help="write the results here as JSON")
     parser.add_argument(
+        "--terrain",
+        choices=("flat", "rough"),
+        default="flat",
+        help="level ground (default) or the rough heightfield of the Rust benchmark",
+    )
+    parser.add_argument(
         "--contact-timeconst",
         type=float,
         default=2 * TIMESTEP,
@@ -352,7 +430,8 @@ def main() -> None:
 
     robot = hexapod.Robot()
     planner = hexapod.GaitPlanner(robot)
-    m, defaults = build_model(robot, args.contact_timeconst)
+    rough = args.terrain == "rough"
+    m, defaults = build_model(robot, args.contact_timeconst, rough)
     ix = Indices(m, robot)
     check = check_model(m, ix, robot)
     errors = [check[k] for k in ("mass_matrix_error", "feet_error", "servo_error")]
@@ -373,10 +452,16 @@ def main() -> None:
     q_stand = robot.standing_pose()
     assert np.allclose(traj["q"][0], q_stand)
 
-    # Standing: the foot sphere centres (the foot frames) one radius above the floor.
+    # Standing: the foot sphere centres (the foot frames) one radius above the floor (on rough
+    # ground, above its highest point, as the simulation places the robot).
     foot_radius = float(m.geom_size[ix.feet, 0].max())
+    ground_top = ROUGH["amplitude"] if rough else 0.0
+    if rough:
+        check["hfield_error"] = hfield_error(m)
+        if check["hfield_error"] > 1e-6:
+            raise SystemExit(f"the hfield does not match Terrain::Rough: {check['hfield_error']}")
     d = mujoco.MjData(m)
-    d.qpos[:7] = [0.0, 0.0, planner.body_height + foot_radius, 1.0, 0.0, 0.0, 0.0]
+    d.qpos[:7] = [0.0, 0.0, ground_top + planner.body_height + foot_radius, 1.0, 0.0, 0.0, 0.0]
     d.qpos[ix.qpos] = q_stand
     mujoco.mj_forward(m, d)
     lowest_point = float((d.geom_xpos[ix.feet, 2] - foot_radius).min())
@@ -457,6 +542,7 @@ def main() -> None:
     result = {
         "mujoco": mujoco.__version__,
         "machine": f"{cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}",
+        "terrain": args.terrain,
         "steps": steps,
         "repeats": args.repeats,
         "steps_per_s": steps / python_wall,
@@ -469,7 +555,7 @@ def main() -> None:
         "kp": float(kp[0]),
         "damping": float(damping[0]),
         "foot_radius": foot_radius,
-        "initial_base_z": planner.body_height + foot_radius,
+        "initial_base_z": ground_top + planner.body_height + foot_radius,
         "initial_lowest_foot_point": lowest_point,
         "settled_base_z": settled_z,
         "contact_timeconst": args.contact_timeconst,

@@ -298,7 +298,8 @@ def test_feedforward_for_the_stance_feet_unloads_the_swing_feet():
 
 
 def test_walk_summary(walk, robot):
-    summary = walk["summary"]
+    summary = dict(walk["summary"])
+    assert summary.pop("engine") == "rapier"
     for key, value in summary.items():
         assert np.isfinite(value).all(), key
     assert isinstance(summary["steps"], int) and summary["steps"] == 2000

@@ -41,7 +41,7 @@ pub use crba::{crba, leg_mass_matrix};
 pub use distribution::{
     DEFAULT_TORQUE_REGULARIZATION, DistributionError, DistributionStatus, DistributorSettings,
     ForceDistributor, ForceRequest, ForceSolution, FrictionModel, InfeasibleCause, Objective,
-    SolveMethod, SolverFailure, joint_effort_limits, leg_jacobians, robot_com,
+    SolveMethod, SolverFailure, joint_effort_limits, leg_jacobians, robot_com, robot_com_of_links,
 };
 pub use error::DynError;
 pub use forward::{forward_dynamics, integrate, leg_forward_dynamics};

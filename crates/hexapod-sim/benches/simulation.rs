@@ -1,6 +1,7 @@
-//! Steps per second of the simulation on the paper's walk (10 s of 1 ms steps), alone and
-//! with the sensors' cross-checks, and one step of the standing robot. MuJoCo's time for the
-//! same walk comes from `scripts/bench_mujoco.py`, in the same sitting (`scripts/bench.sh`).
+//! Steps per second of the simulation on the paper's walk (10 s of 1 ms steps), on both engines,
+//! alone and with the sensors' cross-checks, on level and rough ground, and one step of the
+//! standing robot. MuJoCo's time for the same walks comes from `scripts/bench_mujoco.py`, in
+//! the same sitting (`scripts/bench.sh`).
 
 use std::hint::black_box;
 use std::ops::ControlFlow;
@@ -9,7 +10,16 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use hexapod_kin::Robot;
 use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
 use hexapod_sim::rollout::{WalkConfig, rollout, rollout_batch};
-use hexapod_sim::{Articulation, SimConfig, Simulation};
+use hexapod_sim::{Articulation, Engine, SimConfig, Simulation, Terrain};
+
+/// The rough ground of the benchmark (`scripts/bench_mujoco.py --terrain rough` builds the same
+/// heightfield).
+const ROUGH: Terrain = Terrain::Rough {
+    amplitude: 0.005,
+    cell: 0.05,
+    size: 4.0,
+    seed: 0,
+};
 
 fn walks(c: &mut Criterion) {
     let robot = Robot::phantomx();
@@ -20,7 +30,23 @@ fn walks(c: &mut Criterion) {
         solver_iterations: 4,
         ..SimConfig::default()
     };
+    let native = SimConfig {
+        engine: Engine::Native,
+        ..SimConfig::default()
+    };
+    let rough = SimConfig {
+        terrain: ROUGH,
+        ..SimConfig::default()
+    };
+    let native_rough = SimConfig {
+        terrain: ROUGH,
+        ..native
+    };
     let variants = [
+        ("native_sim_alone", native, false, false),
+        ("native_with_cross_checks_and_feedforward", native, true, true),
+        ("native_rough_sim_alone", native_rough, false, false),
+        ("rough_sim_alone", rough, false, false),
         ("sim_alone", SimConfig::default(), false, false),
         ("with_cross_checks", SimConfig::default(), true, false),
         (
@@ -106,12 +132,18 @@ fn batch(c: &mut Criterion) {
 
 fn standing_step(c: &mut Criterion) {
     let robot = Robot::phantomx();
-    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
-    let targets = robot.standing_pose();
-    sim.hold(&targets, 0.5).unwrap();
-    c.bench_function("standing_step", |b| {
-        b.iter(|| black_box(sim.step(&targets, None).unwrap().com))
-    });
+    for (name, engine) in [("standing_step", Engine::Rapier), ("native_standing_step", Engine::Native)] {
+        let config = SimConfig {
+            engine,
+            ..SimConfig::default()
+        };
+        let mut sim = Simulation::new(&robot, config).unwrap();
+        let targets = robot.standing_pose();
+        sim.hold(&targets, 0.5).unwrap();
+        c.bench_function(name, |b| {
+            b.iter(|| black_box(sim.step(&targets, None).unwrap().com))
+        });
+    }
 }
 
 criterion_group!(benches, walks, batch, standing_step);

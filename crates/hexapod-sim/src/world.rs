@@ -408,7 +408,12 @@ impl Simulation {
         let dt = self.config.time_step;
         let s = &mut self.sensors;
         match &self.world {
-            World::Rapier(w) => w.read_sensors(s, after_step, dt),
+            World::Rapier(w) => {
+                w.read_sensors(s, after_step, dt);
+                // From the model at the sensed pose (Rapier has the bodies' mass properties
+                // only once it has stepped).
+                s.com = hexapod_dyn::robot_com(&self.robot, &s.q, &s.base_pose());
+            }
             World::Native(w) => w.read_sensors(s, after_step),
         }
         for j in 0..NUM_JOINTS {
@@ -420,9 +425,6 @@ impl Simulation {
                 0.0
             };
         }
-        // From the model at the sensed pose (Rapier has the bodies' mass properties only
-        // once it has stepped).
-        s.com = hexapod_dyn::robot_com(&self.robot, &s.q, &s.base_pose());
         s.time = self.steps as f64 * dt;
     }
 }

@@ -84,7 +84,7 @@ use std::time::{Duration, Instant};
 
 use clarabel::solver::SolverStatus;
 use hexapod_kin::{BodyPose, Frame, JointVector, LegId, NUM_LEGS, Robot};
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Isometry3, Matrix3, Vector2, Vector3};
 use thiserror::Error;
 
 use closed_form::Prepared;
@@ -442,13 +442,27 @@ pub fn leg_jacobians(
 /// Centre of mass (m, world frame) of `robot` at joint angles `joints` (rad, leg-major) with
 /// the body at `pose`, from the URDF link masses and centres of mass.
 pub fn robot_com(robot: &Robot, joints: &JointVector, pose: &BodyPose) -> Vector3<f64> {
+    let links = LegId::ALL.map(|leg| {
+        let q = joints.fixed_rows::<3>(3 * leg.index()).into_owned();
+        let [coxa, femur, tibia, _] = robot.leg(leg).link_frames(&q);
+        [coxa, femur, tibia]
+    });
+    robot_com_of_links(robot, &links, pose)
+}
+
+/// [`robot_com`] from the legs' link frames (coxa, femur, tibia, in the body frame, in
+/// [`LegId::ALL`] order, as [`hexapod_kin::Leg::link_frames`] gives them), for a caller that
+/// has them.
+pub fn robot_com_of_links(
+    robot: &Robot,
+    links: &[[Isometry3<f64>; 3]; NUM_LEGS],
+    pose: &BodyPose,
+) -> Vector3<f64> {
     let base = &robot.base().inertial;
     let mut moment = base.com * base.mass;
     let mut mass = base.mass;
-    for leg in robot.legs() {
-        let q = joints.fixed_rows::<3>(3 * leg.id.index()).into_owned();
-        let frames = leg.link_frames(&q);
-        for (link, frame) in leg.links.iter().zip(&frames) {
+    for (leg, frames) in robot.legs().iter().zip(links) {
+        for (link, frame) in leg.links.iter().zip(frames) {
             moment += frame.transform_point(&link.inertial.com.into()).coords * link.inertial.mass;
             mass += link.inertial.mass;
         }

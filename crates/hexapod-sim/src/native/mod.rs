@@ -20,7 +20,7 @@ pub(crate) mod solver;
 
 use hexapod_dyn::{
     ArrowheadFactor, Configuration, DynData, DynModel, MassMatrix, Tangent, crba, integrate,
-    nonlinear_effects,
+    nonlinear_effects, robot_com_of_links,
 };
 use hexapod_kin::{LegId, NUM_JOINTS, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, Matrix3, Matrix3x6, Translation3, UnitQuaternion, Vector3};
@@ -289,8 +289,8 @@ impl NativeWorld {
         }
     }
 
-    /// Fills the joint, base and foot sensors from the state; with `after_step`, also the
-    /// contact forces of the step just taken.
+    /// Fills the joint, base and foot sensors and the centre of mass from the state; with
+    /// `after_step`, also the contact forces of the step just taken.
     pub(crate) fn read_sensors(&self, s: &mut Sensors, after_step: bool) {
         let pose = self.base_pose();
         for j in 0..NUM_JOINTS {
@@ -301,6 +301,8 @@ impl NativeWorld {
         s.base_orientation = pose.rotation;
         s.base_linear_velocity = pose.rotation * self.v.fixed_rows::<3>(0);
         s.base_angular_velocity = pose.rotation * self.v.fixed_rows::<3>(3);
+        let links = self.legs.map(|leg| leg.links);
+        s.com = robot_com_of_links(self.model.robot(), &links, &s.base_pose());
         for (k, foot) in s.feet.iter_mut().enumerate() {
             let centre = pose.transform_point(&self.legs[k].foot.into()).coords;
             *foot = FootContact {
