@@ -85,7 +85,11 @@ impl ArrowheadFactor {
     /// (`base`, 3x6) and, if given, those of one leg (`(k, leg)`, 3x3): the inverse effective
     /// mass of a point on the base or on leg k, in the Jacobian's row directions (the
     /// Delassus block of a contact there).
-    pub fn delassus(&self, base: &Matrix3x6<f64>, leg: Option<(usize, &Matrix3<f64>)>) -> Matrix3<f64> {
+    pub fn delassus(
+        &self,
+        base: &Matrix3x6<f64>,
+        leg: Option<(usize, &Matrix3<f64>)>,
+    ) -> Matrix3<f64> {
         // With z = J_b^T - Y_k^T J_k^T: J M^-1 J^T = z^T S^-1 z + J_k D_k^-1 J_k^T.
         let mut z: Matrix6x3<f64> = base.transpose();
         let mut leg_part = Matrix3::zeros();
@@ -128,7 +132,11 @@ mod tests {
         let b = Tangent::from_fn(|i, _| (i as f64 * 0.7).cos());
         let x = factor.solve(&b);
         let dense = m.cholesky().unwrap().solve(&b);
-        assert!((x - dense).amax() < 1e-10 * dense.amax(), "{}", (x - dense).amax());
+        assert!(
+            (x - dense).amax() < 1e-10 * dense.amax(),
+            "{}",
+            (x - dense).amax()
+        );
     }
 
     #[test]
@@ -144,7 +152,10 @@ mod tests {
         let inverse = m.try_inverse().unwrap();
         let expected = j * inverse * j.transpose();
         let got = factor.delassus(&base, Some((4, &leg)));
-        assert!((got - expected).amax() < 1e-9 * expected.amax(), "{got} {expected}");
+        assert!(
+            (got - expected).amax() < 1e-9 * expected.amax(),
+            "{got} {expected}"
+        );
         let expected = base * inverse.fixed_view::<6, 6>(0, 0) * base.transpose();
         let got = factor.delassus(&base, None);
         assert!((got - expected).amax() < 1e-9 * expected.amax());

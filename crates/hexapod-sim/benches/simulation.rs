@@ -44,7 +44,12 @@ fn walks(c: &mut Criterion) {
     };
     let variants = [
         ("native_sim_alone", native, false, false),
-        ("native_with_cross_checks_and_feedforward", native, true, true),
+        (
+            "native_with_cross_checks_and_feedforward",
+            native,
+            true,
+            true,
+        ),
         ("native_rough_sim_alone", native_rough, false, false),
         ("rough_sim_alone", rough, false, false),
         ("sim_alone", SimConfig::default(), false, false),
@@ -132,7 +137,10 @@ fn batch(c: &mut Criterion) {
 
 fn standing_step(c: &mut Criterion) {
     let robot = Robot::phantomx();
-    for (name, engine) in [("standing_step", Engine::Rapier), ("native_standing_step", Engine::Native)] {
+    for (name, engine) in [
+        ("standing_step", Engine::Rapier),
+        ("native_standing_step", Engine::Native),
+    ] {
         let config = SimConfig {
             engine,
             ..SimConfig::default()

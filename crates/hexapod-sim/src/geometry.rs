@@ -40,7 +40,10 @@ pub(crate) fn from_pose(pose: &Pose) -> Isometry3<f64> {
 }
 
 /// The collision shapes of `link` in the URDF, with their poses in the link frame.
-pub(crate) fn link_shapes(urdf: &urdf_rs::Robot, link: &str) -> Result<Vec<(Pose, SharedShape)>, SimError> {
+pub(crate) fn link_shapes(
+    urdf: &urdf_rs::Robot,
+    link: &str,
+) -> Result<Vec<(Pose, SharedShape)>, SimError> {
     let Some(link) = urdf.links.iter().find(|l| l.name == link) else {
         return Err(SimError::Geometry(format!("no link '{link}' in the URDF")));
     };

@@ -16,9 +16,9 @@ mod geometry;
 pub mod log;
 mod native;
 pub mod plots;
+mod rapier;
 pub mod rollout;
 pub mod run;
-mod rapier;
 pub mod servo;
 mod world;
 

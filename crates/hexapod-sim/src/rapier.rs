@@ -6,7 +6,9 @@ use nalgebra::{Isometry3, Matrix3, Vector3};
 use rapier3d_f64::prelude::*;
 
 use crate::config::{Articulation, SimConfig, SimError};
-use crate::geometry::{RobotShapes, from_pose, from_rotation, from_vec, ground_shape, to_pose, to_vec};
+use crate::geometry::{
+    RobotShapes, from_pose, from_rotation, from_vec, ground_shape, to_pose, to_vec,
+};
 use crate::servo::{Drive, Servo};
 use crate::world::{FootContact, Sensors};
 

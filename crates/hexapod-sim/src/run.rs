@@ -475,6 +475,23 @@ mod tests {
     }
 
     #[test]
+    fn every_engine_is_read_by_its_name_and_an_unknown_one_is_named() {
+        for engine in Engine::ALL {
+            let text = format!("[sim]\nengine = \"{}\"\n", engine.name());
+            let config = RunConfig::from_toml(&text).unwrap().walk_config().unwrap();
+            assert_eq!(config.sim.engine, engine);
+        }
+        let error = RunConfig::from_toml("[sim]\nengine = \"mujoco\"\n")
+            .unwrap()
+            .walk_config()
+            .unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "sim.engine = \"mujoco\" is not one of: rapier, native"
+        );
+    }
+
+    #[test]
     fn every_feedforward_choice_is_read_by_its_name() {
         for feet in FeedforwardFeet::ALL {
             let text = format!("feedforward_feet = \"{}\"\n", feet.name());

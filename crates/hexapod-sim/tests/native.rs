@@ -66,7 +66,9 @@ fn standing_still_the_feet_carry_the_weight_and_nothing_moves() {
         drift = drift.max((s.q - settled.q).amax());
         assert!(s.feet.iter().all(|f| f.in_contact));
     }
-    println!("standing 2 s: sum/weight - 1 up to {worst_sum:.2e}, base {moved:.2e} m, joints {drift:.2e} rad");
+    println!(
+        "standing 2 s: sum/weight - 1 up to {worst_sum:.2e}, base {moved:.2e} m, joints {drift:.2e} rad"
+    );
     assert!(worst_sum < 0.002, "{worst_sum}");
     assert!(moved < 1e-6, "{moved}");
     assert!(drift < 1e-6, "{drift}");
@@ -92,7 +94,10 @@ fn walk(engine: Engine, feedforward: bool) -> WalkSeries {
 #[test]
 fn native_and_rapier_walk_alike() {
     for feedforward in [true, false] {
-        let (rapier, native) = (walk(Engine::Rapier, feedforward), walk(Engine::Native, feedforward));
+        let (rapier, native) = (
+            walk(Engine::Rapier, feedforward),
+            walk(Engine::Native, feedforward),
+        );
         let (r, n) = (rapier.summary(), native.summary());
         println!("feed-forward {feedforward}:\nrapier {r:#?}\nnative {n:#?}");
         assert!(
@@ -112,11 +117,16 @@ fn native_and_rapier_walk_alike() {
                 }
             }
         }
-        let rms = std::array::from_fn::<f64, NUM_LEGS, _>(|i| (squares[i] / counts[i] as f64).sqrt());
+        let rms =
+            std::array::from_fn::<f64, NUM_LEGS, _>(|i| (squares[i] / counts[i] as f64).sqrt());
         println!("stance normal force RMS difference per foot (N): {rms:.3?}");
         assert!(rms.iter().all(|&x| x < 0.75), "{rms:?}");
         for s in [&r, &n] {
-            assert!((s.stance_sum_ratio - 1.0).abs() < 0.01, "{}", s.stance_sum_ratio);
+            assert!(
+                (s.stance_sum_ratio - 1.0).abs() < 0.01,
+                "{}",
+                s.stance_sum_ratio
+            );
         }
         // Each joint's peak within 10 % of the walk's largest (the torque scale), and the
         // largest within 10 %. Relative to its own peak, a coxa's (0.15-0.2 N.m) may differ by
@@ -125,7 +135,10 @@ fn native_and_rapier_walk_alike() {
         assert!((n.peak_torque.amax() - scale).abs() < 0.1 * scale);
         for j in 0..NUM_JOINTS {
             let (a, b) = (r.peak_torque[j], n.peak_torque[j]);
-            assert!((a - b).abs() < 0.1 * scale, "joint {j}: peak {b} against {a}");
+            assert!(
+                (a - b).abs() < 0.1 * scale,
+                "joint {j}: peak {b} against {a}"
+            );
         }
     }
 }
@@ -148,7 +161,9 @@ fn on_a_slope_the_robot_stands_below_the_friction_angle_and_slides_above() {
     // Friction angles: atan 0.8 = 0.67 rad, atan 0.2 = 0.20 rad.
     let held = slide(0.8, 0.3);
     let sliding = slide(0.2, 0.3);
-    println!("on a 0.3 rad slope over 2 s: {held:.2e} m with friction 0.8, {sliding:.2e} m with 0.2");
+    println!(
+        "on a 0.3 rad slope over 2 s: {held:.2e} m with friction 0.8, {sliding:.2e} m with 0.2"
+    );
     assert!(held < 1e-3, "{held}");
     assert!(sliding > 0.05, "{sliding}");
 }
@@ -179,7 +194,14 @@ fn the_same_config_gives_the_same_sensors_on_both_engines() {
 fn a_step_allocates_nothing() {
     let robot = Robot::phantomx();
     for terrain in [Terrain::Flat, Terrain::Slope { angle: 0.1 }, rough()] {
-        let mut sim = Simulation::new(&robot, native(SimConfig { terrain, ..SimConfig::default() })).unwrap();
+        let mut sim = Simulation::new(
+            &robot,
+            native(SimConfig {
+                terrain,
+                ..SimConfig::default()
+            }),
+        )
+        .unwrap();
         let q0 = robot.standing_pose();
         sim.hold(&q0, 0.2).unwrap();
         let mut targets = q0;
@@ -187,7 +209,8 @@ fn a_step_allocates_nothing() {
         for k in 0..200 {
             targets[1] = q0[1] + 0.2 * (k as f64 * 0.05).sin();
             sim.step(&targets, None).unwrap();
-            sim.step_torques(&nalgebra::SVector::<f64, NUM_JOINTS>::from_element(0.1)).unwrap();
+            sim.step_torques(&nalgebra::SVector::<f64, NUM_JOINTS>::from_element(0.1))
+                .unwrap();
         }
         assert_eq!(ALLOCATIONS.with(|c| c.get()), before, "{terrain:?}");
     }
@@ -204,9 +227,16 @@ fn on_rough_ground_the_native_robot_walks() {
         }),
         ..WalkConfig::paper()
     };
-    let s = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap().summary();
+    let s = rollout(&robot, &config, |_| ControlFlow::Continue(()))
+        .unwrap()
+        .summary();
     println!("{s:#?}");
-    assert!(s.distance > 0.6 * s.planned_distance, "{} of {}", s.distance, s.planned_distance);
+    assert!(
+        s.distance > 0.6 * s.planned_distance,
+        "{} of {}",
+        s.distance,
+        s.planned_distance
+    );
 }
 
 #[test]
@@ -220,7 +250,16 @@ fn native_only_takes_what_it_models() {
         }),
     )
     .unwrap_err();
-    assert!(matches!(error, SimError::NotForEngine { name: "restitution", .. }), "{error}");
+    assert!(
+        matches!(
+            error,
+            SimError::NotForEngine {
+                name: "restitution",
+                ..
+            }
+        ),
+        "{error}"
+    );
     assert_eq!(
         error.to_string(),
         "restitution is not modelled by the native engine: allowed is 0 (the contacts' \
@@ -229,7 +268,10 @@ fn native_only_takes_what_it_models() {
     let mut bad = native(SimConfig::default());
     bad.contact.time_constant = 0.0;
     let message = Simulation::new(&robot, bad).unwrap_err().to_string();
-    assert!(message.starts_with("contact.time_constant = 0 "), "{message}");
+    assert!(
+        message.starts_with("contact.time_constant = 0 "),
+        "{message}"
+    );
     assert_eq!(Engine::from_name("native"), Some(Engine::Native));
     assert_eq!(Engine::from_name("mujoco"), None);
     // The native engine reads the same sensors: nothing moves before the first step, and the

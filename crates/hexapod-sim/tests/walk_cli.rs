@@ -42,6 +42,10 @@ fn bad_flags_and_configs_are_refused_before_anything_is_written() {
     assert_refused(&["--step-length", "1.0"], "step_length");
     assert_refused(&["--urdf", "/no/such/robot.urdf"], "/no/such/robot.urdf");
     assert_refused(&["--terrain", "lava"], "sim.terrain");
+    assert_refused(
+        &["--engine", "mujoco"],
+        "sim.engine = \"mujoco\" is not one of: rapier, native",
+    );
     assert_refused(&["--friction", "-1"], "friction");
     assert_refused(
         &["--output", "/no/such/dir/walk.mcap"],
@@ -109,6 +113,7 @@ fn a_run_writes_its_log_report_and_figures_and_never_half_overwrites() {
     )
     .unwrap();
     assert_eq!(report["steps"], 300);
+    assert_eq!(report["engine"], "rapier");
     assert!(dir.join("walk-report/report.md").exists());
     let figures = std::fs::read_dir(dir.join("walk-plots")).unwrap().count();
     assert_eq!(figures, 6);
@@ -143,5 +148,34 @@ fn a_diverging_walk_exits_1_with_its_log_and_report_written() {
     .unwrap();
     assert!(report["error"].as_str().unwrap().contains("diverged"));
     assert!(report["steps"].as_u64().unwrap() < 10_000);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_native_engine_writes_the_same_log_report_and_figures() {
+    let dir = scratch("native");
+    let out = walk(&dir, &["--duration", "0.3", "--engine", "native"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("on the native engine"), "{stdout}");
+    let log = std::fs::read(dir.join("walk.mcap")).unwrap();
+    assert!(log.ends_with(b"\x89MCAP0\r\n"), "the log is not finished");
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(report["engine"], "native");
+    assert_eq!(report["steps"], 300);
+    let markdown = std::fs::read_to_string(dir.join("walk-report/report.md")).unwrap();
+    assert!(markdown.contains("on the native engine"), "{markdown}");
+    assert_eq!(
+        std::fs::read_dir(dir.join("walk-plots")).unwrap().count(),
+        6
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -50,7 +50,9 @@ impl Ground {
             }
         } else if shape.as_heightfield().is_some() {
             let Terrain::Rough { amplitude, .. } = *terrain else {
-                return Err(SimError::Geometry("a heightfield for a plane terrain".into()));
+                return Err(SimError::Geometry(
+                    "a heightfield for a plane terrain".into(),
+                ));
             };
             Ground::Field {
                 shape,
@@ -227,13 +229,14 @@ impl Contact {
             let pn = (yn + slope * t) / (1.0 + s2);
             let dir = yt / t;
             let outer = dir * dir.transpose();
-            let tangential =
-                outer * (s2 / (1.0 + s2)) + (nalgebra::Matrix2::identity() - outer) * (slope * pn / t);
+            let tangential = outer * (s2 / (1.0 + s2))
+                + (nalgebra::Matrix2::identity() - outer) * (slope * pn / t);
             let cross = dir * (slope / (1.0 + s2));
             let mut dp = Matrix3::zeros();
             dp.fixed_view_mut::<2, 2>(0, 0).copy_from(&tangential);
             dp.fixed_view_mut::<2, 1>(0, 2).copy_from(&cross);
-            dp.fixed_view_mut::<1, 2>(2, 0).copy_from(&cross.transpose());
+            dp.fixed_view_mut::<1, 2>(2, 0)
+                .copy_from(&cross.transpose());
             dp[(2, 2)] = 1.0 / (1.0 + s2);
             (dir * (slope * pn), pn, dp)
         };
@@ -251,7 +254,12 @@ mod tests {
     use super::*;
 
     fn contact(mu: f64) -> Contact {
-        let mut c = Contact::new(None, Matrix3::identity(), Matrix3x6::zeros(), Matrix3::zeros());
+        let mut c = Contact::new(
+            None,
+            Matrix3::identity(),
+            Matrix3x6::zeros(),
+            Matrix3::zeros(),
+        );
         c.set_law(&ContactModel::default(), mu, -1e-4, 2.0, 1e-3);
         c
     }
@@ -262,10 +270,10 @@ mod tests {
     fn impulse_and_hessian_are_the_cost_derivatives() {
         let c = contact(0.8);
         for vc in [
-            Vector3::new(0.0, 0.0, 0.0),       // stiction
-            Vector3::new(0.01, -0.02, 0.0),    // sliding
-            Vector3::new(0.3, 0.1, -0.01),     // sliding, pressed
-            Vector3::new(0.0, 0.0, 1.0),       // separating
+            Vector3::new(0.0, 0.0, 0.0),    // stiction
+            Vector3::new(0.01, -0.02, 0.0), // sliding
+            Vector3::new(0.3, 0.1, -0.01),  // sliding, pressed
+            Vector3::new(0.0, 0.0, 1.0),    // separating
         ] {
             let r = c.response(&vc);
             for i in 0..3 {

@@ -88,8 +88,7 @@ impl NativeWorld {
         config: &SimConfig,
         shapes: &RobotShapes,
     ) -> Result<Self, SimError> {
-        let model =
-            DynModel::new(robot).with_gravity(Vector3::new(0.0, 0.0, -config.gravity));
+        let model = DynModel::new(robot).with_gravity(Vector3::new(0.0, 0.0, -config.gravity));
         let feet = shapes.feet.each_ref().map(|(pose, shape)| Sphere {
             centre: from_vec(pose.translation),
             radius: shape.as_ball().map_or(0.0, |b| b.radius),
@@ -194,7 +193,9 @@ impl NativeWorld {
                 place.origins[j] = frames[j].translation.vector;
                 place.links[j] = frames[j];
             }
-            place.foot = frames[2].transform_point(&self.feet[k].centre.into()).coords;
+            place.foot = frames[2]
+                .transform_point(&self.feet[k].centre.into())
+                .coords;
         }
     }
 
@@ -207,9 +208,10 @@ impl NativeWorld {
     ) -> Result<(), String> {
         let dt = self.dt;
         let diverged = |e: hexapod_dyn::DynError| format!("the dynamics failed: {e}");
-        let bias = *nonlinear_effects(&self.model, &mut self.data, &self.q, &self.v)
-            .map_err(diverged)?;
-        self.a.copy_from(crba(&self.model, &mut self.data, &self.q).map_err(diverged)?);
+        let bias =
+            *nonlinear_effects(&self.model, &mut self.data, &self.q, &self.v).map_err(diverged)?;
+        self.a
+            .copy_from(crba(&self.model, &mut self.data, &self.q).map_err(diverged)?);
         // The servos, implicit: A = M + armature + dt D + dt^2 K, and the impulse without
         // contacts dt (tau_0 - h) - dt (D + dt K) v.
         let mut impulse = -bias * dt;
@@ -349,8 +351,14 @@ mod tests {
 
     /// Kinetic plus gravitational energy (J), with the centre of mass's motion.
     fn energy(world: &mut NativeWorld) -> (f64, hexapod_dyn::Centroidal) {
-        let c = centroidal(&world.model, &mut world.data, &world.q, &world.v, &Tangent::zeros())
-            .unwrap();
+        let c = centroidal(
+            &world.model,
+            &mut world.data,
+            &world.q,
+            &world.v,
+            &Tangent::zeros(),
+        )
+        .unwrap();
         let m = *crba(&world.model, &mut world.data, &world.q).unwrap();
         let kinetic = 0.5 * world.v.dot(&(m * world.v));
         (kinetic + c.mass * 9.81 * c.com.z, c)
@@ -385,7 +393,9 @@ mod tests {
             // at a 0.1 ms step).
             assert!(fall < 1e-3 * 9.81 * t, "{fall}");
             let spin = (c.angular_momentum - c0.angular_momentum).norm();
-            println!("damped {damped}: energy {e0:.6} -> {e:.6} J, angular momentum moved {spin:.2e}");
+            println!(
+                "damped {damped}: energy {e0:.6} -> {e:.6} J, angular momentum moved {spin:.2e}"
+            );
             assert!(spin < 2e-3 * c0.angular_momentum.norm(), "{spin}");
             if damped {
                 assert!(e < e0);

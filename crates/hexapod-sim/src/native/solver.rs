@@ -16,7 +16,7 @@
 //! one [`ArrowheadFactor`].
 
 use hexapod_dyn::{ArrowheadFactor, DynError, MassMatrix, Tangent};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::contact::Contact;
 
@@ -32,8 +32,9 @@ const LINE_SEARCH_ITERATIONS: usize = 30;
 pub(crate) struct Solver {
     /// The contacts of the step.
     pub(crate) contacts: Vec<Contact>,
-    /// Per contact, its velocity at the iterate and its rate along the Newton step.
-    velocities: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// Per contact at the iterate: its velocity, its law's Hessian, and the velocity's rate
+    /// along the Newton step.
+    evaluated: Vec<(Vector3<f64>, Matrix3<f64>, Vector3<f64>)>,
     hessian: MassMatrix,
     factor: ArrowheadFactor,
     /// Newton iterations of the last solve.
@@ -56,9 +57,9 @@ pub(crate) struct Problem<'a> {
 #[inline]
 fn contact_velocity(contact: &Contact, v: &Tangent) -> Vector3<f64> {
     let base = v.fixed_rows::<6>(0).into_owned();
-    let leg = contact
-        .leg
-        .map_or(Vector3::zeros(), |k| v.fixed_rows::<3>(6 + 3 * k).into_owned());
+    let leg = contact.leg.map_or(Vector3::zeros(), |k| {
+        v.fixed_rows::<3>(6 + 3 * k).into_owned()
+    });
     contact.base * base + contact.joints * leg
 }
 
@@ -67,7 +68,7 @@ impl Solver {
     pub(crate) fn new(capacity: usize) -> Self {
         Self {
             contacts: Vec::with_capacity(capacity),
-            velocities: Vec::with_capacity(capacity),
+            evaluated: Vec::with_capacity(capacity),
             hessian: MassMatrix::zeros(),
             factor: ArrowheadFactor::default(),
             iterations: 0,
@@ -87,7 +88,11 @@ impl Solver {
 
     /// Minimizes `l` from the better of `guess` and `v*`; returns the velocity and leaves each
     /// contact's impulse there in [`Contact::impulse`].
-    pub(crate) fn solve(&mut self, problem: &Problem, guess: &Tangent) -> Result<Tangent, DynError> {
+    pub(crate) fn solve(
+        &mut self,
+        problem: &Problem,
+        guess: &Tangent,
+    ) -> Result<Tangent, DynError> {
         let a = problem.a;
         let mut v = *problem.free;
         self.iterations = 0;
@@ -103,15 +108,19 @@ impl Solver {
         loop {
             // The gradient A (v - v*) - J^T gamma; then, unless it is small enough, the
             // Hessian A + J^T G J and the Newton step.
-            let momentum = a * v - a_free;
+            let av = a * v;
+            let momentum = av - a_free;
             let mut contact_impulse = Tangent::zeros();
+            self.evaluated.clear();
             for c in &mut self.contacts {
-                let r = c.response(&contact_velocity(c, &v));
+                let vc = contact_velocity(c, &v);
+                let r = c.response(&vc);
                 c.impulse = r.impulse;
                 add_transpose_times(&mut contact_impulse, c, &r.impulse);
+                self.evaluated.push((vc, r.hessian, Vector3::zeros()));
             }
             let gradient = momentum - contact_impulse;
-            let size = (a * v)
+            let size = av
                 .component_mul(&scale)
                 .norm()
                 .max(contact_impulse.component_mul(&scale).norm());
@@ -122,15 +131,12 @@ impl Solver {
             }
             self.iterations += 1;
             self.hessian.copy_from(a);
-            self.velocities.clear();
-            for c in &self.contacts {
-                let vc = contact_velocity(c, &v);
-                add_hessian(&mut self.hessian, c, &c.response(&vc).hessian);
-                self.velocities.push((vc, Vector3::zeros()));
+            for (c, (_, g, _)) in self.contacts.iter().zip(&self.evaluated) {
+                add_hessian(&mut self.hessian, c, g);
             }
             self.factor.factor(&self.hessian)?;
             let step = -self.factor.solve(&gradient);
-            for (c, (_, rate)) in self.contacts.iter().zip(&mut self.velocities) {
+            for (c, (_, _, rate)) in self.contacts.iter().zip(&mut self.evaluated) {
                 *rate = contact_velocity(c, &step);
             }
             let alpha = self.line_search(problem, &step, &momentum, &gradient);
@@ -141,7 +147,13 @@ impl Solver {
     /// The step length along `step` that minimizes `l(v + alpha step)`, given the momentum
     /// part of the gradient `A (v - v*)` and the gradient at `v`: a safeguarded Newton
     /// iteration on the slope, which is monotone and piecewise smooth.
-    fn line_search(&self, problem: &Problem, step: &Tangent, momentum: &Tangent, gradient: &Tangent) -> f64 {
+    fn line_search(
+        &self,
+        problem: &Problem,
+        step: &Tangent,
+        momentum: &Tangent,
+        gradient: &Tangent,
+    ) -> f64 {
         let curvature = step.dot(&(problem.a * step));
         let offset = step.dot(momentum);
         let start_slope = gradient.dot(step);
@@ -151,7 +163,7 @@ impl Solver {
         let slope_at = |alpha: f64| -> (f64, f64) {
             let mut slope = offset + alpha * curvature;
             let mut second = curvature;
-            for (c, (vc, w)) in self.contacts.iter().zip(&self.velocities) {
+            for (c, (vc, _, w)) in self.contacts.iter().zip(&self.evaluated) {
                 let r = c.response(&(vc + w * alpha));
                 slope -= w.dot(&r.impulse);
                 second += w.dot(&(r.hessian * w));
@@ -202,7 +214,7 @@ fn add_transpose_times(f: &mut Tangent, contact: &Contact, impulse: &Vector3<f64
 }
 
 /// `h += J^T G J` for `contact`: the base block, the leg block and their couplings.
-fn add_hessian(h: &mut MassMatrix, contact: &Contact, g: &nalgebra::Matrix3<f64>) {
+fn add_hessian(h: &mut MassMatrix, contact: &Contact, g: &Matrix3<f64>) {
     let gb = g * contact.base;
     let base = contact.base.tr_mul(&gb);
     for j in 0..6 {
