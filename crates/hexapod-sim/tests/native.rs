@@ -168,25 +168,24 @@ fn on_a_slope_the_robot_stands_below_the_friction_angle_and_slides_above() {
     assert!(sliding > 0.05, "{sliding}");
 }
 
+/// On rough ground too (level ground: `tests/paper_walk.rs`).
 #[test]
 fn the_same_config_gives_the_same_sensors_on_both_engines() {
     let robot = Robot::phantomx();
     for engine in Engine::ALL {
-        for terrain in [rough()] {
-            let config = WalkConfig {
-                duration: 1.0,
-                settle_time: 0.2,
-                sim: SimConfig {
-                    engine,
-                    terrain,
-                    ..SimConfig::default()
-                },
-                ..WalkConfig::paper()
-            };
-            let a = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
-            let b = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
-            assert_eq!(a.samples, b.samples, "{}", engine.name());
-        }
+        let config = WalkConfig {
+            duration: 1.0,
+            settle_time: 0.2,
+            sim: SimConfig {
+                engine,
+                terrain: rough(),
+                ..SimConfig::default()
+            },
+            ..WalkConfig::paper()
+        };
+        let a = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
+        let b = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
+        assert_eq!(a.samples, b.samples, "{}", engine.name());
     }
 }
 

@@ -186,16 +186,14 @@ impl NativeWorld {
         let robot = self.model.robot();
         for (k, leg) in robot.legs().iter().enumerate() {
             let q = self.q.fixed_rows::<3>(7 + 3 * k).into_owned();
-            let frames = leg.link_frames(&q);
+            let [coxa, femur, tibia, _] = leg.link_frames(&q);
+            let links = [coxa, femur, tibia];
             let place = &mut self.legs[k];
-            for j in 0..3 {
-                place.axes[j] = frames[j].rotation * leg.joints[j].axis.into_inner();
-                place.origins[j] = frames[j].translation.vector;
-                place.links[j] = frames[j];
-            }
-            place.foot = frames[2]
-                .transform_point(&self.feet[k].centre.into())
-                .coords;
+            place.axes =
+                std::array::from_fn(|j| links[j].rotation * leg.joints[j].axis.into_inner());
+            place.origins = links.map(|frame| frame.translation.vector);
+            place.links = links;
+            place.foot = tibia.transform_point(&self.feet[k].centre.into()).coords;
         }
     }
 
