@@ -127,8 +127,8 @@ pub struct ContactModel {
     pub damping_ratio: f64,
     /// Stiction's regularization `sigma` (in `[1e-8, 1]`): the friction compliance relative to
     /// the contact's effective mass. Default 1e-5: the robot standing on its servos creeps
-    /// less than 0.1 um in 2 s (at Castro et al.'s 1e-3, 7 um), and the solve stays well
-    /// conditioned.
+    /// less than 0.1 um in 2 s (at Castro et al.'s 1e-3, 7 um). Smaller values cost Newton
+    /// iterations: at 1e-6 the paper's walk takes 3.0 a step against 1.75, and 40 % longer.
     pub friction_regularization: f64,
     /// Distance (m, in `[0, 0.01]`) within which a point enters the contact problem before it
     /// touches. Such a contact pushes only if the point would otherwise close the gap within

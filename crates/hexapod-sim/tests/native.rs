@@ -283,3 +283,26 @@ fn native_only_takes_what_it_models() {
     let q = sim.native_configuration().unwrap();
     assert_eq!(q.fixed_rows::<3>(0).into_owned(), s.base_position);
 }
+
+/// Stiction ten times stiffer than the default makes the Newton matrix's contact part so much
+/// larger than the legs' inertia that rounding can leave it short of positive definite
+/// (without the solver's raise of its diagonal, this walk stopped after 1.5 s): it completes.
+#[test]
+fn stiff_stiction_still_solves() {
+    let robot = Robot::phantomx();
+    let mut config = WalkConfig {
+        duration: 1.5,
+        ..WalkConfig::paper()
+    };
+    config.sim.engine = Engine::Native;
+    config.sim.contact.friction_regularization = 1e-6;
+    let s = rollout(&robot, &config, |_| ControlFlow::Continue(()))
+        .unwrap()
+        .summary();
+    assert_eq!(s.steps, 1500);
+    assert!(
+        (s.stance_sum_ratio - 1.0).abs() < 0.01,
+        "{}",
+        s.stance_sum_ratio
+    );
+}

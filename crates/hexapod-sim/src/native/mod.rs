@@ -237,7 +237,10 @@ impl NativeWorld {
             tolerance: self.contact.tolerance,
             max_iterations: self.contact.max_iterations,
         };
-        let v = self.solver.solve(&problem, &guess).map_err(diverged)?;
+        let v = self
+            .solver
+            .solve(&problem, &guess)
+            .map_err(|e| format!("the contact solve failed: its Newton matrix: {e}"))?;
         self.q = integrate(&self.q, &v, dt).map_err(diverged)?;
         let quaternion = self.q.fixed_rows::<4>(3).normalize();
         self.q.fixed_rows_mut::<4>(3).copy_from(&quaternion);

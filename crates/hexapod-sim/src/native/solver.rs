@@ -26,6 +26,11 @@ const MAX_STEP: f64 = 1.5;
 const LINE_SEARCH_TOLERANCE: f64 = 1e-10;
 /// Most iterations of the line search.
 const LINE_SEARCH_ITERATIONS: usize = 30;
+/// The first and the largest relative raise of the Newton matrix's diagonal when rounding
+/// leaves it short of positive definite ([`Solver::factor_hessian`]).
+const DIAGONAL_SHIFT: f64 = 1e-12;
+/// See [`DIAGONAL_SHIFT`].
+const MAX_DIAGONAL_SHIFT: f64 = 1e-2;
 
 /// The solver's work buffers, reused by every step.
 #[derive(Debug, Clone)]
@@ -134,13 +139,34 @@ impl Solver {
             for (c, (_, g, _)) in self.contacts.iter().zip(&self.evaluated) {
                 add_hessian(&mut self.hessian, c, g);
             }
-            self.factor.factor(&self.hessian)?;
+            self.factor_hessian()?;
             let step = -self.factor.solve(&gradient);
             for (c, (_, _, rate)) in self.contacts.iter().zip(&mut self.evaluated) {
                 *rate = contact_velocity(c, &step);
             }
             let alpha = self.line_search(problem, &step, &momentum, &gradient);
             v += step * alpha;
+        }
+    }
+
+    /// Factorizes the Newton matrix. Stiff stiction makes its contact part many orders of
+    /// magnitude larger than the legs' inertia, and rounding in the base's Schur complement
+    /// can then leave it short of positive definite: the diagonal is then raised by a growing
+    /// fraction of itself (from 1e-12), which keeps the step a descent direction for the
+    /// exact line search.
+    fn factor_hessian(&mut self) -> Result<(), DynError> {
+        let mut shift = DIAGONAL_SHIFT;
+        loop {
+            match self.factor.factor(&self.hessian) {
+                Ok(()) => return Ok(()),
+                Err(e) if shift > MAX_DIAGONAL_SHIFT => return Err(e),
+                Err(_) => {
+                    for i in 0..self.hessian.nrows() {
+                        self.hessian[(i, i)] *= 1.0 + shift;
+                    }
+                    shift *= 100.0;
+                }
+            }
         }
     }
 
