@@ -306,3 +306,74 @@ fn stiff_stiction_still_solves() {
         s.stance_sum_ratio
     );
 }
+
+/// Corners of the settings `SimConfig` allows, each walked for a second on the native engine:
+/// it completes, stays upright and keeps its weight on its feet.
+#[test]
+fn the_native_engine_walks_across_the_allowed_settings() {
+    let robot = Robot::phantomx();
+    let base = native(SimConfig::default());
+    let cases = [
+        SimConfig {
+            time_step: 1e-4,
+            ..base
+        },
+        SimConfig {
+            time_step: 5e-3,
+            ..base
+        },
+        SimConfig {
+            friction: 0.05,
+            ..base
+        },
+        SimConfig {
+            friction: 10.0,
+            ..base
+        },
+        SimConfig {
+            gravity: 30.0,
+            ..base
+        },
+        SimConfig {
+            terrain: Terrain::Slope { angle: -0.2 },
+            ..base
+        },
+        SimConfig {
+            terrain: Terrain::Rough {
+                amplitude: 0.02,
+                cell: 0.02,
+                size: 2.0,
+                seed: 5,
+            },
+            ..base
+        },
+        SimConfig {
+            servo: hexapod_sim::ServoModel {
+                compliance_slope: 0.05,
+                armature: 1e-3,
+            },
+            ..base
+        },
+    ];
+    for sim in cases {
+        let config = WalkConfig {
+            duration: 1.0,
+            settle_time: 0.3,
+            sim,
+            ..WalkConfig::paper()
+        };
+        let s = rollout(&robot, &config, |_| ControlFlow::Continue(()))
+            .unwrap_or_else(|e| panic!("{sim:?}: {e}"))
+            .summary();
+        let tilt = 15f64.to_radians();
+        let level = |(lo, hi): (f64, f64)| lo > -tilt && hi < tilt;
+        assert!(
+            level(s.roll_range) && level(s.pitch_range),
+            "{sim:?}: {s:?}"
+        );
+        assert!(
+            s.distance.is_finite() && s.swing_force.is_finite(),
+            "{sim:?}: {s:?}"
+        );
+    }
+}

@@ -260,7 +260,9 @@ impl NativeWorld {
         let contacts = &mut self.solver.contacts;
         contacts.clear();
         self.foot_contacts = [None; NUM_LEGS];
-        let mut add = |leg: Option<&LegPlacement>, k: usize, centre: &Vector3<f64>, radius: f64| {
+        // A sphere of `radius` centred at `centre` (base frame) on the base, or on the tibia of
+        // leg `k` placed at `place`: its contact, if within the margin of the ground.
+        let mut add = |leg: Option<(usize, &LegPlacement)>, centre: &Vector3<f64>, radius: f64| {
             let world_centre = pose.transform_point(&(*centre).into()).coords;
             let touch = self.ground.touch(&world_centre, radius, model.margin)?;
             let frame = contact_frame(&touch.normal);
@@ -270,13 +272,13 @@ impl NativeWorld {
             base.fixed_view_mut::<3, 3>(0, 0).copy_from(&to_contact);
             base.fixed_view_mut::<3, 3>(0, 3)
                 .copy_from(&(-to_contact * point.cross_matrix()));
-            let joints = leg.map_or(Matrix3::zeros(), |place| {
+            let joints = leg.map_or(Matrix3::zeros(), |(_, place)| {
                 Matrix3::from_fn(|i, j| {
                     let column = place.axes[j].cross(&(point - place.origins[j]));
                     to_contact.row(i).dot(&column.transpose())
                 })
             });
-            let leg_index = leg.map(|_| k);
+            let leg_index = leg.map(|(k, _)| k);
             let delassus = factor.delassus(&base, leg_index.map(|k| (k, &joints)));
             let mut contact = Contact::new(leg_index, frame, base, joints);
             contact.set_law(model, friction, touch.distance, delassus.trace() / 3.0, dt);
@@ -285,10 +287,10 @@ impl NativeWorld {
         };
         for k in 0..NUM_LEGS {
             let place = self.legs[k];
-            self.foot_contacts[k] = add(Some(&place), k, &place.foot, self.feet[k].radius);
+            self.foot_contacts[k] = add(Some((k, &place)), &place.foot, self.feet[k].radius);
         }
         for sphere in &self.body {
-            add(None, 0, &sphere.centre, sphere.radius);
+            add(None, &sphere.centre, sphere.radius);
         }
     }
 
