@@ -62,6 +62,17 @@ _Cause = Literal[
 _Method = Literal["closed_form", "active_set", "conic", "checks"]
 _Articulation = Literal["multibody", "leg-multibodies"]
 _Engine = Literal["rapier", "native"]
+
+class _ContactModel(TypedDict, total=False):
+    """The native engine's contact model (the Rust ``ContactModel``): the ``contact`` keyword
+    takes some of these, ``Simulation.config`` gives all."""
+
+    time_constant: float
+    damping_ratio: float
+    friction_regularization: float
+    margin: float
+    tolerance: float
+    max_iterations: int
 _FeedforwardFeet = Literal["down", "down-in-stance"]
 
 __version__: str
@@ -1237,6 +1248,7 @@ class _SimConfig(TypedDict, total=False):
     armature: float
     articulation: _Articulation
     engine: _Engine
+    contact: _ContactModel
 
 class _WalkConfig(_SimConfig, total=False):
     """One walk of ``rollout_batch``: the keywords of ``rollout``."""
@@ -1415,6 +1427,11 @@ class Simulation:
       dynamics (reduced coordinates, soft contacts with exact friction cones solved by
       Newton's method), several times faster, with the same sensors (README, "Engines"). It
       takes ``restitution`` 0 only and ignores ``solver_iterations`` and ``articulation``.
+    * ``contact``: the native engine's contact model, a dict of some of ``time_constant`` (s,
+      in [1e-4, 1]; 0.001), ``damping_ratio`` (in [0.1, 10]; 1), ``friction_regularization``
+      (in [1e-8, 1]; 1e-5), ``margin`` (m, in [0, 0.01]; 5e-4), ``tolerance`` (in [1e-14,
+      1e-2]; 1e-8) and ``max_iterations`` (an int in [1, 1000]; 50); the Rust
+      ``ContactModel`` says what each does and why its default.
 
     ``step(targets)`` advances one time step with the servos driving towards the joint
     targets, ``hold(targets, duration)`` many (without the GIL), ``sensors()`` reads the
@@ -1439,6 +1456,7 @@ class Simulation:
         armature: float = 0.0,
         articulation: _Articulation = "multibody",
         engine: _Engine = "rapier",
+        contact: Optional[_ContactModel] = None,
     ) -> "Simulation":
         """Builds the world (see the class docstring for the keywords). Raises
         ``ValueError`` naming the first setting out of its range, or for a robot whose
@@ -1544,6 +1562,7 @@ def rollout(
     armature: float = 0.0,
     articulation: _Articulation = "multibody",
     engine: _Engine = "rapier",
+    contact: Optional[_ContactModel] = None,
 ) -> _Rollout:
     """Runs a walk of the gait engine in the simulation and records it: builds the world
     (the keywords of ``Simulation``), settles the robot standing for ``settle_time`` s, then

@@ -77,6 +77,14 @@ DEFAULT_CONFIG = {
     "armature": 0.0,
     "articulation": "multibody",
     "engine": "rapier",
+    "contact": {
+        "time_constant": 1e-3,
+        "damping_ratio": 1.0,
+        "friction_regularization": 1e-5,
+        "margin": 5e-4,
+        "tolerance": 1e-8,
+        "max_iterations": 50,
+    },
 }
 # Short walks, each exercising other settings, for the batch.
 SHORT = {"duration": 0.3, "settle_time": 0.1}
@@ -234,6 +242,7 @@ def test_config_keywords_round_trip():
         "armature": 1e-4,
         "articulation": "leg-multibodies",
         "engine": "rapier",
+        "contact": dict(DEFAULT_CONFIG["contact"], time_constant=2e-3, max_iterations=20),
     }
     sim = hexapod.Simulation(**settings)
     assert sim.config == settings
@@ -414,6 +423,18 @@ SETTING_ERRORS = [
         ValueError,
         r"^engine must be 'rapier' or 'native', got 'mujoco'$",
     ),
+    (
+        {"contact": {"stiffness": 1e5}},
+        ValueError,
+        r"^contact has no field 'stiffness' \(the fields are time_constant, .*max_iterations\)$",
+    ),
+    (
+        {"contact": {"time_constant": 0.0}},
+        ValueError,
+        r"^contact.time_constant = 0 is outside the allowed range \[0.0001, 1\]$",
+    ),
+    ({"contact": {"margin": "wide"}}, TypeError, r"^contact.margin must be a float, got str$"),
+    ({"contact": 3}, TypeError, r"^contact must be a dict, got int$"),
     (
         {"engine": "native", "restitution": 0.5},
         ValueError,

@@ -17,7 +17,7 @@ use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkComm
 use hexapod_sim::rollout::{FeedforwardFeet, WalkConfig, WalkSample, WalkSeries, WalkSummary};
 use hexapod_sim::run::RunConfig;
 use hexapod_sim::{
-    Articulation, Engine, FootContact, Sensors, ServoModel, SimConfig, SimError,
+    Articulation, ContactModel, Engine, FootContact, Sensors, ServoModel, SimConfig, SimError,
     Simulation as SimSimulation, Terrain,
 };
 use nalgebra::Vector3;
@@ -39,7 +39,7 @@ use crate::gait::GaitArgs;
 const MAX_STEPS: usize = 1_000_000;
 
 /// The keyword arguments of the simulated world, in the order of [`SimConfig`]'s fields.
-const SIM_KEYWORDS: [&str; 10] = [
+const SIM_KEYWORDS: [&str; 11] = [
     "time_step",
     "gravity",
     "friction",
@@ -50,6 +50,7 @@ const SIM_KEYWORDS: [&str; 10] = [
     "armature",
     "articulation",
     "engine",
+    "contact",
 ];
 
 /// The keyword arguments of a walk besides the world's: the walk's and the gait planner's.
@@ -192,6 +193,9 @@ fn sim_config(options: &Options<'_>) -> PyResult<SimConfig> {
             value_error(format!("engine must be {allowed}, got '{engine}'"))
         })?;
     }
+    if let Some(contact) = options.optional("contact")? {
+        config.contact = parse_contact(&contact)?;
+    }
     Ok(config)
 }
 
@@ -241,6 +245,85 @@ fn solver_iterations(value: &Bound<'_, PyAny>) -> PyResult<usize> {
         }
         Err(_) => Err(wrong_type(KEY, "an int", value)),
     }
+}
+
+/// The fields of the `contact` keyword, in the order of [`ContactModel`]'s.
+const CONTACT_FIELDS: [&str; 6] = [
+    "time_constant",
+    "damping_ratio",
+    "friction_regularization",
+    "margin",
+    "tolerance",
+    "max_iterations",
+];
+
+/// The `contact` keyword: a dict of some of [`ContactModel`]'s fields ([`CONTACT_FIELDS`]);
+/// the others keep their defaults. Their ranges are checked by the simulation.
+fn parse_contact(value: &Bound<'_, PyAny>) -> PyResult<ContactModel> {
+    let Ok(fields) = value.cast::<PyDict>() else {
+        return Err(wrong_type("contact", "a dict", value));
+    };
+    let fields = Options::new(value.py(), Some(fields), "contact.")?;
+    let mut model = ContactModel::default();
+    for (field, key) in [
+        (&mut model.time_constant, "time_constant"),
+        (&mut model.damping_ratio, "damping_ratio"),
+        (
+            &mut model.friction_regularization,
+            "friction_regularization",
+        ),
+        (&mut model.margin, "margin"),
+        (&mut model.tolerance, "tolerance"),
+    ] {
+        if let Some(number) = fields.float(key)? {
+            *field = number;
+        }
+    }
+    if let Some(n) = fields.take("max_iterations")? {
+        model.max_iterations = n.extract::<usize>().map_err(|_| {
+            if n.is_instance_of::<PyInt>() {
+                value_error(format!(
+                    "contact.max_iterations = {} is not allowed (an int in [1, 1000])",
+                    repr(&n)
+                ))
+            } else {
+                wrong_type("contact.max_iterations", "an int", &n)
+            }
+        })?;
+    }
+    match fields.left() {
+        Some(key) => Err(value_error(format!(
+            "contact has no field {} (the fields are {})",
+            repr(&key),
+            CONTACT_FIELDS.join(", ")
+        ))),
+        None => Ok(model),
+    }
+}
+
+/// The `contact` keyword's dict of `model`.
+fn contact_object<'py>(py: Python<'py>, model: &ContactModel) -> PyResult<Bound<'py, PyAny>> {
+    let ContactModel {
+        time_constant,
+        damping_ratio,
+        friction_regularization,
+        margin,
+        tolerance,
+        max_iterations,
+    } = *model;
+    let float = |value: f64| value.into_bound_py_any(py);
+    dict(
+        py,
+        &[
+            ("time_constant", float(time_constant)?),
+            ("damping_ratio", float(damping_ratio)?),
+            ("friction_regularization", float(friction_regularization)?),
+            ("margin", float(margin)?),
+            ("tolerance", float(tolerance)?),
+            ("max_iterations", max_iterations.into_bound_py_any(py)?),
+        ],
+    )
+    .map(Bound::into_any)
 }
 
 /// The forms of the `terrain` keyword, for the messages.
@@ -357,8 +440,7 @@ fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, 
         },
         articulation,
         engine,
-        // The native engine's contact model keeps its defaults from Python.
-        contact: _,
+        contact,
     } = *config;
     let float = |value: f64| value.into_bound_py_any(py);
     dict(
@@ -380,6 +462,7 @@ fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, 
                 Articulation::name(articulation).into_bound_py_any(py)?,
             ),
             ("engine", engine.name().into_bound_py_any(py)?),
+            ("contact", contact_object(py, &contact)?),
         ],
     )
 }
@@ -872,6 +955,11 @@ impl Recorded {
 ///   dynamics (reduced coordinates, soft contacts with exact friction cones solved by Newton's
 ///   method), several times faster, with the same sensors (README, "Engines"). It takes
 ///   ``restitution`` 0 only and ignores ``solver_iterations`` and ``articulation``.
+/// * ``contact``: the native engine's contact model, a dict of some of ``time_constant`` (s, in
+///   [1e-4, 1]; 0.001), ``damping_ratio`` (in [0.1, 10]; 1), ``friction_regularization`` (in
+///   [1e-8, 1]; 1e-5), ``margin`` (m, in [0, 0.01]; 5e-4), ``tolerance`` (in [1e-14, 1e-2];
+///   1e-8) and ``max_iterations`` (an int in [1, 1000]; 50); the Rust ``ContactModel`` says
+///   what each does and why its default.
 ///
 /// ``step(targets)`` advances one time step with the servos driving towards the joint
 /// targets, ``hold(targets, duration)`` many (without the GIL), ``sensors()`` reads the state
@@ -896,7 +984,7 @@ impl Simulation {
         text_signature = "(robot=None, *, time_step=0.001, gravity=9.81, friction=0.8, \
                           restitution=0.0, solver_iterations=2, terrain='flat', \
                           compliance_slope=0.16378456323700455, armature=0.0, \
-                          articulation='multibody', engine='rapier')"
+                          articulation='multibody', engine='rapier', contact=None)"
     )]
     fn new(
         py: Python<'_>,
@@ -1096,7 +1184,7 @@ impl Simulation {
                       time_step=0.001, gravity=9.81, \
                       friction=0.8, restitution=0.0, solver_iterations=2, terrain='flat', \
                       compliance_slope=0.16378456323700455, armature=0.0, \
-                      articulation='multibody', engine='rapier')"
+                      articulation='multibody', engine='rapier', contact=None)"
 )]
 pub(crate) fn rollout<'py>(
     py: Python<'py>,
