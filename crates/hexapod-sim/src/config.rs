@@ -103,8 +103,8 @@ impl Engine {
 /// with the step, that push only (the normal force is never negative); across it Coulomb
 /// friction in the exact (elliptic, here circular) cone `|f_t| <= mu f_n`, with `mu` the
 /// configuration's `friction`. The spring and damper are set in time units against the
-/// effective mass `m` of the contact point (the inverse of the mean diagonal of `J M^-1 J^T`
-/// at that step): stiffness `k = m / (time_constant^2 damping_ratio^2)` (N/m) and damping
+/// effective mass `m` of the contact point (the inverse of the mean diagonal of `J A^-1 J^T`
+/// at that step, `A` the mass matrix with the servos' implicit terms and armature): stiffness `k = m / (time_constant^2 damping_ratio^2)` (N/m) and damping
 /// `c = 2 m / time_constant` (N.s/m), so the contact behaves alike under a light foot and the
 /// heavy body. Stiction is regularized: a foot held by friction may creep at
 /// `friction_regularization * dt / m` m/s per N of friction force (0.1 um/s per N at the

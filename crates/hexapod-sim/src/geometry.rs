@@ -12,14 +12,23 @@ use crate::config::{SimError, Terrain};
 /// Clearance (m) between the feet and the ground when the robot is placed.
 const PLACEMENT_CLEARANCE: f64 = 1e-4;
 
+/// The quarter turn about x that takes a parry shape's y axis (its cylinders', capsules' and
+/// heightfields' up) to z.
+fn y_to_z() -> Pose {
+    Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2))
+}
+
+/// A nalgebra vector as glam's.
 pub(crate) fn to_vec(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
 }
 
+/// A glam vector as nalgebra's.
 pub(crate) fn from_vec(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
+/// A nalgebra isometry as glam's pose.
 pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
     let q = iso.rotation.quaternion();
     Pose::from_parts(
@@ -28,10 +37,12 @@ pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
     )
 }
 
+/// A glam rotation as nalgebra's unit quaternion.
 pub(crate) fn from_rotation(r: Rotation) -> UnitQuaternion<f64> {
     UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w, r.x, r.y, r.z))
 }
 
+/// A glam pose as nalgebra's isometry.
 pub(crate) fn from_pose(pose: &Pose) -> Isometry3<f64> {
     Isometry3::from_parts(
         nalgebra::Translation3::from(from_vec(pose.translation)),
@@ -63,15 +74,14 @@ pub(crate) fn link_shapes(
                 urdf_rs::Geometry::Sphere { radius } => SharedShape::ball(*radius),
                 urdf_rs::Geometry::Cylinder { radius, length } => {
                     // URDF cylinders run along z, parry's along y.
-                    let along_z =
-                        Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2));
-                    return Ok((pose * along_z, SharedShape::cylinder(length / 2.0, *radius)));
+                    return Ok((
+                        pose * y_to_z(),
+                        SharedShape::cylinder(length / 2.0, *radius),
+                    ));
                 }
                 urdf_rs::Geometry::Capsule { radius, length } => {
-                    let along_z =
-                        Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2));
                     return Ok((
-                        pose * along_z,
+                        pose * y_to_z(),
                         SharedShape::capsule_y(length / 2.0, *radius),
                     ));
                 }
@@ -122,11 +132,9 @@ pub(crate) fn ground_shape(terrain: &Terrain, radius: f64) -> (SharedShape, Pose
                 .collect();
             let side = (n - 1) as f64 * cell;
             // Parry's heightfields are y-up: turn y into world z.
-            let y_up_to_z_up =
-                Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2));
             (
                 SharedShape::heightfield(Array2::new(n, n, heights), Vector::new(side, 1.0, side)),
-                y_up_to_z_up,
+                y_to_z(),
                 amplitude,
             )
         }

@@ -41,7 +41,7 @@ pub(crate) enum Ground {
 
 impl Ground {
     /// The ground of `terrain`, and its highest point (m) under a disc of `reach` (m) about the
-    /// origin.
+    /// origin (for a heightfield, its highest point anywhere).
     pub(crate) fn new(terrain: &Terrain, reach: f64) -> Result<(Ground, f64), SimError> {
         let (shape, pose, top) = ground_shape(terrain, reach);
         let ground = if let Some(plane) = shape.as_halfspace() {
@@ -120,7 +120,7 @@ pub(crate) struct Contact {
     pub(crate) impulse: Vector3<f64>,
 }
 
-/// The constants of one contact's regularized law, with `R = diag(r_t, r_t, r_n)` (s/kg) its
+/// The constants of one contact's regularized law, with `R = diag(r_t, r_t, r_n)` (1/kg) its
 /// regularization: what [`Contact::response`] reads.
 #[derive(Debug, Clone, Copy, Default)]
 struct Law {

@@ -242,6 +242,8 @@ impl NativeWorld {
             .solve(&problem, &guess)
             .map_err(|e| format!("the contact solve failed: its Newton matrix: {e}"))?;
         self.q = integrate(&self.q, &v, dt).map_err(diverged)?;
+        // Composed rotations drift from unit length by rounding; `integrate` refuses a
+        // quaternion off by more than 1e-9, which a long run would reach.
         let quaternion = self.q.fixed_rows::<4>(3).normalize();
         self.q.fixed_rows_mut::<4>(3).copy_from(&quaternion);
         self.last_change = v - self.v;
@@ -392,8 +394,8 @@ mod tests {
             let expected = c0.com_velocity - Vector3::new(0.0, 0.0, 9.81 * t);
             let fall = (c.com_velocity - expected).norm();
             println!("damped {damped}: centre of mass's velocity off gravity's by {fall:.2e} m/s");
-            // Semi-implicit Euler in these coordinates: first order in the step (1.7e-4 m/s
-            // at a 0.1 ms step).
+            // Semi-implicit Euler in these coordinates: first order in the step (1.7e-3 m/s
+            // here, 1.7e-4 m/s at a 0.1 ms step).
             assert!(fall < 1e-3 * 9.81 * t, "{fall}");
             let spin = (c.angular_momentum - c0.angular_momentum).norm();
             println!(

@@ -26,8 +26,9 @@ const MAX_STEP: f64 = 1.5;
 const LINE_SEARCH_TOLERANCE: f64 = 1e-10;
 /// Most iterations of the line search.
 const LINE_SEARCH_ITERATIONS: usize = 30;
-/// The first and the largest relative raise of the Newton matrix's diagonal when rounding
-/// leaves it short of positive definite ([`Solver::factor_hessian`]).
+/// The first and the last relative raise of the Newton matrix's diagonal when rounding leaves
+/// it short of positive definite ([`Solver::factor_hessian`]); each raise is a hundred times
+/// the one before and they compound, to about 1 % in all.
 const DIAGONAL_SHIFT: f64 = 1e-12;
 /// See [`DIAGONAL_SHIFT`].
 const MAX_DIAGONAL_SHIFT: f64 = 1e-2;
@@ -145,6 +146,10 @@ impl Solver {
                 *rate = contact_velocity(c, &step);
             }
             let alpha = self.line_search(problem, &step, &momentum, &gradient);
+            if alpha == 0.0 {
+                // Not a descent direction at rounding level: nothing left to gain.
+                return Ok(v);
+            }
             v += step * alpha;
         }
     }
@@ -152,8 +157,8 @@ impl Solver {
     /// Factorizes the Newton matrix. Stiff stiction makes its contact part many orders of
     /// magnitude larger than the legs' inertia, and rounding in the base's Schur complement
     /// can then leave it short of positive definite: the diagonal is then raised by a growing
-    /// fraction of itself (from 1e-12), which keeps the step a descent direction for the
-    /// exact line search.
+    /// fraction of itself (from 1e-12, compounding), which keeps the step a descent direction
+    /// for the exact line search.
     fn factor_hessian(&mut self) -> Result<(), DynError> {
         let mut shift = DIAGONAL_SHIFT;
         loop {
