@@ -5,7 +5,7 @@ use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, Robot};
 use hexapod_sim::rollout::{FeedforwardFeet, WalkConfig, rollout};
-use hexapod_sim::{Articulation, SimConfig, SimError, Simulation, Terrain};
+use hexapod_sim::{Articulation, Engine, SimConfig, SimError, Simulation, Terrain};
 use nalgebra::{Isometry3, Vector3};
 
 /// Link poses of the multibody equal the kinematics at the simulated joint angles: zero
@@ -39,23 +39,39 @@ fn links_follow_the_kinematics_exactly() {
 #[test]
 fn reset_gives_back_the_world_as_built() {
     let robot = Robot::phantomx();
-    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
-    let built = *sim.sensors();
-    let first = *sim.hold(&robot.standing_pose(), 0.2).unwrap();
-    sim.reset();
-    assert_eq!(sim.steps(), 0);
-    assert_eq!(*sim.sensors(), built);
-    assert_eq!(*sim.hold(&robot.standing_pose(), 0.2).unwrap(), first);
+    for engine in Engine::ALL {
+        let mut sim = Simulation::new(&robot, on(engine, SimConfig::default())).unwrap();
+        let built = *sim.sensors();
+        let first = *sim.hold(&robot.standing_pose(), 0.2).unwrap();
+        sim.reset();
+        assert_eq!(sim.steps(), 0);
+        assert_eq!(*sim.sensors(), built);
+        assert_eq!(*sim.hold(&robot.standing_pose(), 0.2).unwrap(), first);
+    }
+}
+
+/// `config` on `engine`.
+fn on(engine: Engine, config: SimConfig) -> SimConfig {
+    SimConfig { engine, ..config }
 }
 
 #[test]
 fn on_a_slope_friction_holds_the_robot_uphill() {
+    for engine in Engine::ALL {
+        slope_holds_the_robot(engine);
+    }
+}
+
+fn slope_holds_the_robot(engine: Engine) {
     let robot = Robot::phantomx();
     let angle: f64 = 0.15;
-    let config = SimConfig {
-        terrain: Terrain::Slope { angle },
-        ..SimConfig::default()
-    };
+    let config = on(
+        engine,
+        SimConfig {
+            terrain: Terrain::Slope { angle },
+            ..SimConfig::default()
+        },
+    );
     let mut sim = Simulation::new(&robot, config).unwrap();
     let s = *sim.hold(&robot.standing_pose(), 1.5).unwrap();
     let weight = robot.total_mass() * config.gravity;
@@ -104,20 +120,25 @@ fn rough_terrain_is_walkable_and_set_by_its_seed() {
 fn a_divergence_is_reported_with_its_step_and_time() {
     // Frictionless steep slope, strong gravity: the robot slides away ever faster.
     let robot = Robot::phantomx();
-    let config = SimConfig {
-        terrain: Terrain::Slope { angle: 0.5 },
-        friction: 0.0,
-        gravity: 100.0,
-        ..SimConfig::default()
-    };
-    let mut sim = Simulation::new(&robot, config).unwrap();
-    let error = sim.hold(&robot.standing_pose(), 5.0).unwrap_err();
-    let SimError::Diverged { step, time, reason } = &error else {
-        panic!("{error}");
-    };
-    assert!(*step > 0 && *time > 0.0, "{error}");
-    assert!(reason.contains("m/s"), "{error}");
-    assert!(error.to_string().starts_with("simulation diverged at step"));
+    for engine in Engine::ALL {
+        let config = on(
+            engine,
+            SimConfig {
+                terrain: Terrain::Slope { angle: 0.5 },
+                friction: 0.0,
+                gravity: 100.0,
+                ..SimConfig::default()
+            },
+        );
+        let mut sim = Simulation::new(&robot, config).unwrap();
+        let error = sim.hold(&robot.standing_pose(), 5.0).unwrap_err();
+        let SimError::Diverged { step, time, reason } = &error else {
+            panic!("{error}");
+        };
+        assert!(*step > 0 && *time > 0.0, "{error}");
+        assert!(reason.contains("m/s"), "{error}");
+        assert!(error.to_string().starts_with("simulation diverged at step"));
+    }
 }
 
 #[test]
@@ -134,20 +155,22 @@ fn bad_inputs_are_typed_errors() {
             ..
         })
     ));
-    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
-    let mut targets = robot.standing_pose();
-    targets[4] = f64::NAN;
-    let error = sim.step(&targets, None).unwrap_err();
-    assert!(
-        matches!(error, SimError::BadJointInput { joint: 4, .. }),
-        "{error}"
-    );
-    targets[4] = 10.0;
-    assert!(sim.step(&targets, None).is_err());
-    let ff = JointVector::from_element(f64::INFINITY);
-    assert!(sim.step(&robot.standing_pose(), Some(&ff)).is_err());
-    assert!(sim.hold(&robot.standing_pose(), f64::NAN).is_err());
-    assert_eq!(sim.steps(), 0, "nothing was stepped");
+    for engine in Engine::ALL {
+        let mut sim = Simulation::new(&robot, on(engine, SimConfig::default())).unwrap();
+        let mut targets = robot.standing_pose();
+        targets[4] = f64::NAN;
+        let error = sim.step(&targets, None).unwrap_err();
+        assert!(
+            matches!(error, SimError::BadJointInput { joint: 4, .. }),
+            "{error}"
+        );
+        targets[4] = 10.0;
+        assert!(sim.step(&targets, None).is_err());
+        let ff = JointVector::from_element(f64::INFINITY);
+        assert!(sim.step(&robot.standing_pose(), Some(&ff)).is_err());
+        assert!(sim.hold(&robot.standing_pose(), f64::NAN).is_err());
+        assert_eq!(sim.steps(), 0, "nothing was stepped");
+    }
     let walk = WalkConfig {
         duration: -1.0,
         ..WalkConfig::paper()
@@ -221,8 +244,14 @@ fn leg_multibodies_hold_their_hips_within_a_tenth_of_a_millimetre() {
 /// cross-check of the walk shows).
 #[test]
 fn torque_control_holds_the_robot_with_its_holding_torques() {
+    for engine in Engine::ALL {
+        torque_control_holds_the_robot(engine);
+    }
+}
+
+fn torque_control_holds_the_robot(engine: Engine) {
     let robot = Robot::phantomx();
-    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
+    let mut sim = Simulation::new(&robot, on(engine, SimConfig::default())).unwrap();
     let hold = sim.hold(&robot.standing_pose(), 1.0).unwrap().torque;
     let start = sim.sensors().base_position;
     for _ in 0..300 {
