@@ -9,27 +9,34 @@
 //! perf report -i /tmp/native.perf --children --stdio
 //! ```
 //!
-//! `native_profile rough` walks on the benchmark's rough ground instead.
+//! `native_profile rough` walks on the benchmark's rough ground instead; a number, as in
+//! `native_profile 1e-6`, sets stiction's regularization (`ContactModel`).
 
 use hexapod_kin::{GaitParams, GaitPlanner, GaitSample, Robot, WalkCommand};
 use hexapod_sim::{Engine, SimConfig, SimError, Simulation, Terrain};
 
 fn main() -> Result<(), SimError> {
     let robot = Robot::phantomx();
-    let terrain = match std::env::args().nth(1).as_deref() {
-        Some("rough") => Terrain::Rough {
-            amplitude: 0.005,
-            cell: 0.05,
-            size: 4.0,
-            seed: 0,
-        },
-        _ => Terrain::Flat,
-    };
-    let config = SimConfig {
+    let mut config = SimConfig {
         engine: Engine::Native,
-        terrain,
         ..SimConfig::default()
     };
+    for arg in std::env::args().skip(1) {
+        if arg == "rough" {
+            config.terrain = Terrain::Rough {
+                amplitude: 0.005,
+                cell: 0.05,
+                size: 4.0,
+                seed: 0,
+            };
+        } else if let Ok(sigma) = arg.parse() {
+            config.contact.friction_regularization = sigma;
+        } else {
+            return Err(SimError::Config(format!(
+                "native_profile takes 'rough' and a stiction regularization, not '{arg}'"
+            )));
+        }
+    }
     let steps = 10_000;
     for _ in 0..3 {
         let mut sim = Simulation::new(&robot, config)?;

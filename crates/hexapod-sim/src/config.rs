@@ -113,8 +113,10 @@ impl Engine {
 /// Each step's contact forces minimize one convex function of the velocity (Castro et al.,
 /// "An unconstrained convex formulation of compliant contact", 2022; MuJoCo's primal
 /// problem), solved by Newton's method with an exact line search, warm-started from the
-/// previous step, to a relative `tolerance` on its gradient.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// previous step, to a relative `tolerance` on its gradient. TOML `[sim.contact]` holds the
+/// same fields (a field left out keeps its default).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ContactModel {
     /// Time constant (s, in `[1e-4, 1]`) of the normal spring-damper against the contact's
     /// effective mass. Default 1 ms: the standing feet sink about 0.06 mm (Rapier's 0.18 mm),
@@ -128,7 +130,7 @@ pub struct ContactModel {
     /// Stiction's regularization `sigma` (in `[1e-8, 1]`): the friction compliance relative to
     /// the contact's effective mass. Default 1e-5: the robot standing on its servos creeps
     /// less than 0.1 um in 2 s (at Castro et al.'s 1e-3, 7 um). Smaller values cost Newton
-    /// iterations: at 1e-6 the paper's walk takes 3.0 a step against 1.75, and 40 % longer.
+    /// iterations: at 1e-6 the paper's walk takes 3.0 a step against 1.75 (`native_profile`).
     pub friction_regularization: f64,
     /// Distance (m, in `[0, 0.01]`) within which a point enters the contact problem before it
     /// touches. Such a contact pushes only if the point would otherwise close the gap within

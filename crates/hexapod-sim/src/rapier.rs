@@ -73,6 +73,16 @@ pub(crate) struct RapierWorld {
     feet: [ColliderHandle; NUM_LEGS],
 }
 
+/// `builder` with the friction and restitution of `config`, combined by their minimum: the
+/// ground's and the feet's contact material.
+fn ground_contact(builder: ColliderBuilder, config: &SimConfig) -> ColliderBuilder {
+    builder
+        .friction(config.friction)
+        .friction_combine_rule(CoefficientCombineRule::Min)
+        .restitution(config.restitution)
+        .restitution_combine_rule(CoefficientCombineRule::Min)
+}
+
 fn to_matrix(m: &Matrix3<f64>) -> Matrix {
     Matrix::from_cols(
         Vector::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
@@ -110,12 +120,8 @@ impl RapierWorld {
         params.num_internal_stabilization_iterations = 0;
 
         let (ground_shape, ground_pose, ground_top) = ground_shape(&config.terrain, shapes.reach);
-        let ground_collider = ColliderBuilder::new(ground_shape)
+        let ground_collider = ground_contact(ColliderBuilder::new(ground_shape), config)
             .position(ground_pose)
-            .friction(config.friction)
-            .friction_combine_rule(CoefficientCombineRule::Min)
-            .restitution(config.restitution)
-            .restitution_combine_rule(CoefficientCombineRule::Min)
             .collision_groups(InteractionGroups::new(
                 GROUND,
                 FEET | BODY,
@@ -199,13 +205,9 @@ impl RapierWorld {
                 parent = link;
             }
             feet[i] = world.colliders.insert_with_parent(
-                ColliderBuilder::new(foot_shape.clone())
+                ground_contact(ColliderBuilder::new(foot_shape.clone()), config)
                     .position(*foot_pose)
                     .density(0.0)
-                    .friction(config.friction)
-                    .friction_combine_rule(CoefficientCombineRule::Min)
-                    .restitution(config.restitution)
-                    .restitution_combine_rule(CoefficientCombineRule::Min)
                     .collision_groups(InteractionGroups::new(
                         FEET,
                         GROUND,

@@ -75,7 +75,7 @@ pub struct SimSection {
     /// `rapier` or `native`: the engine that steps the world.
     pub engine: String,
     /// The native engine's contact model (`[sim.contact]`).
-    pub contact: ContactSection,
+    pub contact: ContactModel,
     /// `flat`, `slope` or `rough`.
     pub terrain: String,
     /// Slope angle (rad), for `terrain = "slope"`.
@@ -98,62 +98,12 @@ impl Default for SimSection {
             solver_iterations: s.solver_iterations,
             articulation: Articulation::default().name().into(),
             engine: Engine::default().name().into(),
-            contact: ContactSection::default(),
+            contact: ContactModel::default(),
             terrain: "flat".into(),
             slope: 0.1,
             rough_amplitude: 0.005,
             rough_cell: 0.05,
             rough_size: 4.0,
-        }
-    }
-}
-
-/// The native engine's contact model in a run ([`ContactModel`]'s fields).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ContactSection {
-    /// Time constant of the normal spring-damper (s).
-    pub time_constant: f64,
-    /// Damping ratio of the normal spring-damper.
-    pub damping_ratio: f64,
-    /// Stiction's regularization.
-    pub friction_regularization: f64,
-    /// Distance within which a point enters the contact problem (m).
-    pub margin: f64,
-    /// Relative tolerance of the contact solve.
-    pub tolerance: f64,
-    /// Newton iterations per step at most.
-    pub max_iterations: usize,
-}
-
-impl From<&ContactModel> for ContactSection {
-    fn from(m: &ContactModel) -> Self {
-        Self {
-            time_constant: m.time_constant,
-            damping_ratio: m.damping_ratio,
-            friction_regularization: m.friction_regularization,
-            margin: m.margin,
-            tolerance: m.tolerance,
-            max_iterations: m.max_iterations,
-        }
-    }
-}
-
-impl Default for ContactSection {
-    fn default() -> Self {
-        Self::from(&ContactModel::default())
-    }
-}
-
-impl From<&ContactSection> for ContactModel {
-    fn from(c: &ContactSection) -> Self {
-        Self {
-            time_constant: c.time_constant,
-            damping_ratio: c.damping_ratio,
-            friction_regularization: c.friction_regularization,
-            margin: c.margin,
-            tolerance: c.tolerance,
-            max_iterations: c.max_iterations,
         }
     }
 }
@@ -333,7 +283,7 @@ impl RunConfig {
                 terrain,
                 articulation,
                 engine,
-                contact: ContactModel::from(&self.sim.contact),
+                contact: self.sim.contact,
                 ..paper.sim
             },
             gait: GaitParams {
