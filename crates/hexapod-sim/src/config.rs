@@ -361,6 +361,34 @@ pub enum SimError {
         /// What the engine allows.
         allowed: &'static str,
     },
+    /// A wrench with a component that is not a finite number.
+    #[error("wrench {name} has the component {value}: allowed are {allowed}")]
+    BadWrench {
+        /// "force", "torque" or "point".
+        name: &'static str,
+        /// The component.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// More external wrenches at once than a simulation holds.
+    #[error("at most {max} wrenches act at once")]
+    TooManyWrenches {
+        /// [`crate::world::MAX_WRENCHES`].
+        max: usize,
+    },
+    /// A configuration or velocity that cannot be simulated.
+    #[error("{what}[{index}] = {value} is not allowed: {allowed}")]
+    BadState {
+        /// "q" (the configuration) or "v" (the velocity).
+        what: &'static str,
+        /// The index of the component (for the quaternion, its first: 3).
+        index: usize,
+        /// Its value (the quaternion's norm for a quaternion that is not unit).
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
     /// A duration that is not a finite, non-negative number of seconds.
     #[error("{name} = {value} s is not allowed (finite and >= 0)")]
     BadDuration {

@@ -20,11 +20,13 @@ mod rapier;
 pub mod rollout;
 pub mod run;
 pub mod servo;
+mod state;
 mod world;
 
 pub use config::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};
 pub use servo::{Drive, Servo, ServoModel};
-pub use world::{FootContact, Sensors, Simulation};
+pub use state::{ActiveWrench, RobotBody, SimState, Wrench, WrenchFrame};
+pub use world::{FootContact, MAX_WRENCHES, Sensors, Simulation};
 
 use std::fmt::Write;
 

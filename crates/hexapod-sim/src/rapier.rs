@@ -1,7 +1,8 @@
 //! The Rapier engine: the robot as reduced-coordinate multibodies (one for the whole robot, or
 //! one per leg with impulse hips: [`Articulation`]) built from the URDF, and the ground.
 
-use hexapod_kin::{LegId, NUM_JOINTS, NUM_LEGS, Robot};
+use hexapod_dyn::{Configuration, Tangent};
+use hexapod_kin::{JointVector, LegId, NUM_JOINTS, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rapier3d_f64::prelude::*;
 
@@ -10,6 +11,7 @@ use crate::geometry::{
     RobotShapes, from_pose, from_rotation, from_vec, ground_shape, to_pose, to_vec,
 };
 use crate::servo::{Drive, Servo};
+use crate::state::{RobotBody, WorldWrench};
 use crate::world::{FootContact, Sensors};
 
 /// Collision group of the ground.
@@ -50,15 +52,17 @@ struct SimJoint {
 impl SimJoint {
     /// Angle (rad) and rate (rad/s) of an impulse joint, from its bodies' poses and
     /// velocities: the turn about x between its two frames.
-    fn impulse_state(&self, bodies: &RigidBodySet) -> (f64, f64) {
+    fn impulse_state(&self, world: &RapierWorld) -> (f64, f64) {
+        let bodies = &world.world.bodies;
         let (parent, child) = (&bodies[self.parent], &bodies[self.child]);
         let relative = (*parent.position() * self.frame1).rotation.inverse()
             * (*child.position() * self.frame2).rotation;
         let angle = 2.0 * relative.x.atan2(relative.w);
         let axis = *child.rotation() * self.axis;
+        let spin = world.body_velocity(self.child).1 - world.body_velocity(self.parent).1;
         (
             (angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI,
-            axis.dot(child.angvel() - parent.angvel()),
+            axis.dot(spin),
         )
     }
 }
@@ -83,6 +87,16 @@ fn ground_contact(builder: ColliderBuilder, config: &SimConfig) -> ColliderBuild
         .restitution_combine_rule(CoefficientCombineRule::Min)
 }
 
+/// The base's pose (world frame) in the configuration `q` (hexapod-dyn's layout).
+fn base_pose_of(q: &Configuration) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        nalgebra::Translation3::new(q[0], q[1], q[2]),
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            q[6], q[3], q[4], q[5],
+        )),
+    )
+}
+
 fn to_matrix(m: &Matrix3<f64>) -> Matrix {
     Matrix::from_cols(
         Vector::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
@@ -100,15 +114,17 @@ fn mass_properties(inertial: &hexapod_kin::Inertial) -> MassProperties {
 }
 
 impl RapierWorld {
-    /// The world with `robot` in its standing pose, level above the origin with its feet just
-    /// clear of the ground, at rest; `servos` give the joints' damping.
+    /// The world with `robot` at the configuration `q` moving with the velocity `v` (both in
+    /// hexapod-dyn's layout); `servos` give the joints' damping.
     pub(crate) fn new(
         robot: &Robot,
         config: &SimConfig,
         shapes: &RobotShapes,
         servos: &[Servo; NUM_JOINTS],
+        q: &Configuration,
+        v: &Tangent,
     ) -> Result<Self, SimError> {
-        let q0 = robot.standing_pose();
+        let q0 = JointVector::from_fn(|j, _| q[7 + j]);
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -config.gravity);
         let params = &mut world.integration_parameters;
@@ -119,7 +135,7 @@ impl RapierWorld {
         // 70 % and 130 % of its share from one step to the next (BENCHMARKS.md).
         params.num_internal_stabilization_iterations = 0;
 
-        let (ground_shape, ground_pose, ground_top) = ground_shape(&config.terrain, shapes.reach);
+        let (ground_shape, ground_pose, _) = ground_shape(&config.terrain, shapes.reach);
         let ground_collider = ground_contact(ColliderBuilder::new(ground_shape), config)
             .position(ground_pose)
             .collision_groups(InteractionGroups::new(
@@ -133,7 +149,7 @@ impl RapierWorld {
                 .colliders
                 .insert_with_parent(ground_collider, ground_body, &mut world.bodies);
 
-        let base_pose = Isometry3::translation(0.0, 0.0, ground_top + shapes.standing_height);
+        let base_pose = base_pose_of(q);
         let base = world.bodies.insert(
             RigidBodyBuilder::dynamic()
                 .pose(to_pose(&base_pose))
@@ -267,13 +283,94 @@ impl RapierWorld {
             mb.update_rigid_bodies(&mut world.bodies, true);
         }
 
-        Ok(RapierWorld {
+        let mut rapier = RapierWorld {
             world,
             base,
             joints,
             ground,
             feet,
-        })
+        };
+        rapier.set_velocity(robot, q, v);
+        Ok(rapier)
+    }
+
+    /// Sets every body's velocity, and the multibodies' generalized velocities, to those of
+    /// the robot at `q` moving with `v`.
+    fn set_velocity(&mut self, robot: &Robot, q: &Configuration, v: &Tangent) {
+        let pose = base_pose_of(q);
+        let rotation = pose.rotation;
+        let (base_linear, base_angular) = (
+            v.fixed_rows::<3>(0).into_owned(),
+            v.fixed_rows::<3>(3).into_owned(),
+        );
+        // Linear (at `centre`) and angular velocity, world frame, of a body whose centre of
+        // mass is `centre` (base frame) moved by `joints`: (axis, point on it, rate), base frame.
+        let velocity = |centre: &Vector3<f64>, joints: &[(Vector3<f64>, Vector3<f64>, f64)]| {
+            let mut linear = base_linear + base_angular.cross(centre);
+            let mut angular = base_angular;
+            for (axis, origin, rate) in joints {
+                linear += axis.cross(&(centre - origin)) * *rate;
+                angular += axis * *rate;
+            }
+            (rotation * linear, rotation * angular)
+        };
+        let mut bodies = vec![(self.base, velocity(&robot.base().inertial.com, &[]))];
+        for leg in robot.legs() {
+            let i = leg.id.index();
+            let angles = Vector3::new(q[7 + 3 * i], q[8 + 3 * i], q[9 + 3 * i]);
+            let frames = leg.link_frames(&angles);
+            let mut joints = Vec::with_capacity(3);
+            for k in 0..3 {
+                joints.push((
+                    frames[k].rotation * leg.joints[k].axis.into_inner(),
+                    frames[k].translation.vector,
+                    v[6 + 3 * i + k],
+                ));
+                let centre = frames[k] * nalgebra::Point3::from(leg.links[k].inertial.com);
+                bodies.push((
+                    self.joints[3 * i + k].child,
+                    velocity(&centre.coords, &joints),
+                ));
+            }
+        }
+        for (handle, (linear, angular)) in &bodies {
+            let body = &mut self.world.bodies[*handle];
+            body.set_linvel(to_vec(linear), false);
+            body.set_angvel(to_vec(angular), false);
+        }
+        for (j, joint) in self.joints.iter().enumerate() {
+            if let JointKind::Reduced { multibody, dof, .. } = joint.kind
+                && let Some(mb) = self.world.multibody_joints.get_multibody_mut(multibody)
+            {
+                mb.generalized_velocity_mut()[dof] = v[6 + j];
+                let root = mb.root().rigid_body_handle();
+                let (linear, angular) = bodies
+                    .iter()
+                    .find(|(handle, _)| *handle == root)
+                    .map_or((Vector3::zeros(), Vector3::zeros()), |(_, vel)| *vel);
+                let mut root_velocity = mb.generalized_velocity_mut();
+                for r in 0..3 {
+                    root_velocity[r] = linear[r];
+                    root_velocity[3 + r] = angular[r];
+                }
+            }
+        }
+    }
+
+    /// The velocity (linear at the centre of mass, angular; world frame) of `body` at the end
+    /// of the last step. A multibody's root body holds the velocity its multibody started the
+    /// step with (Rapier refreshes it between substeps, and the world runs one): that of the
+    /// step just taken is the multibody's generalized velocity of its free root.
+    fn body_velocity(&self, body: RigidBodyHandle) -> (Vector, Vector) {
+        let rb = &self.world.bodies[body];
+        match self.world.multibody_joints.rigid_body_link(body) {
+            Some(link) if link.id == 0 => {
+                let mb = &self.world.multibody_joints[link.multibody];
+                let v = mb.generalized_velocity();
+                (Vector::new(v[0], v[1], v[2]), Vector::new(v[3], v[4], v[5]))
+            }
+            _ => (rb.linvel(), rb.angvel()),
+        }
     }
 
     /// The Rapier world, for inspection (bodies, colliders, contacts).
@@ -304,10 +401,54 @@ impl RapierWorld {
         from_pose(self.world.bodies[self.joints[3 * leg.index() + k.min(2)].child].position())
     }
 
-    /// One step with each joint driven by `drives` (leg-major).
-    pub(crate) fn step(&mut self, drives: &[Drive; NUM_JOINTS]) {
+    /// A copy of the world's state: bodies, colliders, joints, contacts and their impulses,
+    /// islands and broad phase (the pipelines hold workspaces only).
+    pub(crate) fn snapshot(&self) -> RapierWorld {
+        let w = &self.world;
+        let mut world = PhysicsWorld::new();
+        world.gravity = w.gravity;
+        world.integration_parameters = w.integration_parameters;
+        world.islands = w.islands.clone();
+        world.broad_phase = w.broad_phase.clone();
+        world.narrow_phase = w.narrow_phase.clone();
+        world.bodies = w.bodies.clone();
+        world.colliders = w.colliders.clone();
+        world.impulse_joints = w.impulse_joints.clone();
+        world.multibody_joints = w.multibody_joints.clone();
+        world.soft_bodies = w.soft_bodies.clone();
+        RapierWorld {
+            world,
+            base: self.base,
+            joints: self.joints,
+            ground: self.ground,
+            feet: self.feet,
+        }
+    }
+
+    /// The rigid body of `body`.
+    fn handle(&self, body: RobotBody) -> RigidBodyHandle {
+        match body {
+            RobotBody::Base => self.base,
+            RobotBody::Link { leg, link } => self.joints[3 * leg.index() + link.min(2)].child,
+        }
+    }
+
+    /// One step with each joint driven by `drives` (leg-major) and the external `wrenches`
+    /// acting.
+    pub(crate) fn step(
+        &mut self,
+        drives: &[Drive; NUM_JOINTS],
+        wrenches: &[(RobotBody, WorldWrench)],
+    ) {
         for body in std::iter::once(self.base).chain(self.joints.iter().map(|j| j.child)) {
             self.world.bodies[body].reset_torques(false);
+            self.world.bodies[body].reset_forces(false);
+        }
+        for (body, wrench) in wrenches {
+            let handle = self.handle(*body);
+            let rb = &mut self.world.bodies[handle];
+            rb.add_force_at_point(to_vec(&wrench.force), to_vec(&wrench.point), false);
+            rb.add_torque(to_vec(&wrench.torque), false);
         }
         for (joint, drive) in self.joints.iter().zip(drives) {
             if let JointKind::Reduced {
@@ -359,18 +500,18 @@ impl RapierWorld {
                         mb.generalized_velocity()[dof],
                     )
                 }
-                JointKind::Impulse => joint.impulse_state(bodies),
+                JointKind::Impulse => joint.impulse_state(self),
             };
         }
 
         let base = &bodies[self.base];
         let pose = base.position();
         let origin = pose.translation;
+        let (linear, angular) = self.body_velocity(self.base);
         s.base_position = from_vec(origin);
         s.base_orientation = from_rotation(pose.rotation);
-        s.base_angular_velocity = from_vec(base.angvel());
-        s.base_linear_velocity =
-            from_vec(base.linvel() + base.angvel().cross(origin - base.center_of_mass()));
+        s.base_angular_velocity = from_vec(angular);
+        s.base_linear_velocity = from_vec(linear + angular.cross(origin - base.center_of_mass()));
 
         for (i, foot) in self.feet.iter().enumerate() {
             let collider = &self.world.colliders[*foot];

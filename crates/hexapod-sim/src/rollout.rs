@@ -170,12 +170,7 @@ fn model_configuration(s: &Sensors, q: &JointVector) -> hexapod_dyn::Configurati
 /// The velocity of the dynamic model with the base motion of `s` (in the base frame) and the
 /// joint rates `dq`.
 fn model_velocity(s: &Sensors, dq: &JointVector) -> Tangent {
-    let to_base = s.base_orientation.inverse();
-    let mut v = Tangent::zeros();
-    v.fixed_rows_mut::<3>(0)
-        .copy_from(&(to_base * s.base_linear_velocity));
-    v.fixed_rows_mut::<3>(3)
-        .copy_from(&(to_base * s.base_angular_velocity));
+    let (_, mut v) = s.dyn_state();
     v.fixed_rows_mut::<18>(6).copy_from(dq);
     v
 }

@@ -1,15 +1,20 @@
 //! The simulation: one API over two engines ([`Engine`]), the servos, and the sensors read
 //! after each step.
 
+use hexapod_dyn::{Configuration, DynModel, Tangent};
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
 use crate::config::{Engine, SimConfig, SimError};
-use crate::geometry::RobotShapes;
+use crate::geometry::{RobotShapes, ground_shape};
 use crate::native::NativeWorld;
 use crate::rapier::RapierWorld;
 use crate::servo::{Drive, Servo};
+use crate::state::{
+    ActiveWrench, EngineWarmStart, RobotBody, SimState, WarmStart, WorldWrench, Wrench,
+    check_configuration,
+};
 
 /// A base farther than this from the origin (m), or faster than [`ESCAPE_SPEED`], has left the
 /// scene.
@@ -18,7 +23,7 @@ const ESCAPE_DISTANCE: f64 = 100.0;
 const ESCAPE_SPEED: f64 = 20.0;
 
 /// One foot's contact with the ground over the last step.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct FootContact {
     /// Whether the foot touched the ground (a contact point carried a normal impulse).
     pub in_contact: bool,
@@ -43,7 +48,7 @@ impl FootContact {
 
 /// What the sensors read after a step. Joint vectors are leg-major (coxa, femur, tibia of
 /// leg 1, then leg 2, ...; legs in [`LegId::ALL`] order).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sensors {
     /// Simulated time (s) at the end of the step.
     pub time: f64,
@@ -86,6 +91,22 @@ impl Default for Sensors {
 }
 
 impl Sensors {
+    /// The configuration and velocity of the sensed state in hexapod-dyn's layout, as
+    /// [`hexapod_dyn::rnea`] and [`SimState`] take them: `q` (nq 25: base position,
+    /// quaternion x y z w, joint angles) and `v` (nv 24: the base's velocity of its origin and
+    /// its angular velocity, both turned into the base frame, then the joint rates).
+    pub fn dyn_state(&self) -> (Configuration, Tangent) {
+        let q = DynModel::configuration(&self.base_position, &self.base_orientation, &self.q);
+        let to_base = self.base_orientation.inverse();
+        let mut v = Tangent::zeros();
+        v.fixed_rows_mut::<3>(0)
+            .copy_from(&(to_base * self.base_linear_velocity));
+        v.fixed_rows_mut::<3>(3)
+            .copy_from(&(to_base * self.base_angular_velocity));
+        v.fixed_rows_mut::<18>(6).copy_from(&self.dq);
+        (q, v)
+    }
+
     /// The base's pose (world frame).
     pub fn base_pose(&self) -> hexapod_kin::BodyPose {
         hexapod_kin::BodyPose {
@@ -111,17 +132,41 @@ enum World {
     Native(Box<NativeWorld>),
 }
 
+/// The world of `config.engine` with `robot` at `q` moving with `v`.
+fn build_world(
+    robot: &Robot,
+    config: &SimConfig,
+    shapes: &RobotShapes,
+    servos: &[Servo; NUM_JOINTS],
+    q: &Configuration,
+    v: &Tangent,
+) -> Result<World, SimError> {
+    Ok(match config.engine {
+        Engine::Rapier => World::Rapier(Box::new(RapierWorld::new(
+            robot, config, shapes, servos, q, v,
+        )?)),
+        Engine::Native => World::Native(Box::new(NativeWorld::new(robot, config, shapes, q, v)?)),
+    })
+}
+
 /// The simulated robot and its world: built once from a [`Robot`] and a [`SimConfig`],
 /// stepped with joint targets, read through [`Simulation::sensors`]. The same API and the same
-/// [`Sensors`] for both engines ([`SimConfig::engine`]).
+/// [`Sensors`] for both engines ([`SimConfig::engine`]); its whole state is a [`SimState`]
+/// ([`Simulation::state`], [`Simulation::set_state`]).
 pub struct Simulation {
     robot: Robot,
     config: SimConfig,
+    shapes: RobotShapes,
     world: World,
     servos: [Servo; NUM_JOINTS],
+    /// The configuration [`Simulation::new`] starts from: standing, level, at rest.
+    standing: Configuration,
     /// Drives of the step in progress, and the joint state it started from.
     drives: [Drive; NUM_JOINTS],
     start_q: JointVector,
+    /// The external wrenches acting, and their world form for the step in progress.
+    wrenches: Vec<ActiveWrench>,
+    world_wrenches: Vec<(RobotBody, WorldWrench)>,
     steps: u64,
     sensors: Sensors,
 }
@@ -150,6 +195,9 @@ fn check_torques(what: &'static str, torques: &JointVector) -> Result<(), SimErr
     }
 }
 
+/// The most external wrenches acting at once.
+pub const MAX_WRENCHES: usize = 64;
+
 impl Simulation {
     /// Builds the world with `robot` standing in its standing pose ([`Robot::standing_pose`]),
     /// level above the origin, its feet just clear of the ground, at rest. Checks `config`
@@ -164,19 +212,31 @@ impl Simulation {
                 .servo
                 .servo(&robot.legs()[j / 3].joints[j % 3].limits)
         });
-        let world = match config.engine {
-            Engine::Rapier => World::Rapier(Box::new(RapierWorld::new(
-                robot, &config, &shapes, &servos,
-            )?)),
-            Engine::Native => World::Native(Box::new(NativeWorld::new(robot, &config, &shapes)?)),
-        };
+        let (_, _, ground_top) = ground_shape(&config.terrain, shapes.reach);
+        let standing = DynModel::configuration(
+            &Vector3::new(0.0, 0.0, ground_top + shapes.standing_height),
+            &UnitQuaternion::identity(),
+            &robot.standing_pose(),
+        );
+        let world = build_world(
+            robot,
+            &config,
+            &shapes,
+            &servos,
+            &standing,
+            &Tangent::zeros(),
+        )?;
         let mut sim = Simulation {
             robot: robot.clone(),
             config,
+            shapes,
             world,
             servos,
+            standing,
             drives: [Drive::Constant { torque: 0.0 }; NUM_JOINTS],
             start_q: robot.standing_pose(),
+            wrenches: Vec::with_capacity(MAX_WRENCHES),
+            world_wrenches: Vec::with_capacity(MAX_WRENCHES),
             steps: 0,
             sensors: Sensors::default(),
         };
@@ -185,10 +245,163 @@ impl Simulation {
     }
 
     /// Puts the world back as [`Simulation::new`] built it: the robot standing at rest above
-    /// the origin, time 0.
+    /// the origin, time 0, no wrenches.
     pub fn reset(&mut self) {
-        *self = Simulation::new(&self.robot, self.config)
-            .expect("a simulation rebuilds from the robot and configuration it was built from");
+        let standing = self.standing;
+        self.reset_to(&standing, &Tangent::zeros())
+            .expect("the standing configuration was simulated at the start");
+    }
+
+    /// Starts over at time 0 from the configuration `q` moving with the velocity `v`
+    /// (hexapod-dyn's layout, as [`SimState`] has them), without wrenches: any pose, feet on
+    /// the ground, in it or in the air (the contacts push a foot in the ground out). Refuses
+    /// numbers that are not finite and a quaternion that is not unit (within 1e-6; it is
+    /// normalized).
+    pub fn reset_to(&mut self, q: &Configuration, v: &Tangent) -> Result<(), SimError> {
+        self.start_at(0.0, q, v, &[])
+    }
+
+    /// The whole state at this instant (a copy: the world goes on unchanged).
+    pub fn state(&self) -> SimState {
+        let (q, v) = self.configuration_and_velocity();
+        let engine = match &self.world {
+            World::Rapier(w) => EngineWarmStart::Rapier(std::sync::Arc::new(w.snapshot())),
+            World::Native(w) => EngineWarmStart::Native {
+                change: *w.last_change(),
+            },
+        };
+        SimState {
+            time: self.time(),
+            q,
+            v,
+            wrenches: self.wrenches.clone(),
+            sensors: self.sensors,
+            warm: Some(WarmStart { q, v, engine }),
+        }
+    }
+
+    /// Puts the world in `state`. A state from [`Simulation::state`] on this engine continues
+    /// bit-identically: the same steps from it give the same sensors. Otherwise (a state
+    /// edited, deserialized or from the other engine) the world starts cold from its `q` and
+    /// `v` at its time, as [`Simulation::reset_to`] does, and the sensors are read afresh.
+    /// Refuses what `reset_to` refuses, a negative or non-finite time and a bad wrench, and
+    /// leaves the world as it was.
+    pub fn set_state(&mut self, state: &SimState) -> Result<(), SimError> {
+        state.validate()?;
+        if state.wrenches.len() > MAX_WRENCHES {
+            return Err(SimError::TooManyWrenches { max: MAX_WRENCHES });
+        }
+        let warm = state
+            .warm
+            .as_ref()
+            .filter(|warm| warm.q == state.q && warm.v == state.v);
+        match (warm.map(|w| &w.engine), &mut self.world) {
+            (Some(EngineWarmStart::Rapier(snapshot)), World::Rapier(world)) => {
+                **world = snapshot.snapshot();
+            }
+            (Some(EngineWarmStart::Native { change }), World::Native(world)) => {
+                world.set_state(&state.q, &state.v, change)
+            }
+            _ => return self.start_at(state.time, &state.q, &state.v, &state.wrenches),
+        }
+        self.wrenches.clear();
+        self.wrenches.extend_from_slice(&state.wrenches);
+        self.steps = (state.time / self.config.time_step).round() as u64;
+        self.sensors = state.sensors;
+        Ok(())
+    }
+
+    /// The world at `time` (s) in the configuration `q` with the velocity `v`, cold, with
+    /// `wrenches` acting.
+    fn start_at(
+        &mut self,
+        time: f64,
+        q: &Configuration,
+        v: &Tangent,
+        wrenches: &[ActiveWrench],
+    ) -> Result<(), SimError> {
+        check_configuration(q, v)?;
+        if wrenches.len() > MAX_WRENCHES {
+            return Err(SimError::TooManyWrenches { max: MAX_WRENCHES });
+        }
+        let mut q = *q;
+        let unit = q.fixed_rows::<4>(3).normalize();
+        q.fixed_rows_mut::<4>(3).copy_from(&unit);
+        match &mut self.world {
+            World::Native(world) => world.set_state(&q, v, &Tangent::zeros()),
+            World::Rapier(_) => {
+                self.world =
+                    build_world(&self.robot, &self.config, &self.shapes, &self.servos, &q, v)?
+            }
+        }
+        self.wrenches.clear();
+        self.wrenches.extend_from_slice(wrenches);
+        self.steps = (time / self.config.time_step).round() as u64;
+        self.drives = [Drive::Constant { torque: 0.0 }; NUM_JOINTS];
+        self.read_sensors(false);
+        Ok(())
+    }
+
+    /// The configuration and velocity (hexapod-dyn's layout) of the sensed state: the base's
+    /// pose and twist (in the base frame) and the joints'.
+    fn configuration_and_velocity(&self) -> (Configuration, Tangent) {
+        match &self.world {
+            World::Native(w) => (*w.configuration(), *w.velocity()),
+            World::Rapier(_) => self.sensors.dyn_state(),
+        }
+    }
+
+    /// Applies `wrench` for `duration` s (rounded to whole steps) from the next step on: in
+    /// each of those steps, the force and torque act on the body as a constant over the step,
+    /// so the impulse is `force x steps x time_step`. At most [`MAX_WRENCHES`] act at once.
+    pub fn apply_wrench(&mut self, wrench: Wrench, duration: f64) -> Result<(), SimError> {
+        wrench.validate()?;
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(SimError::BadDuration {
+                name: "wrench duration",
+                value: duration,
+            });
+        }
+        if self.wrenches.len() >= MAX_WRENCHES {
+            return Err(SimError::TooManyWrenches { max: MAX_WRENCHES });
+        }
+        let steps_left = (duration / self.config.time_step).round();
+        if steps_left >= 1.0 {
+            self.wrenches.push(ActiveWrench {
+                wrench,
+                steps_left: steps_left.min(u64::MAX as f64) as u64,
+            });
+        }
+        Ok(())
+    }
+
+    /// The external wrenches acting, and the steps each still acts for.
+    pub fn wrenches(&self) -> &[ActiveWrench] {
+        &self.wrenches
+    }
+
+    /// The sum of the external forces acting in the next step (N, world axes).
+    pub fn external_force(&self) -> Vector3<f64> {
+        self.wrenches
+            .iter()
+            .map(|active| {
+                active
+                    .wrench
+                    .in_world(&self.body_pose(active.wrench.body))
+                    .force
+            })
+            .sum()
+    }
+
+    /// World pose of `body` at the end of the last step.
+    pub fn body_pose(&self, body: RobotBody) -> Isometry3<f64> {
+        match body {
+            RobotBody::Base => Isometry3::from_parts(
+                self.sensors.base_position.into(),
+                self.sensors.base_orientation,
+            ),
+            RobotBody::Link { leg, link } => self.link_pose(leg, link),
+        }
     }
 
     /// The robot simulated.
@@ -324,6 +537,16 @@ impl Simulation {
         drive_of: impl Fn(usize, &Servo, bool, f64, f64) -> Drive,
     ) -> Result<&Sensors, SimError> {
         self.start_q = self.sensors.q;
+        self.world_wrenches.clear();
+        for active in &mut self.wrenches {
+            active.steps_left -= 1;
+        }
+        for k in 0..self.wrenches.len() {
+            let wrench = self.wrenches[k].wrench;
+            let world = wrench.in_world(&self.body_pose(wrench.body));
+            self.world_wrenches.push((wrench.body, world));
+        }
+        self.wrenches.retain(|active| active.steps_left > 0);
         for j in 0..NUM_JOINTS {
             let implicit = match &self.world {
                 World::Rapier(w) => w.is_implicit(j),
@@ -339,10 +562,10 @@ impl Simulation {
         }
         let stepped = match &mut self.world {
             World::Rapier(w) => {
-                w.step(&self.drives);
+                w.step(&self.drives, &self.world_wrenches);
                 Ok(())
             }
-            World::Native(w) => w.step(&self.drives, &self.servos),
+            World::Native(w) => w.step(&self.drives, &self.servos, &self.world_wrenches),
         };
         self.steps += 1;
         if let Err(reason) = stepped {

@@ -28,6 +28,7 @@ use nalgebra::{Isometry3, Matrix3, Matrix3x6, Translation3, UnitQuaternion, Vect
 use crate::config::{ContactModel, SimConfig, SimError};
 use crate::geometry::{RobotShapes, from_vec};
 use crate::servo::{Drive, Servo};
+use crate::state::{RobotBody, WorldWrench};
 use crate::world::{FootContact, Sensors};
 use contact::{Contact, Ground, contact_frame};
 use solver::{Problem, Solver};
@@ -81,12 +82,13 @@ pub(crate) struct NativeWorld {
 }
 
 impl NativeWorld {
-    /// The world with `robot` in its standing pose, level above the origin with its feet just
-    /// clear of the ground, at rest.
+    /// The world with `robot` at the configuration `q` moving with the velocity `v`.
     pub(crate) fn new(
         robot: &Robot,
         config: &SimConfig,
         shapes: &RobotShapes,
+        q: &Configuration,
+        v: &Tangent,
     ) -> Result<Self, SimError> {
         let model = DynModel::new(robot).with_gravity(Vector3::new(0.0, 0.0, -config.gravity));
         let feet = shapes.feet.each_ref().map(|(pose, shape)| Sphere {
@@ -123,18 +125,13 @@ impl NativeWorld {
                 ));
             }
         }
-        let (ground, top) = Ground::new(&config.terrain, shapes.reach)?;
-        let q = DynModel::configuration(
-            &Vector3::new(0.0, 0.0, top + shapes.standing_height),
-            &UnitQuaternion::identity(),
-            &robot.standing_pose(),
-        );
+        let (ground, _) = Ground::new(&config.terrain, shapes.reach)?;
         let capacity = NUM_LEGS + body.len();
         let mut world = Self {
             data: DynData::new(&model),
             model,
-            q,
-            v: Tangent::zeros(),
+            q: *q,
+            v: *v,
             last_change: Tangent::zeros(),
             legs: [LegPlacement::default(); NUM_LEGS],
             feet,
@@ -156,6 +153,26 @@ impl NativeWorld {
     /// The configuration (hexapod-dyn's layout) at the end of the last step.
     pub(crate) fn configuration(&self) -> &Configuration {
         &self.q
+    }
+
+    /// The velocity (hexapod-dyn's layout) at the end of the last step.
+    pub(crate) fn velocity(&self) -> &Tangent {
+        &self.v
+    }
+
+    /// The velocity change of the last step, the next contact solve's warm start.
+    pub(crate) fn last_change(&self) -> &Tangent {
+        &self.last_change
+    }
+
+    /// Puts the world at `q` moving with `v`, the next contact solve warm-started from the
+    /// velocity change `change`.
+    pub(crate) fn set_state(&mut self, q: &Configuration, v: &Tangent, change: &Tangent) {
+        self.q = *q;
+        self.v = *v;
+        self.last_change = *change;
+        self.foot_contacts = [None; NUM_LEGS];
+        self.place_legs();
     }
 
     /// Newton iterations of the last step's contact solve.
@@ -203,6 +220,7 @@ impl NativeWorld {
         &mut self,
         drives: &[Drive; NUM_JOINTS],
         servos: &[Servo; NUM_JOINTS],
+        wrenches: &[(RobotBody, WorldWrench)],
     ) -> Result<(), String> {
         let dt = self.dt;
         let diverged = |e: hexapod_dyn::DynError| format!("the dynamics failed: {e}");
@@ -225,6 +243,9 @@ impl NativeWorld {
             let implicit = dt * (damping + dt * stiffness);
             self.a[(dof, dof)] += self.armature + implicit;
             impulse[dof] += dt * torque - implicit * self.v[dof];
+        }
+        for (body, wrench) in wrenches {
+            impulse += self.generalized_force(*body, wrench) * dt;
         }
         self.factor.factor(&self.a).map_err(diverged)?;
         let free = self.v + self.factor.solve(&impulse);
@@ -250,6 +271,29 @@ impl NativeWorld {
         self.v = v;
         self.place_legs();
         Ok(())
+    }
+
+    /// The generalized force (hexapod-dyn's layout) of `wrench` on `body` at `q`: its power
+    /// over any velocity is that of the wrench over the body's motion.
+    fn generalized_force(&self, body: RobotBody, wrench: &WorldWrench) -> Tangent {
+        let pose = self.base_pose();
+        let to_base = pose.rotation.inverse();
+        // Force, point, and torque about the base origin, in the base frame.
+        let force = to_base * wrench.force;
+        let point = pose.inverse_transform_point(&wrench.point.into()).coords;
+        let torque = to_base * wrench.torque;
+        let mut tau = Tangent::zeros();
+        tau.fixed_rows_mut::<3>(0).copy_from(&force);
+        tau.fixed_rows_mut::<3>(3)
+            .copy_from(&(torque + point.cross(&force)));
+        if let RobotBody::Link { leg, link } = body {
+            let place = &self.legs[leg.index()];
+            for j in 0..=link.min(2) {
+                let moment = torque + (point - place.origins[j]).cross(&force);
+                tau[6 + 3 * leg.index() + j] = place.axes[j].dot(&moment);
+            }
+        }
+        tau
     }
 
     /// Fills [`Solver::contacts`] with the points in the ground at `q`, their frames,
@@ -344,7 +388,12 @@ mod tests {
         let config = SimConfig::default();
         let urdf = urdf_rs::read_from_string(robot.urdf()).unwrap();
         let shapes = RobotShapes::new(&robot, &urdf).unwrap();
-        let world = NativeWorld::new(&robot, &config, &shapes).unwrap();
+        let q = DynModel::configuration(
+            &Vector3::new(0.0, 0.0, shapes.standing_height),
+            &UnitQuaternion::identity(),
+            &robot.standing_pose(),
+        );
+        let world = NativeWorld::new(&robot, &config, &shapes, &q, &Tangent::zeros()).unwrap();
         let mut servos = [config.servo.servo(&robot.legs()[0].joints[0].limits); NUM_JOINTS];
         if !damped {
             for s in &mut servos {
@@ -382,7 +431,7 @@ mod tests {
             let steps = (0.3 / world.dt).round() as usize;
             let mut last = e0;
             for _ in 0..steps {
-                world.step(&drives, &servos).unwrap();
+                world.step(&drives, &servos, &[]).unwrap();
                 let (e, _) = energy(&mut world);
                 assert!(e <= last + 1e-4 * e0.abs().max(1.0), "{e} after {last}");
                 if damped {
@@ -420,7 +469,7 @@ mod tests {
         let (e0, _) = energy(&mut world);
         let mut lowest = f64::INFINITY;
         for _ in 0..6000 {
-            world.step(&drives, &servos).unwrap();
+            world.step(&drives, &servos, &[]).unwrap();
             let (e, _) = energy(&mut world);
             assert!(e <= e0 + 1e-9, "{e} against {e0}");
             lowest = lowest.min(world.q[2]);

@@ -1,0 +1,277 @@
+//! The simulation's state (taken, restored, started anywhere), the base velocity it senses,
+//! and external wrenches, on every engine and articulation.
+
+use hexapod_dyn::{DynData, DynModel, Tangent, centroidal};
+use hexapod_kin::{JointVector, LegId, Robot};
+use hexapod_sim::{
+    Articulation, Engine, RobotBody, SimConfig, SimError, Simulation, Wrench, WrenchFrame,
+};
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// Every engine, and Rapier's two articulations.
+fn worlds() -> Vec<SimConfig> {
+    vec![
+        SimConfig::default(),
+        SimConfig {
+            articulation: Articulation::LegMultibodies,
+            ..SimConfig::default()
+        },
+        SimConfig {
+            engine: Engine::Native,
+            ..SimConfig::default()
+        },
+    ]
+}
+
+/// The engine and articulation of `config`, for messages.
+fn label(config: &SimConfig) -> String {
+    format!("{} {}", config.engine.name(), config.articulation.name())
+}
+
+/// Joint targets swinging around the standing pose at step `k`, so that feet lift, land and
+/// slide.
+fn swinging(robot: &Robot, k: usize) -> JointVector {
+    let stand = robot.standing_pose();
+    let t = k as f64 * 1e-3;
+    JointVector::from_fn(|j, _| stand[j] + 0.25 * (9.0 * t + j as f64).sin())
+}
+
+#[test]
+fn a_state_taken_and_restored_continues_bit_identically() {
+    let robot = Robot::phantomx();
+    for config in worlds() {
+        let mut sim = Simulation::new(&robot, config).unwrap();
+        for k in 0..300 {
+            sim.step(&swinging(&robot, k), None).unwrap();
+        }
+        sim.apply_wrench(Wrench::on_base(Vector3::new(0.0, 3.0, 0.0)), 0.05)
+            .unwrap();
+        let state = sim.state();
+        let run = |sim: &mut Simulation| {
+            (300..500)
+                .map(|k| *sim.step(&swinging(&robot, k), None).unwrap())
+                .collect::<Vec<_>>()
+        };
+        let first = run(&mut sim);
+        sim.set_state(&state).unwrap();
+        assert_eq!(*sim.sensors(), state.sensors);
+        assert_eq!(sim.time(), state.time);
+        let again = run(&mut sim);
+        assert_eq!(first, again, "{}", label(&config));
+        // Into another simulation of the same robot and settings: a copy.
+        let mut copy = Simulation::new(&robot, config).unwrap();
+        copy.set_state(&state).unwrap();
+        assert_eq!(run(&mut copy), first, "{}", label(&config));
+    }
+}
+
+#[test]
+fn an_edited_or_serialized_state_starts_cold_from_its_configuration() {
+    let robot = Robot::phantomx();
+    for config in worlds() {
+        let mut sim = Simulation::new(&robot, config).unwrap();
+        sim.hold(&robot.standing_pose(), 0.3).unwrap();
+        let state = sim.state();
+        let text = serde_json::to_string(&state).unwrap();
+        let back: hexapod_sim::SimState = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, state);
+        let mut copy = Simulation::new(&robot, config).unwrap();
+        copy.set_state(&back).unwrap();
+        assert_eq!(copy.time(), state.time);
+        let (q, v) = copy.sensors().dyn_state();
+        assert!((q - state.q).norm() < 1e-12, "{}", (q - state.q).norm());
+        assert!((v - state.v).norm() < 1e-9, "{}", (v - state.v).norm());
+        // Standing still, it stays where it was, warm or cold.
+        let warm = *sim.hold(&robot.standing_pose(), 0.2).unwrap();
+        let cold = *copy.hold(&robot.standing_pose(), 0.2).unwrap();
+        let apart = (warm.base_position - cold.base_position).norm();
+        assert!(apart < 2e-4, "{}: {apart}", label(&config));
+    }
+}
+
+#[test]
+fn reset_to_starts_anywhere_and_refuses_what_cannot_be_simulated() {
+    let robot = Robot::phantomx();
+    for config in worlds() {
+        let mut sim = Simulation::new(&robot, config).unwrap();
+        let (mut q, mut v) = sim.sensors().dyn_state();
+        q[2] = 0.3;
+        let tilt = UnitQuaternion::from_euler_angles(0.2, -0.1, 0.5);
+        q.fixed_rows_mut::<4>(3)
+            .copy_from(&tilt.quaternion().coords);
+        v[0] = 0.5;
+        v[5] = 1.0;
+        v[8] = -2.0;
+        sim.reset_to(&q, &v).unwrap();
+        let s = *sim.sensors();
+        assert_eq!(s.time, 0.0);
+        assert!((s.base_position.z - 0.3).abs() < 1e-12);
+        assert!(s.base_orientation.angle_to(&tilt) < 1e-9);
+        let (q2, v2) = s.dyn_state();
+        assert!(
+            (q2 - q).norm() < 1e-9,
+            "{}: {}",
+            label(&config),
+            (q2 - q).norm()
+        );
+        assert!(
+            (v2 - v).norm() < 1e-9,
+            "{}: {}",
+            label(&config),
+            (v2 - v).norm()
+        );
+        assert!(s.contacts().iter().all(|c| !c));
+        // It falls, lands and stands again on its feet.
+        sim.hold(&robot.standing_pose(), 1.5).unwrap();
+        assert!(sim.sensors().contacts().iter().filter(|c| **c).count() >= 3);
+
+        let mut bad = q;
+        bad[3] = 2.0;
+        let error = sim.reset_to(&bad, &v).unwrap_err();
+        assert!(
+            matches!(error, SimError::BadState { what: "q", .. }),
+            "{error}"
+        );
+        let mut bad = v;
+        bad[7] = f64::NAN;
+        let error = sim.reset_to(&q, &bad).unwrap_err();
+        assert!(
+            matches!(
+                error,
+                SimError::BadState {
+                    what: "v",
+                    index: 7,
+                    ..
+                }
+            ),
+            "{error}"
+        );
+        assert!(error.to_string().contains("v[7] = NaN"), "{error}");
+    }
+}
+
+/// The regression of the base velocity one step old on Rapier's multibody: after each step,
+/// the sensed base velocity is the one that moved the base over that step.
+#[test]
+fn the_sensed_base_velocity_is_that_of_the_step_just_taken() {
+    let robot = Robot::phantomx();
+    for config in worlds() {
+        let mut sim = Simulation::new(&robot, config).unwrap();
+        let dt = config.time_step;
+        let (mut off_now, mut off_before, mut spin_now) = (0.0, 0.0, 0.0);
+        let mut previous = *sim.sensors();
+        let mut previous_difference = Vector3::zeros();
+        for k in 0..600 {
+            let s = *sim.step(&swinging(&robot, k), None).unwrap();
+            let difference = (s.base_position - previous.base_position) / dt;
+            let turn =
+                (s.base_orientation * previous.base_orientation.inverse()).scaled_axis() / dt;
+            if k > 100 {
+                off_now += (s.base_linear_velocity - difference).norm_squared();
+                off_before += (s.base_linear_velocity - previous_difference).norm_squared();
+                spin_now += (s.base_angular_velocity - turn).norm_squared();
+            }
+            previous = s;
+            previous_difference = difference;
+        }
+        let (now, before, spin) = (off_now.sqrt(), off_before.sqrt(), spin_now.sqrt());
+        println!(
+            "{}: off the step's {now:.2e}, off the last step's {before:.2e}, spin {spin:.2e}",
+            label(&config)
+        );
+        assert!(
+            now < 0.2 * before,
+            "{}: {now} against {before}",
+            label(&config)
+        );
+        assert!(
+            spin < 1e-6 * 500.0f64.sqrt() + 0.2 * before,
+            "{}: {spin}",
+            label(&config)
+        );
+    }
+}
+
+/// The linear momentum (kg.m/s, world) of the sensed state.
+fn momentum(model: &DynModel, data: &mut DynData, sim: &Simulation) -> Vector3<f64> {
+    let (q, v) = sim.sensors().dyn_state();
+    centroidal(model, data, &q, &v, &Tangent::zeros())
+        .unwrap()
+        .linear_momentum
+}
+
+#[test]
+fn a_push_in_flight_changes_the_momentum_by_its_impulse() {
+    let robot = Robot::phantomx();
+    let model = DynModel::new(&robot).with_gravity(Vector3::new(0.0, 0.0, -9.81));
+    let mut data = DynData::new(&model);
+    let tibia = RobotBody::Link {
+        leg: LegId::RightMiddle,
+        link: 2,
+    };
+    let pushes = [
+        Wrench::on_base(Vector3::new(0.0, 20.0, 0.0)),
+        Wrench {
+            body: tibia,
+            force: Vector3::new(4.0, -3.0, 6.0),
+            torque: Vector3::new(0.0, 0.1, 0.0),
+            point: Vector3::new(0.05, 0.0, 0.0),
+            frame: WrenchFrame::Body,
+        },
+    ];
+    for config in worlds() {
+        for push in pushes {
+            let mut sim = Simulation::new(&robot, config).unwrap();
+            let (mut q, v) = sim.sensors().dyn_state();
+            q[2] = 2.0;
+            sim.reset_to(&q, &v).unwrap();
+            let before = momentum(&model, &mut data, &sim);
+            sim.apply_wrench(push, 0.1).unwrap();
+            let mut impulse = Vector3::zeros();
+            for _ in 0..100 {
+                impulse += sim.external_force() * config.time_step;
+                sim.step(&robot.standing_pose(), None).unwrap();
+            }
+            assert!(sim.wrenches().is_empty());
+            let gravity = Vector3::new(0.0, 0.0, -9.81 * robot.total_mass() * 0.1);
+            let change = momentum(&model, &mut data, &sim) - before - gravity;
+            let error = (change - impulse).norm() / impulse.norm();
+            println!(
+                "{} {}: impulse {impulse:?}, momentum change {change:?}, {:.3} %",
+                label(&config),
+                push.body.name(),
+                100.0 * error
+            );
+            assert!(
+                error < 0.02,
+                "{}: {change:?} against {impulse:?}",
+                label(&config)
+            );
+            if push.frame == WrenchFrame::World {
+                assert!((impulse - push.force * 0.1).norm() < 1e-12);
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_wrenches_are_refused() {
+    let robot = Robot::phantomx();
+    let mut sim = Simulation::new(&robot, SimConfig::default()).unwrap();
+    let error = sim
+        .apply_wrench(Wrench::on_base(Vector3::new(f64::NAN, 0.0, 0.0)), 0.1)
+        .unwrap_err();
+    assert!(error.to_string().contains("force"), "{error}");
+    let error = sim
+        .apply_wrench(Wrench::on_base(Vector3::x()), -1.0)
+        .unwrap_err();
+    assert!(matches!(error, SimError::BadDuration { .. }), "{error}");
+    assert_eq!(
+        RobotBody::from_name("leg4_femur"),
+        Some(RobotBody::Link {
+            leg: LegId::ALL[3],
+            link: 1
+        })
+    );
+    assert_eq!(RobotBody::from_name("leg7_femur"), None);
+}
