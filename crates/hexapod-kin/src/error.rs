@@ -136,6 +136,16 @@ pub enum UrdfError {
         /// Velocity limit (rad/s).
         velocity: f64,
     },
+    /// A parameter of a model change (payload, mass, effort) out of its range.
+    #[error("{what} = {value} is not allowed: {allowed}")]
+    BadParameter {
+        /// The parameter.
+        what: String,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
     /// A link that must carry mass has none, or a negative one.
     #[error("URDF link '{link}' has mass {mass} kg: it must be positive")]
     NonPositiveMass {

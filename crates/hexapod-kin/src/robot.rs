@@ -219,6 +219,159 @@ impl Robot {
     pub fn standing_pose(&self) -> JointVector {
         JointVector::from_fn(|i, _| STANDING_LEG_ANGLES[i % 3])
     }
+
+    /// This robot carrying a payload: a point mass of `mass` kg (> 0, finite) at `com` (m,
+    /// body frame) fixed to the body, merged into `base_link`'s `<inertial>` (its mass, centre
+    /// and inertia about the new centre, by the parallel-axis theorem). The URDF of the result
+    /// says so ([`Robot::urdf`]), so that every engine and tool sees the same robot.
+    pub fn with_payload(&self, mass: f64, com: &Vector3<f64>) -> Result<Robot, UrdfError> {
+        check_parameter("payload mass (kg)", mass, "a finite number > 0")?;
+        for (axis, value) in ["x", "y", "z"].iter().zip(com.iter()) {
+            if !value.is_finite() || value.abs() > 10.0 {
+                return Err(UrdfError::BadParameter {
+                    what: format!("payload centre {axis} (m)"),
+                    value: *value,
+                    allowed: "a finite number within 10 m of the body origin",
+                });
+            }
+        }
+        let body = self.base.inertial;
+        let total = body.mass + mass;
+        let centre = (body.com * body.mass + com * mass) / total;
+        let shifted = |m: f64, d: Vector3<f64>| {
+            (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m
+        };
+        let inertia =
+            body.inertia + shifted(body.mass, body.com - centre) + shifted(mass, com - centre);
+        self.edited(|urdf| {
+            let link = find_link(urdf, BASE_LINK)?;
+            set_inertial(link, total, &centre, &inertia);
+            Ok(())
+        })
+    }
+
+    /// This robot with every link's mass and inertia multiplied by `factor` (> 0, finite):
+    /// the same shapes, denser or lighter.
+    pub fn with_mass_scale(&self, factor: f64) -> Result<Robot, UrdfError> {
+        check_parameter("mass scale", factor, "a finite number > 0")?;
+        let links: Vec<String> = std::iter::once(&self.base)
+            .chain(self.legs.iter().flat_map(|leg| leg.links.iter()))
+            .map(|link| link.name.clone())
+            .collect();
+        self.edited(|urdf| {
+            for name in &links {
+                scale_inertial(find_link(urdf, name)?, factor);
+            }
+            Ok(())
+        })
+    }
+
+    /// This robot with link `link` (a URDF link name with mass: `base_link`, `legN_coxa`,
+    /// `legN_femur`, `legN_tibia`) of `mass` kg (> 0, finite), its inertia scaled with it and
+    /// its centre of mass where it was.
+    pub fn with_link_mass(&self, link: &str, mass: f64) -> Result<Robot, UrdfError> {
+        check_parameter(
+            &format!("mass of link '{link}' (kg)"),
+            mass,
+            "a finite number > 0",
+        )?;
+        let Some(old) = std::iter::once(&self.base)
+            .chain(self.legs.iter().flat_map(|leg| leg.links.iter()))
+            .find(|l| l.name == link)
+        else {
+            return Err(UrdfError::MissingLink {
+                name: link.to_owned(),
+            });
+        };
+        let factor = mass / old.inertial.mass;
+        self.edited(|urdf| {
+            let urdf_link = find_link(urdf, link)?;
+            scale_inertial(urdf_link, factor);
+            urdf_link.inertial.mass.value = mass;
+            Ok(())
+        })
+    }
+
+    /// This robot with every joint's effort limit, the servo's stall torque (N.m), set to
+    /// `effort` (> 0, finite); for example a stronger or weaker servo than the AX-12's 1.5.
+    pub fn with_joint_effort(&self, effort: f64) -> Result<Robot, UrdfError> {
+        check_parameter("joint effort (N.m)", effort, "a finite number > 0")?;
+        let joints: Vec<String> = self
+            .legs
+            .iter()
+            .flat_map(|leg| leg.joints.iter())
+            .map(|joint| joint.name.clone())
+            .collect();
+        self.edited(|urdf| {
+            for joint in urdf.joints.iter_mut().filter(|j| joints.contains(&j.name)) {
+                joint.limit.effort = effort;
+            }
+            Ok(())
+        })
+    }
+
+    /// The robot of this robot's URDF after `edit`, written out and validated again.
+    fn edited(
+        &self,
+        edit: impl FnOnce(&mut urdf_rs::Robot) -> Result<(), UrdfError>,
+    ) -> Result<Robot, UrdfError> {
+        let to_error = |e: urdf_rs::UrdfError| UrdfError::Parse {
+            message: e.to_string(),
+        };
+        let mut urdf = urdf_rs::read_from_string(&self.urdf).map_err(to_error)?;
+        edit(&mut urdf)?;
+        Robot::from_urdf_str(&urdf_rs::write_to_string(&urdf).map_err(to_error)?)
+    }
+}
+
+/// `value` of the parameter `what` if it is finite and > 0.
+fn check_parameter(what: &str, value: f64, allowed: &'static str) -> Result<(), UrdfError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(UrdfError::BadParameter {
+            what: what.to_owned(),
+            value,
+            allowed,
+        })
+    }
+}
+
+/// The URDF link `name`.
+fn find_link<'a>(
+    urdf: &'a mut urdf_rs::Robot,
+    name: &str,
+) -> Result<&'a mut urdf_rs::Link, UrdfError> {
+    urdf.links
+        .iter_mut()
+        .find(|l| l.name == name)
+        .ok_or_else(|| UrdfError::MissingLink {
+            name: name.to_owned(),
+        })
+}
+
+/// Sets `link`'s inertial to `mass` (kg) at `com` (m, link frame) with `inertia` (kg.m^2,
+/// about the centre, link-frame axes).
+fn set_inertial(link: &mut urdf_rs::Link, mass: f64, com: &Vector3<f64>, inertia: &Matrix3<f64>) {
+    let inertial = &mut link.inertial;
+    inertial.mass.value = mass;
+    inertial.origin.xyz = urdf_rs::Vec3([com.x, com.y, com.z]);
+    inertial.origin.rpy = urdf_rs::Vec3([0.0; 3]);
+    let i = &mut inertial.inertia;
+    (i.ixx, i.ixy, i.ixz) = (inertia[(0, 0)], inertia[(0, 1)], inertia[(0, 2)]);
+    (i.iyy, i.iyz, i.izz) = (inertia[(1, 1)], inertia[(1, 2)], inertia[(2, 2)]);
+}
+
+/// Multiplies `link`'s mass and inertia by `factor`.
+fn scale_inertial(link: &mut urdf_rs::Link, factor: f64) {
+    let inertial = &mut link.inertial;
+    inertial.mass.value *= factor;
+    let i = &mut inertial.inertia;
+    for value in [
+        &mut i.ixx, &mut i.ixy, &mut i.ixz, &mut i.iyy, &mut i.iyz, &mut i.izz,
+    ] {
+        *value *= factor;
+    }
 }
 
 /// The URDF names of leg `id`: links coxa, femur, tibia, foot, and the joints that move them.

@@ -304,3 +304,102 @@ fn feedforward_for_the_stance_feet_unloads_the_swing_feet() {
     );
     assert!(stance.matched_fraction > down.matched_fraction);
 }
+
+/// A payload through `Robot::with_payload` is the same robot as one whose URDF has the body's
+/// `<inertial>` edited by hand to the merged mass, centre and inertia: identical sensors on
+/// both engines. And the robot's other parameters change without a URDF edit.
+#[test]
+fn a_payload_is_the_robot_of_the_edited_urdf() {
+    let robot = Robot::phantomx();
+    let (mass, at) = (0.4, Vector3::new(0.03, -0.01, 0.02));
+    let carrying = robot.with_payload(mass, &at).unwrap();
+    // The merged inertial, by hand: the body's is at its origin, axes aligned.
+    let body = robot.base().inertial;
+    let total = body.mass + mass;
+    let centre = at * (mass / total);
+    let parallel = |m: f64, d: Vector3<f64>| {
+        nalgebra::Matrix3::from_fn(|i, j| {
+            m * (if i == j { d.norm_squared() } else { 0.0 } - d[i] * d[j])
+        })
+    };
+    let inertia = body.inertia + parallel(body.mass, -centre) + parallel(mass, at - centre);
+    let edited = robot.urdf().replacen(
+        r#"<origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="1.356202"/>
+      <inertia ixx="0.00470150027" ixy="0" ixz="0" iyy="0.00669059653" iyz="0" izz="0.0110304429"/>"#,
+        &format!(
+            r#"<origin xyz="{} {} {}" rpy="0 0 0"/>
+      <mass value="{total}"/>
+      <inertia ixx="{}" ixy="{}" ixz="{}" iyy="{}" iyz="{}" izz="{}"/>"#,
+            centre.x,
+            centre.y,
+            centre.z,
+            inertia[(0, 0)],
+            inertia[(0, 1)],
+            inertia[(0, 2)],
+            inertia[(1, 1)],
+            inertia[(1, 2)],
+            inertia[(2, 2)]
+        ),
+        1,
+    );
+    assert_ne!(edited, robot.urdf());
+    let by_hand = Robot::from_urdf_str(&edited).unwrap();
+    assert!((carrying.total_mass() - robot.total_mass() - mass).abs() < 1e-12);
+    assert_eq!(carrying.base().inertial.mass, by_hand.base().inertial.mass);
+    for engine in Engine::ALL {
+        let config = on(engine, SimConfig::default());
+        let run = |robot: &Robot| {
+            let mut sim = Simulation::new(robot, config).unwrap();
+            (0..300)
+                .map(|k| {
+                    let t = k as f64 * 1e-3;
+                    let targets = JointVector::from_fn(|j, _| {
+                        robot.standing_pose()[j] + 0.2 * (6.0 * t + j as f64).sin()
+                    });
+                    *sim.step(&targets, None).unwrap()
+                })
+                .collect::<Vec<_>>()
+        };
+        let (a, b, plain) = (run(&carrying), run(&by_hand), run(&robot));
+        let off = a
+            .iter()
+            .zip(&b)
+            .map(|(a, b)| (a.base_position - b.base_position).norm())
+            .fold(0.0, f64::max);
+        // The same numbers up to the last digit of the merged values as written out.
+        assert!(off < 1e-12, "{}: {off}", engine.name());
+        assert!((a[299].com - plain[299].com).norm() > 1e-3);
+    }
+
+    let strong = robot.with_joint_effort(3.0).unwrap();
+    assert!(
+        strong
+            .legs()
+            .iter()
+            .all(|l| l.joints.iter().all(|j| j.limits.effort == 3.0))
+    );
+    let heavy = robot.with_mass_scale(1.5).unwrap();
+    assert!((heavy.total_mass() - 1.5 * robot.total_mass()).abs() < 1e-12);
+    let tibia = robot.with_link_mass("leg2_tibia", 0.1).unwrap();
+    assert_eq!(tibia.legs()[1].links[2].inertial.mass, 0.1);
+    for error in [
+        robot.with_payload(-1.0, &at).unwrap_err(),
+        robot.with_payload(f64::NAN, &at).unwrap_err(),
+        robot
+            .with_payload(1.0, &Vector3::new(0.0, 1e9, 0.0))
+            .unwrap_err(),
+        robot.with_mass_scale(0.0).unwrap_err(),
+        robot.with_joint_effort(f64::INFINITY).unwrap_err(),
+        robot.with_link_mass("leg9_tibia", 1.0).unwrap_err(),
+    ] {
+        assert!(
+            matches!(
+                error,
+                hexapod_kin::UrdfError::BadParameter { .. }
+                    | hexapod_kin::UrdfError::MissingLink { .. }
+            ),
+            "{error}"
+        );
+    }
+}
