@@ -30,10 +30,14 @@ __all__ = [
     "GaitPlanner",
     "GaitState",
     "Robot",
+    "SimState",
     "Simulation",
+    "quaternion_to_rpy",
     "read_log",
     "rollout",
     "rollout_batch",
+    "rpy_to_quaternion",
+    "sensors_to_state",
     "__version__",
 ]
 
@@ -163,6 +167,22 @@ class Robot:
     def standing_pose(self) -> _Array:
         """The standing pose: every leg at coxa 0, femur 0, tibia -pi/2 (femur level, tibia
         vertical). Shape (18,), rad."""
+
+    def with_payload(self, mass: float, com: Optional[_ArrayLike] = None) -> "Robot":
+        """This robot carrying a point mass of ``mass`` kg (> 0) at ``com`` (3,) (m, body frame;
+        default the body's origin) fixed to the body, merged into ``base_link``'s inertial and
+        written into the new robot's ``urdf``. ``ValueError`` for a bad mass or centre."""
+
+    def with_mass_scale(self, factor: float) -> "Robot":
+        """This robot with every link's mass and inertia multiplied by ``factor`` (> 0)."""
+
+    def with_link_mass(self, link: str, mass: float) -> "Robot":
+        """This robot with link ``link`` (``"base_link"``, ``"legN_coxa"``, ``"legN_femur"``,
+        ``"legN_tibia"``) of ``mass`` kg (> 0), its inertia scaled with it."""
+
+    def with_joint_effort(self, effort: float) -> "Robot":
+        """This robot with every joint's effort limit (the servo's stall torque) set to
+        ``effort`` N.m (> 0)."""
 
     def fk(
         self, q: _ArrayLike, frame: _Frame = "body", pose: Optional[_ArrayLike] = None
@@ -1250,6 +1270,22 @@ class _SimConfig(TypedDict, total=False):
     engine: _Engine
     contact: _ContactModel
 
+class _PushFields(TypedDict):
+    time: float
+    """Walk time (s) of the first step it acts in."""
+    duration: float
+    """How long it acts (s)."""
+    force: _ArrayLike
+    """The force (3,) (N, world axes)."""
+
+class _Push(_PushFields, total=False):
+    """A push during a walk."""
+
+    body: str
+    """The URDF link it acts on (default ``"base_link"``)."""
+    point: _ArrayLike
+    """Where on the body (3,) (m, its frame; default its origin)."""
+
 class _WalkConfig(_SimConfig, total=False):
     """One walk of ``rollout_batch``: the keywords of ``rollout``."""
 
@@ -1267,6 +1303,8 @@ class _WalkConfig(_SimConfig, total=False):
     feedforward: bool
     feedforward_feet: _FeedforwardFeet
     cross_checks: bool
+    pushes: Optional[Sequence[_Push]]
+    robot: Optional[Robot]
 
 class _Sensors(TypedDict):
     """What the sensors read after a step (``Simulation.sensors``; see its docstring)."""
@@ -1337,6 +1375,8 @@ class _WalkSummary(TypedDict):
     steps with the check (NaN without cross-checks)."""
     applied_torque_rms: float
     """RMS (N.m) of the applied torques over the same steps."""
+    pushes: list[_Push]
+    """The walk's pushes (``force`` and ``point`` as arrays)."""
 
 class _Rollout(TypedDict):
     """The result of ``rollout``: one row per step of the walk (see its docstring)."""
@@ -1532,12 +1572,94 @@ class Simulation:
     def robot(self) -> Robot:
         """The robot simulated (a new copy at each access)."""
 
+    def state(self) -> "SimState":
+        """The whole state now (time, ``q`` (25,), ``v`` (24,), wrenches, sensors, the engine's
+        warm start); the world goes on unchanged."""
+
+    def set_state(self, state: "SimState") -> None:
+        """Puts the world in ``state``: one from ``state()`` on this engine continues
+        bit-identically; an edited one, an unpickled Rapier one or one from the other engine
+        starts cold from its ``q`` and ``v`` at its time. ``ValueError`` for a bad state."""
+
+    def reset_to(self, q: _ArrayLike, v: Optional[_ArrayLike] = None) -> None:
+        """Starts over at time 0 from ``q`` (25,) moving with ``v`` (24,) (hexapod-dyn's layout;
+        default at rest). ``ValueError`` for numbers that are not finite or a quaternion that
+        is not unit within 1e-6."""
+
+    def apply_wrench(
+        self,
+        force: _ArrayLike,
+        torque: Optional[_ArrayLike] = None,
+        point: Optional[_ArrayLike] = None,
+        *,
+        duration: float,
+        body: str = "base_link",
+        frame: Literal["world", "body"] = "world",
+    ) -> None:
+        """Applies ``force`` (3,) (N) and ``torque`` (3,) (N.m) to ``body`` at ``point`` (3,) (m,
+        body frame) for ``duration`` s from the next step on, in ``frame``'s axes."""
+
+    @property
+    def external_force(self) -> _Array:
+        """The sum of the external forces acting in the next step (3,) (N, world axes)."""
+
+    def __copy__(self) -> "Simulation": ...
+    def __deepcopy__(self, memo: Any) -> "Simulation": ...
+    def __reduce__(self) -> Any: ...
     def __repr__(self) -> str: ...
+
+@final
+class SimState:
+    """Everything a simulation is at one instant (see ``Simulation.state``); it pickles."""
+
+    def __init__(self, q: _ArrayLike, v: Optional[_ArrayLike] = None, time: float = 0.0) -> None:
+        """A state at ``time`` s in ``q`` (25,) with ``v`` (24,), no wrenches: ``set_state``
+        of it starts cold there."""
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+
+    @property
+    def q(self) -> _Array:
+        """Configuration (25,): base position (m), quaternion x y z w, joint angles (rad)."""
+
+    @property
+    def v(self) -> _Array:
+        """Velocity (24,): the base's linear and angular velocity in the base frame, joint
+        rates."""
+
+    @property
+    def sensors(self) -> _Sensors:
+        """What the sensors read in this state."""
+
+    def to_json(self) -> str:
+        """The state as JSON text (floats exact)."""
+
+    @staticmethod
+    def from_json(text: str) -> "SimState":
+        """The state of ``to_json``'s text. ``ValueError`` for text that is not one."""
+
+    def __reduce__(self) -> Any: ...
+    def __repr__(self) -> str: ...
+
+def sensors_to_state(sensors: _Sensors) -> tuple[_Array, _Array]:
+    """The configuration ``q`` (25,) and velocity ``v`` (24,) of a sensor reading in
+    hexapod-dyn's layout (the base's velocities turned into the base frame), as
+    ``Dynamics.rnea`` and ``Simulation.reset_to`` take them."""
+
+def rpy_to_quaternion(roll: float, pitch: float, yaw: float) -> _Array:
+    """The unit quaternion (4,) (x, y, z, w) of ROS roll, pitch, yaw (rad)."""
+
+def quaternion_to_rpy(q: _ArrayLike) -> tuple[float, float, float]:
+    """ROS roll, pitch, yaw (rad) of the quaternion ``q`` (4,) (x, y, z, w)."""
 
 def rollout(
     robot: Optional[Robot] = None,
     *,
     config: Optional[str] = None,
+    controller: Optional[Callable[[dict[str, Any]], Any]] = None,
+    control_rate: Optional[float] = None,
     duration: float = 10.0,
     settle_time: float = 0.5,
     gait: Union[_GaitName, Gait, None] = "tripod",
@@ -1552,6 +1674,7 @@ def rollout(
     feedforward: bool = True,
     feedforward_feet: _FeedforwardFeet = "down",
     cross_checks: bool = True,
+    pushes: Optional[Sequence[_Push]] = None,
     time_step: float = 1e-3,
     gravity: float = 9.81,
     friction: float = 0.8,
@@ -1616,13 +1739,18 @@ def rollout(
     """
 
 def rollout_batch(
-    configs: Sequence[_WalkConfig], robot: Optional[Robot] = None
-) -> list[_Rollout]:
+    configs: Sequence[_WalkConfig],
+    robot: Optional[Robot] = None,
+    *,
+    keep: Literal["all", "summary"] = "all",
+    errors: Literal["raise", "return"] = "raise",
+) -> list[Any]:
     """Runs many walks on the available cores (the Rust ``rollout_batch``, one thread per
     core, without the GIL): ``configs`` is a list of dicts of ``rollout``'s keyword
-    arguments, one per walk, on the one ``robot`` (default: the built-in PhantomX). Returns
-    the list of their ``rollout`` dicts, in order; each equals what ``rollout(robot,
-    **config)`` gives.
+    arguments, one per walk, on ``robot`` (default: the built-in PhantomX) or the ``Robot``
+    under its own ``"robot"`` key. Returns the list of their ``rollout`` dicts, in order, or
+    with ``keep="summary"`` their ``summary`` dicts only; with ``errors="return"`` a failing
+    config's item is its exception (not raised).
 
     Raises the error of the first failing config, its message prefixed by ``"configs[i]:
     "``: an unknown keyword, a value of the wrong type or form (an unknown terrain, gait or

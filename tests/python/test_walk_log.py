@@ -40,6 +40,7 @@ TOPICS = {
     "/base": ("foxglove.PoseInFrame", "data"),
     "/base_twist": ("hexapod.Twist", "data"),
     "/gait": ("hexapod.GaitPhase", "data"),
+    "/external_force": ("hexapod.ExternalForce", "data"),
 }
 METADATA = {"config", "robot", "summary"}
 # Fields of Foxglove's SceneEntity its JSON may leave out (its primitive lists: absent is

@@ -115,6 +115,53 @@ impl Robot {
             .map_err(value_error)
     }
 
+    /// This robot carrying a payload: a point mass of ``mass`` kg (> 0) at ``com`` (3,) (m, body
+    /// frame; default the body's origin) fixed to the body, merged into ``base_link``'s
+    /// inertial (mass, centre, inertia by the parallel-axis theorem) and written into the new
+    /// robot's ``urdf``. Raises ``ValueError`` for a mass that is not finite and > 0 or a
+    /// centre more than 10 m away.
+    #[pyo3(signature = (mass, com = None))]
+    fn with_payload(&self, mass: f64, com: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let com = match com {
+            Some(com) => {
+                let (values, _) = Input::with_shape(com, "com", &[&[Some(3)]])?;
+                let v = values.data()?;
+                Vector3::new(v[0], v[1], v[2])
+            }
+            None => Vector3::zeros(),
+        };
+        self.inner
+            .with_payload(mass, &com)
+            .map(|inner| Self { inner })
+            .map_err(value_error)
+    }
+
+    /// This robot with every link's mass and inertia multiplied by ``factor`` (> 0).
+    fn with_mass_scale(&self, factor: f64) -> PyResult<Self> {
+        self.inner
+            .with_mass_scale(factor)
+            .map(|inner| Self { inner })
+            .map_err(value_error)
+    }
+
+    /// This robot with link ``link`` (``"base_link"``, ``"legN_coxa"``, ``"legN_femur"``,
+    /// ``"legN_tibia"``) of ``mass`` kg (> 0), its inertia scaled with it.
+    fn with_link_mass(&self, link: &str, mass: f64) -> PyResult<Self> {
+        self.inner
+            .with_link_mass(link, mass)
+            .map(|inner| Self { inner })
+            .map_err(value_error)
+    }
+
+    /// This robot with every joint's effort limit, the servo's stall torque, set to ``effort``
+    /// N.m (> 0; the AX-12's is 1.5).
+    fn with_joint_effort(&self, effort: f64) -> PyResult<Self> {
+        self.inner
+            .with_joint_effort(effort)
+            .map(|inner| Self { inner })
+            .map_err(value_error)
+    }
+
     /// The URDF robot name (``str``).
     #[getter]
     fn name(&self) -> &str {
@@ -514,6 +561,10 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<gait::GaitPlanner>()?;
     m.add_class::<gait::GaitState>()?;
     m.add_class::<sim::Simulation>()?;
+    m.add_class::<sim::SimState>()?;
+    m.add_function(wrap_pyfunction!(sim::sensors_to_state, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::rpy_to_quaternion, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::quaternion_to_rpy, m)?)?;
     m.add_function(wrap_pyfunction!(sim::rollout, m)?)?;
     m.add_function(wrap_pyfunction!(sim::rollout_batch, m)?)?;
     m.add_function(wrap_pyfunction!(walklog::read_log, m)?)?;
@@ -533,10 +584,14 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "GaitPlanner",
             "GaitState",
             "Robot",
+            "SimState",
             "Simulation",
+            "quaternion_to_rpy",
             "read_log",
             "rollout",
             "rollout_batch",
+            "rpy_to_quaternion",
+            "sensors_to_state",
             "__version__",
         ],
     )?;

@@ -13,16 +13,20 @@
 
 use std::ops::ControlFlow;
 
+use hexapod_dyn::{Configuration, NQ, NV, Tangent};
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
-use hexapod_sim::rollout::{FeedforwardFeet, WalkConfig, WalkSample, WalkSeries, WalkSummary};
+use hexapod_sim::control::{Command, ControlInput, Controller, GaitController};
+use hexapod_sim::rollout::{
+    FeedforwardFeet, Push, WalkConfig, WalkSample, WalkSeries, WalkSummary,
+};
 use hexapod_sim::run::RunConfig;
 use hexapod_sim::{
-    Articulation, ContactModel, Engine, FootContact, Sensors, ServoModel, SimConfig, SimError,
-    Simulation as SimSimulation, Terrain,
+    Articulation, ContactModel, Engine, FootContact, RobotBody, Sensors, ServoModel, SimConfig,
+    SimError, Simulation as SimSimulation, Terrain, Wrench, WrenchFrame,
 };
-use nalgebra::Vector3;
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use numpy::ndarray::{Array1, ArrayD, IxDyn};
-use numpy::{Element, IntoPyArray};
+use numpy::{Element, IntoPyArray, PyArray1};
 use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -54,7 +58,7 @@ const SIM_KEYWORDS: [&str; 11] = [
 ];
 
 /// The keyword arguments of a walk besides the world's: the walk's and the gait planner's.
-const WALK_KEYWORDS: [&str; 14] = [
+const WALK_KEYWORDS: [&str; 15] = [
     "duration",
     "settle_time",
     "gait",
@@ -69,6 +73,7 @@ const WALK_KEYWORDS: [&str; 14] = [
     "feedforward",
     "feedforward_feet",
     "cross_checks",
+    "pushes",
 ];
 
 // ------------------------------------------------------------------------------- settings
@@ -558,6 +563,9 @@ impl WalkArgs {
         if let Some(cross_checks) = options.flag("cross_checks")? {
             config.cross_checks = cross_checks;
         }
+        if let Some(pushes) = options.optional("pushes")? {
+            config.pushes = parse_pushes(&pushes)?;
+        }
         config.sim = sim_config(&options)?;
         options.finish(function, &[&WALK_KEYWORDS, &SIM_KEYWORDS])?;
         Ok(Self { config, gait })
@@ -631,9 +639,10 @@ const NS: usize = SENSOR_FIELDS.len();
 
 /// The walk's own float64 fields, per step, in the order [`Columns::push_walk`] writes them;
 /// the bool field `stance` (6,) follows `predicted_force`.
-const WALK_FIELDS: [(&str, &[usize]); 6] = [
+const WALK_FIELDS: [(&str, &[usize]); 7] = [
     ("target", &[NUM_JOINTS]),
     ("feedforward", &[NUM_JOINTS]),
+    ("external_force", &[3]),
     ("newton_euler_torque", &[NUM_JOINTS]),
     ("predicted_force", &[NUM_LEGS, 3]),
     ("cycle_phase", &[]),
@@ -722,6 +731,7 @@ impl Columns {
             sensors,
             target,
             feedforward,
+            external_force,
             stance,
             cycle_phase,
             planned_position,
@@ -736,6 +746,7 @@ impl Columns {
         let values: [&[f64]; NW] = [
             target.as_slice(),
             feedforward.as_slice(),
+            external_force.as_slice(),
             newton_euler_torque
                 .as_ref()
                 .map_or(&no_torque[..], |t| t.as_slice()),
@@ -840,6 +851,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
         measured_normal_rms,
         newton_euler_rms,
         applied_torque_rms,
+        pushes,
     } = s;
     let float = |value: &f64| value.into_bound_py_any(py);
     let range = |value: &(f64, f64)| value.into_bound_py_any(py);
@@ -875,8 +887,31 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
             ("measured_normal_rms", float(measured_normal_rms)?),
             ("newton_euler_rms", float(newton_euler_rms)?),
             ("applied_torque_rms", float(applied_torque_rms)?),
+            ("pushes", pushes_list(py, pushes)?.into_any()),
         ],
     )
+}
+
+/// The pushes of a walk as a list of dicts of `time`, `duration` (s), `force` (3,) (N, world
+/// axes), `body` (its URDF link name) and `point` (3,) (m, body frame).
+fn pushes_list<'py>(py: Python<'py>, pushes: &[Push]) -> PyResult<Bound<'py, PyList>> {
+    let items = pushes
+        .iter()
+        .map(|p| {
+            let vector = |v: &Vector3<f64>| Array1::from(v.as_slice().to_vec()).into_pyarray(py);
+            dict(
+                py,
+                &[
+                    ("time", p.time.into_bound_py_any(py)?),
+                    ("duration", p.duration.into_bound_py_any(py)?),
+                    ("force", vector(&p.force).into_any()),
+                    ("body", p.body.name().into_bound_py_any(py)?),
+                    ("point", vector(&p.point).into_any()),
+                ],
+            )
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    PyList::new(py, items)
 }
 
 /// A walk as its dict holds it, made without the GIL.
@@ -1113,6 +1148,135 @@ impl Simulation {
         }
     }
 
+    /// The whole state now (a ``SimState``: time, ``q`` (25,), ``v`` (24,), the wrenches acting,
+    /// the sensors, and the engine's warm start); the world goes on unchanged.
+    fn state(&self) -> SimState {
+        SimState {
+            inner: self.inner.state(),
+        }
+    }
+
+    /// Puts the world in ``state`` (a ``SimState``). One taken by ``state()`` on this engine
+    /// continues bit-identically; one edited, unpickled from the Rapier engine or taken on the
+    /// other engine starts cold from its ``q`` and ``v`` (``reset_to``) at its time. Raises
+    /// ``ValueError`` for numbers that are not finite or a quaternion that is not unit, leaving
+    /// the world as it was.
+    fn set_state(&mut self, state: PyRef<'_, SimState>) -> PyResult<()> {
+        self.inner.set_state(&state.inner).map_err(value_error)
+    }
+
+    /// Starts over at time 0 from the configuration ``q`` (25,) (base position m, quaternion
+    /// x y z w, 18 joint angles rad) moving with ``v`` (24,) (the base's linear velocity m/s of
+    /// its origin and angular velocity rad/s, both in the base frame, then the joint rates;
+    /// default at rest): hexapod-dyn's layout, as ``Dynamics`` and ``sensors_to_state`` have
+    /// them. Feet may start in the air or in the ground. Raises ``ValueError`` for numbers that
+    /// are not finite or a quaternion whose norm is not 1 within 1e-6.
+    #[pyo3(signature = (q, v = None))]
+    fn reset_to(&mut self, q: &Bound<'_, PyAny>, v: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let (q, _) = Input::with_shape(q, "q", &[&[Some(NQ)]])?;
+        let q = Configuration::from_column_slice(q.data()?);
+        let v = match v {
+            Some(v) => {
+                let (v, _) = Input::with_shape(v, "v", &[&[Some(NV)]])?;
+                Tangent::from_column_slice(v.data()?)
+            }
+            None => Tangent::zeros(),
+        };
+        self.inner.reset_to(&q, &v).map_err(value_error)
+    }
+
+    /// Applies an external ``force`` (3,) (N) and ``torque`` (3,) (N.m, default none) to
+    /// ``body`` (a URDF link name: ``"base_link"``, the default, or ``"legN_coxa"``,
+    /// ``"legN_femur"``, ``"legN_tibia"``) for ``duration`` s (rounded to whole steps) from the
+    /// next step on: the impulse is ``force * duration``. The force acts at ``point`` (3,) (m,
+    /// in the body's own frame; default its origin); ``frame`` says the axes of force and
+    /// torque: ``"world"`` (default, fixed directions) or ``"body"`` (turning with the body).
+    /// Raises ``ValueError`` for numbers that are not finite, a negative duration, an unknown
+    /// body or frame, or more than 64 wrenches at once.
+    #[pyo3(signature = (force, torque = None, point = None, *, duration, body = "base_link", frame = "world"))]
+    fn apply_wrench(
+        &mut self,
+        force: &Bound<'_, PyAny>,
+        torque: Option<&Bound<'_, PyAny>>,
+        point: Option<&Bound<'_, PyAny>>,
+        duration: f64,
+        body: &str,
+        frame: &str,
+    ) -> PyResult<()> {
+        let wrench = Wrench {
+            body: parse_body(body)?,
+            force: vector3(force, "force")?,
+            torque: torque.map_or(Ok(Vector3::zeros()), |t| vector3(t, "torque"))?,
+            point: point.map_or(Ok(Vector3::zeros()), |p| vector3(p, "point"))?,
+            frame: WrenchFrame::from_name(frame).ok_or_else(|| {
+                value_error(format!("frame must be 'world' or 'body', got '{frame}'"))
+            })?,
+        };
+        self.inner
+            .apply_wrench(wrench, duration)
+            .map_err(value_error)
+    }
+
+    /// The sum of the external forces that act in the next step (3,) (N, world axes).
+    #[getter]
+    fn external_force<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Array1::from(self.inner.external_force().as_slice().to_vec()).into_pyarray(py)
+    }
+
+    /// A simulation of the same robot and settings in the same state, continuing as this one
+    /// would (bit-identically).
+    fn __copy__(&self) -> PyResult<Self> {
+        let mut copy =
+            SimSimulation::new(self.inner.robot(), *self.inner.config()).map_err(value_error)?;
+        copy.set_state(&self.inner.state()).map_err(value_error)?;
+        Ok(Self { inner: copy })
+    }
+
+    /// See ``__copy__`` (a simulation shares nothing with its copies).
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        self.__copy__()
+    }
+
+    /// Pickle support: the robot, the settings and the state. An unpickled native simulation
+    /// continues bit-identically; a Rapier one from its state's ``q`` and ``v``, its contact
+    /// cache cold (Rapier's world does not serialize).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Robot, Bound<'py, PyDict>, SimState))> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let restore = slf.get_type().getattr("_restore")?;
+        Ok((
+            restore,
+            (
+                Robot {
+                    inner: this.inner.robot().clone(),
+                },
+                config_dict(py, this.inner.config())?,
+                SimState {
+                    inner: this.inner.state(),
+                },
+            ),
+        ))
+    }
+
+    /// The simulation of ``robot`` with the settings ``config`` (the keywords of the
+    /// constructor) put in ``state``: what a pickle holds.
+    #[staticmethod]
+    fn _restore(
+        py: Python<'_>,
+        robot: PyRef<'_, Robot>,
+        config: &Bound<'_, PyDict>,
+        state: PyRef<'_, SimState>,
+    ) -> PyResult<Self> {
+        let options = Options::new(py, Some(config), "")?;
+        let config = sim_config(&options)?;
+        options.finish("Simulation()", &[&SIM_KEYWORDS])?;
+        let mut inner = SimSimulation::new(&robot.inner, config).map_err(value_error)?;
+        inner.set_state(&state.inner).map_err(value_error)?;
+        Ok(Self { inner })
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Simulation(robot='{}', time={} s, steps={}, time_step={} s)",
@@ -1124,7 +1288,332 @@ impl Simulation {
     }
 }
 
+/// The `pushes` keyword: a list of dicts of `time`, `duration` (s), `force` (3,) (N, world
+/// axes), and optionally `body` (a URDF link name) and `point` (3,) (m, body frame).
+fn parse_pushes(value: &Bound<'_, PyAny>) -> PyResult<Vec<Push>> {
+    let mut pushes = Vec::new();
+    for (i, item) in value.try_iter()?.enumerate() {
+        let item = item?;
+        let name = format!("pushes[{i}]");
+        let Ok(fields) = item.cast::<PyDict>() else {
+            return Err(wrong_type(
+                &name,
+                "a dict of time, duration, force (and body, point)",
+                &item,
+            ));
+        };
+        let get = |key: &str| fields.get_item(key);
+        let number = |key: &str| -> PyResult<f64> {
+            let value = get(key)?.ok_or_else(|| value_error(format!("{name} needs '{key}'")))?;
+            value
+                .extract::<f64>()
+                .map_err(|_| wrong_type(&format!("{name}['{key}']"), "a float", &value))
+        };
+        let force = get("force")?.ok_or_else(|| value_error(format!("{name} needs 'force'")))?;
+        let mut push = Push::on_base(
+            number("time")?,
+            number("duration")?,
+            vector3(&force, "force")?,
+        );
+        if let Some(body) = get("body")? {
+            push.body = parse_body(
+                &body
+                    .extract::<String>()
+                    .map_err(|_| wrong_type(&format!("{name}['body']"), "a str", &body))?,
+            )?;
+        }
+        if let Some(point) = get("point")? {
+            push.point = vector3(&point, "point")?;
+        }
+        for key in fields.keys() {
+            let key = key.to_string();
+            if !["time", "duration", "force", "body", "point"].contains(&key.as_str()) {
+                return Err(value_error(format!(
+                    "{name} has the unknown key '{key}': allowed are time, duration, force, body, point"
+                )));
+            }
+        }
+        push.validate()
+            .map_err(|e| value_error(format!("{name}: {e}")))?;
+        pushes.push(push);
+    }
+    Ok(pushes)
+}
+
+/// A (3,) vector argument.
+fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    let (input, _) = Input::with_shape(obj, name, &[&[Some(3)]])?;
+    Ok(Vector3::from_column_slice(input.data()?))
+}
+
+/// A body of the robot by its URDF link name.
+fn parse_body(name: &str) -> PyResult<RobotBody> {
+    RobotBody::from_name(name).ok_or_else(|| {
+        value_error(format!(
+            "body must be 'base_link' or 'legN_coxa', 'legN_femur', 'legN_tibia' (N = 1..6), \
+             got '{name}'"
+        ))
+    })
+}
+
+/// Everything a simulation is at one instant (the Rust ``hexapod_sim::SimState``): ``time``
+/// (s), ``q`` (25,) and ``v`` (24,) in hexapod-dyn's layout (see ``Simulation.reset_to``),
+/// ``sensors`` (the dict ``Simulation.sensors()`` gives in this state), and privately the
+/// engine's warm start. ``Simulation.state()`` gives one, ``Simulation.set_state`` takes one;
+/// it pickles (with the native engine's warm start, not Rapier's).
+#[pyclass(frozen, module = "hexapod", name = "SimState")]
+pub(crate) struct SimState {
+    inner: hexapod_sim::SimState,
+}
+
+#[pymethods]
+impl SimState {
+    /// A state at ``time`` s in the configuration ``q`` (25,) with the velocity ``v`` (24,),
+    /// no wrenches; ``set_state`` of it starts cold there, as ``reset_to`` does.
+    #[new]
+    #[pyo3(signature = (q, v = None, time = 0.0))]
+    fn new(q: &Bound<'_, PyAny>, v: Option<&Bound<'_, PyAny>>, time: f64) -> PyResult<Self> {
+        let (q, _) = Input::with_shape(q, "q", &[&[Some(NQ)]])?;
+        let q = Configuration::from_column_slice(q.data()?);
+        let v = match v {
+            Some(v) => {
+                let (v, _) = Input::with_shape(v, "v", &[&[Some(NV)]])?;
+                Tangent::from_column_slice(v.data()?)
+            }
+            None => Tangent::zeros(),
+        };
+        let inner = hexapod_sim::SimState::cold(time, q, v);
+        inner.validate().map_err(value_error)?;
+        Ok(Self { inner })
+    }
+
+    /// Simulated time (``float``, s).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time
+    }
+
+    /// Configuration (25,): base position (m), quaternion x y z w, 18 joint angles (rad).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Array1::from(self.inner.q.as_slice().to_vec()).into_pyarray(py)
+    }
+
+    /// Velocity (24,): the base's linear (m/s, of its origin) and angular (rad/s) velocity in
+    /// the base frame, then the 18 joint rates (rad/s).
+    #[getter]
+    fn v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Array1::from(self.inner.v.as_slice().to_vec()).into_pyarray(py)
+    }
+
+    /// What the sensors read in this state (a dict as ``Simulation.sensors()``).
+    #[getter]
+    fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        sensors_dict(py, &self.inner.sensors)
+    }
+
+    /// The state as JSON text (exact: floats round-trip), and back with ``from_json``.
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.inner).map_err(value_error)
+    }
+
+    /// The state of ``to_json``'s text. Raises ``ValueError`` for text that is not one.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let inner: hexapod_sim::SimState =
+            serde_json::from_str(text).map_err(|e| value_error(format!("SimState JSON: {e}")))?;
+        inner.validate().map_err(value_error)?;
+        Ok(Self { inner })
+    }
+
+    /// Pickle support, through ``to_json``.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_json = slf.get_type().getattr("from_json")?;
+        Ok((from_json, (slf.get().to_json()?,)))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SimState(time={} s, base at {:?} m, {} wrenches)",
+            self.inner.time,
+            [self.inner.q[0], self.inner.q[1], self.inner.q[2]],
+            self.inner.wrenches.len()
+        )
+    }
+}
+
+/// The configuration ``q`` (25,) and velocity ``v`` (24,) of a sensor reading (the dict of
+/// ``Simulation.sensors()``, or one row of a rollout's arrays as a dict) in hexapod-dyn's layout,
+/// as ``Dynamics.rnea`` and ``Simulation.reset_to`` take them: the base's world-frame
+/// velocities turned into the base frame. Raises ``KeyError`` for a missing key and
+/// ``ValueError`` for a wrong shape.
+#[pyfunction]
+pub(crate) fn sensors_to_state<'py>(
+    py: Python<'py>,
+    sensors: &Bound<'py, PyDict>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let field = |name: &str, n: usize| -> PyResult<Vec<f64>> {
+        let value = sensors
+            .get_item(name)?
+            .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err(name.to_owned()))?;
+        let (input, _) = Input::with_shape(&value, name, &[&[Some(n)]])?;
+        Ok(input.data()?.to_vec())
+    };
+    let orientation = field("base_orientation", 4)?;
+    let reading = Sensors {
+        q: JointVector::from_column_slice(&field("q", NUM_JOINTS)?),
+        dq: JointVector::from_column_slice(&field("dq", NUM_JOINTS)?),
+        base_position: Vector3::from_column_slice(&field("base_position", 3)?),
+        base_orientation: UnitQuaternion::new_normalize(Quaternion::new(
+            orientation[3],
+            orientation[0],
+            orientation[1],
+            orientation[2],
+        )),
+        base_linear_velocity: Vector3::from_column_slice(&field("base_linear_velocity", 3)?),
+        base_angular_velocity: Vector3::from_column_slice(&field("base_angular_velocity", 3)?),
+        ..Sensors::default()
+    };
+    let (q, v) = reading.dyn_state();
+    Ok((
+        Array1::from(q.as_slice().to_vec()).into_pyarray(py),
+        Array1::from(v.as_slice().to_vec()).into_pyarray(py),
+    ))
+}
+
+/// The unit quaternion (4,) (x, y, z, w) of ROS roll, pitch, yaw (rad): ``R = Rz(yaw) Ry(pitch)
+/// Rx(roll)``, as ``base_orientation`` and ``q[3:7]`` hold it.
+#[pyfunction]
+pub(crate) fn rpy_to_quaternion(
+    py: Python<'_>,
+    roll: f64,
+    pitch: f64,
+    yaw: f64,
+) -> Bound<'_, PyArray1<f64>> {
+    let q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+    Array1::from(q.coords.as_slice().to_vec()).into_pyarray(py)
+}
+
+/// ROS roll, pitch, yaw (rad; pitch in [-pi/2, pi/2]) of the quaternion ``q`` (4,) (x, y, z,
+/// w; normalized first), the inverse of ``rpy_to_quaternion``. Raises ``ValueError`` for a
+/// zero or non-finite quaternion.
+#[pyfunction]
+pub(crate) fn quaternion_to_rpy(q: &Bound<'_, PyAny>) -> PyResult<(f64, f64, f64)> {
+    let (input, _) = Input::with_shape(q, "q", &[&[Some(4)]])?;
+    let c = input.data()?;
+    let quaternion = Quaternion::new(c[3], c[0], c[1], c[2]);
+    let norm = quaternion.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        return Err(value_error(format!(
+            "q must be a non-zero finite quaternion (x, y, z, w), got norm {norm}"
+        )));
+    }
+    Ok(UnitQuaternion::new_normalize(quaternion).euler_angles())
+}
+
 // ------------------------------------------------------------------------------- rollouts
+
+/// A Python callable as the walk's [`Controller`], called every `every` steps (the last
+/// command held between calls), with the GIL taken for the call only.
+struct PyController {
+    callable: Py<PyAny>,
+    /// The walk's own controller: its command is the callable's reference.
+    default: GaitController,
+    every: usize,
+    step: usize,
+    last: Option<Command>,
+    /// The exception the callable raised, to re-raise as it is.
+    error: Option<PyErr>,
+}
+
+impl PyController {
+    /// The command of the callable's answer: an (18,) array of targets, or a dict of
+    /// `targets` (and `feedforward`) or of `torques`.
+    fn command(answer: &Bound<'_, PyAny>) -> PyResult<Command> {
+        let Ok(fields) = answer.cast::<PyDict>() else {
+            return Ok(Command::Targets {
+                targets: joint_vector(answer, "the controller's targets")?,
+                feedforward: None,
+            });
+        };
+        for key in fields.keys() {
+            let key = key.to_string();
+            if !["targets", "feedforward", "torques"].contains(&key.as_str()) {
+                return Err(value_error(format!(
+                    "the controller's dict has the unknown key '{key}': allowed are targets, \
+                     feedforward (with targets) or torques"
+                )));
+            }
+        }
+        let get = |key: &str| fields.get_item(key);
+        match (get("targets")?, get("feedforward")?, get("torques")?) {
+            (Some(targets), feedforward, None) => Ok(Command::Targets {
+                targets: joint_vector(&targets, "the controller's targets")?,
+                feedforward: feedforward
+                    .map(|f| joint_vector(&f, "the controller's feedforward"))
+                    .transpose()?,
+            }),
+            (None, None, Some(torques)) => Ok(Command::Torques(joint_vector(
+                &torques,
+                "the controller's torques",
+            )?)),
+            _ => Err(value_error(
+                "the controller must return (18,) targets, or a dict of targets (and \
+                 feedforward), or of torques",
+            )),
+        }
+    }
+}
+
+impl Controller for PyController {
+    fn control(&mut self, input: &ControlInput<'_>) -> Result<Command, SimError> {
+        let step = self.step;
+        self.step += 1;
+        if let Some(last) = self.last.filter(|_| step % self.every != 0) {
+            return Ok(last);
+        }
+        let reference = self.default.control(input)?;
+        let (targets, feedforward) = match reference {
+            Command::Targets {
+                targets,
+                feedforward,
+            } => (targets, feedforward.unwrap_or_else(JointVector::zeros)),
+            Command::Torques(torques) => (input.gait.q, torques),
+        };
+        let answer = Python::attach(|py| -> PyResult<Command> {
+            let sensors = sensors_dict(py, input.sensors)?;
+            let vector = |v: &JointVector| Array1::from(v.as_slice().to_vec()).into_pyarray(py);
+            sensors.set_item("time", input.time)?;
+            sensors.set_item("gait_targets", vector(&targets))?;
+            sensors.set_item("gait_feedforward", vector(&feedforward))?;
+            sensors.set_item(
+                "stance",
+                Array1::from(
+                    input
+                        .gait
+                        .phases
+                        .map(|p| p == hexapod_kin::LegPhase::Stance)
+                        .to_vec(),
+                )
+                .into_pyarray(py),
+            )?;
+            sensors.set_item("cycle_phase", input.gait.cycle_phase)?;
+            let answer = self.callable.bind(py).call1((sensors,))?;
+            Self::command(&answer)
+        });
+        match answer {
+            Ok(command) => {
+                self.last = Some(command);
+                Ok(command)
+            }
+            Err(error) => {
+                let message = Python::attach(|py| error.value(py).to_string());
+                self.error = Some(error);
+                Err(SimError::Controller(message))
+            }
+        }
+    }
+}
 
 /// Runs a walk of the gait engine in the simulation and records it: builds the world (the
 /// keywords of ``Simulation``), settles the robot standing for ``settle_time`` s, then walks
@@ -1176,20 +1665,23 @@ impl Simulation {
 /// keyword, and for a ``config`` that is not a ``str``.
 #[pyfunction]
 #[pyo3(
-    signature = (robot = None, *, config = None, **keywords),
-    text_signature = "(robot=None, *, config=None, duration=10.0, settle_time=0.5, gait='tripod', \
+    signature = (robot = None, *, config = None, controller = None, control_rate = None, **keywords),
+    text_signature = "(robot=None, *, config=None, controller=None, control_rate=None, duration=10.0, settle_time=0.5, gait='tripod', \
                       step_length=0.04, step_height=0.03, step_time=2.0, samples=41, \
                       support='paper', ramp_time=None, neutral_feet=None, command=None, \
                       feedforward=True, feedforward_feet='down', cross_checks=True, \
-                      time_step=0.001, gravity=9.81, \
+                      pushes=None, time_step=0.001, gravity=9.81, \
                       friction=0.8, restitution=0.0, solver_iterations=2, terrain='flat', \
                       compliance_slope=0.16378456323700455, armature=0.0, \
                       articulation='multibody', engine='rapier', contact=None)"
 )]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout<'py>(
     py: Python<'py>,
     robot: Option<PyRef<'py, Robot>>,
     config: Option<&str>,
+    controller: Option<Bound<'py, PyAny>>,
+    control_rate: Option<f64>,
     keywords: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (walk, robot) = match config {
@@ -1221,83 +1713,196 @@ pub(crate) fn rollout<'py>(
         }
     };
     walk.steps()?;
-    let config = walk.config;
-    py.detach(|| {
-        hexapod_sim::rollout::rollout(&robot, &config, |_| ControlFlow::Continue(()))
-            .map(Recorded::new)
-    })
-    .map_err(|error| value_error(walk.message(&error)))?
-    .into_dict(py)
+    let config = walk.config.clone();
+    let Some(callable) = controller.filter(|c| !c.is_none()) else {
+        if control_rate.is_some() {
+            return Err(value_error(
+                "rollout(): control_rate is the rate of a controller; give controller too",
+            ));
+        }
+        return py
+            .detach(|| {
+                hexapod_sim::rollout::rollout(&robot, &config, |_| ControlFlow::Continue(()))
+                    .map(Recorded::new)
+            })
+            .map_err(|error| value_error(walk.message(&error)))?
+            .into_dict(py);
+    };
+    if !callable.is_callable() {
+        return Err(wrong_type(
+            "controller",
+            "a callable taking the sensors dict",
+            &callable,
+        ));
+    }
+    let dt = config.sim.time_step;
+    let every = match control_rate {
+        None => 1,
+        Some(rate) if rate.is_finite() && rate > 0.0 && rate <= 1.0 / dt * (1.0 + 1e-9) => {
+            ((1.0 / (rate * dt)).round() as usize).max(1)
+        }
+        Some(rate) => {
+            return Err(value_error(format!(
+                "control_rate = {rate} Hz is not allowed: a finite rate > 0 and at most the \
+                 step rate, {} Hz",
+                1.0 / dt
+            )));
+        }
+    };
+    let mut controller = PyController {
+        callable: callable.unbind(),
+        default: GaitController::new(&robot, &config).map_err(value_error)?,
+        every,
+        step: 0,
+        last: None,
+        error: None,
+    };
+    let result = py.detach(|| {
+        hexapod_sim::rollout::rollout_controlled(&robot, &config, &mut controller, |_| {
+            ControlFlow::Continue(())
+        })
+    });
+    if let Some(error) = controller.error.take() {
+        return Err(error);
+    }
+    match result {
+        Ok((series, None)) => Recorded::new(series).into_dict(py),
+        Ok((_, Some(error))) | Err(error) => Err(value_error(walk.message(&error))),
+    }
 }
 
 /// Runs many walks on the available cores (the Rust ``rollout_batch``, one thread per core,
 /// without the GIL): ``configs`` is a list of dicts of ``rollout``'s keyword arguments, one
-/// per walk, on the one ``robot`` (default: the built-in PhantomX). Returns the list of
-/// their ``rollout`` dicts, in order; each equals what ``rollout(robot, **config)`` gives.
+/// per walk, each on ``robot`` (default: the built-in PhantomX) or on the ``Robot`` under its
+/// own ``"robot"`` key (a payload sweep: ``[{"robot": robot.with_payload(m)} for m in
+/// masses]``). Returns the list of their results, in order: with ``keep="all"`` (default)
+/// each is what ``rollout(robot, **config)`` gives; with ``keep="summary"`` only its
+/// ``"summary"`` dict (no per-step arrays: each walk's samples are freed when it ends).
 ///
-/// Raises the error of the first failing config, its message prefixed by ``"configs[i]:
-/// "``: an unknown keyword, a value of the wrong type or form (an unknown terrain, gait or
-/// support...) or more than a million steps before anything runs, an error of the rollout
-/// (``ValueError``) after all have run; ``ValueError`` for more than a million steps in all.
+/// With ``errors="raise"`` (default), raises the error of the first failing config, its
+/// message prefixed by ``"configs[i]: "``: an unknown keyword, a value of the wrong type or
+/// form (an unknown terrain, gait or support...) or more than a million steps before anything
+/// runs, an error of the rollout (``ValueError``) after all have run. With
+/// ``errors="return"``, a failing config's item is that exception (an instance, not raised)
+/// and the others run. ``ValueError`` for more than a million steps in all.
 #[pyfunction]
-#[pyo3(signature = (configs, robot = None))]
+#[pyo3(signature = (configs, robot = None, *, keep = "all", errors = "raise"))]
 pub(crate) fn rollout_batch<'py>(
     py: Python<'py>,
     configs: &Bound<'py, PyAny>,
     robot: Option<PyRef<'py, Robot>>,
+    keep: &str,
+    errors: &str,
 ) -> PyResult<Bound<'py, PyList>> {
+    let summary_only = match keep {
+        "all" => false,
+        "summary" => true,
+        other => {
+            return Err(value_error(format!(
+                "keep must be 'all' or 'summary', got '{other}'"
+            )));
+        }
+    };
+    let raise = match errors {
+        "raise" => true,
+        "return" => false,
+        other => {
+            return Err(value_error(format!(
+                "errors must be 'raise' or 'return', got '{other}'"
+            )));
+        }
+    };
     let in_config = |i: usize, error: PyErr| {
         PyErr::from_type(
             error.get_type(py),
             format!("configs[{i}]: {}", error.value(py)),
         )
     };
-    let robot = robot_or_default(robot);
-    let mut walks = Vec::new();
+    let default_robot = robot_or_default(robot);
+    // Per config: its robot and walk, or the error that keeps it from running.
+    let mut items: Vec<Result<(KinRobot, WalkArgs), PyErr>> = Vec::new();
     let mut total = 0;
     for (i, item) in configs.try_iter()?.enumerate() {
         let item = item?;
-        let Ok(items) = item.cast::<PyDict>() else {
+        let Ok(keywords) = item.cast::<PyDict>() else {
             return Err(wrong_type(
                 &format!("configs[{i}]"),
-                "a dict of rollout's keyword arguments",
+                "a dict of rollout's keyword arguments (and robot)",
                 &item,
             ));
         };
-        let walk = WalkArgs::parse(py, Some(items), "rollout()").map_err(|e| in_config(i, e))?;
-        total += walk.steps().map_err(|e| in_config(i, e))?;
-        // Every walk is checked before any runs.
-        hexapod_sim::rollout::check(&robot, &walk.config)
-            .map_err(|e| value_error(format!("configs[{i}]: {}", walk.message(&e))))?;
-        walks.push(walk);
+        let parsed = (|| -> PyResult<(KinRobot, WalkArgs)> {
+            let keywords = keywords.copy()?;
+            let robot = match keywords.get_item("robot")? {
+                Some(value) => {
+                    keywords.del_item("robot")?;
+                    match value.cast::<Robot>() {
+                        Ok(robot) => robot.get().inner.clone(),
+                        Err(_) if value.is_none() => default_robot.clone(),
+                        Err(_) => return Err(wrong_type("robot", "a Robot or None", &value)),
+                    }
+                }
+                None => default_robot.clone(),
+            };
+            let walk = WalkArgs::parse(py, Some(&keywords), "rollout()")?;
+            total += walk.steps()?;
+            // Every walk is checked before any runs.
+            hexapod_sim::rollout::check(&robot, &walk.config)
+                .map_err(|e| value_error(walk.message(&e)))?;
+            Ok((robot, walk))
+        })()
+        .map_err(|e| in_config(i, e));
+        if raise && let Err(error) = parsed {
+            return Err(error);
+        }
+        items.push(parsed);
     }
     if total > MAX_STEPS {
         return Err(value_error(format!(
             "the walks are {total} steps in all, more than the {MAX_STEPS} one call may take"
         )));
     }
-    let configs: Vec<WalkConfig> = walks.iter().map(|walk| walk.config).collect();
-    let results: Vec<Result<Recorded, SimError>> = py.detach(|| {
-        hexapod_sim::rollout::rollout_batch(&robot, &configs)
-            .into_iter()
-            .map(|result| result.map(Recorded::new))
-            .collect()
-    });
-    let mut recorded = Vec::with_capacity(results.len());
-    for (i, (result, walk)) in results.into_iter().zip(&walks).enumerate() {
-        match result {
-            Ok(walk) => recorded.push(walk),
-            Err(error) => {
-                return Err(value_error(format!(
+    let runnable: Vec<(&KinRobot, &WalkConfig)> = items
+        .iter()
+        .filter_map(|item| item.as_ref().ok())
+        .map(|(robot, walk)| (robot, &walk.config))
+        .collect();
+    /// A walk as the batch keeps it.
+    enum Kept {
+        All(Box<Recorded>),
+        Summary(WalkSummary),
+    }
+    let mut results = py
+        .detach(|| {
+            hexapod_sim::rollout::rollout_batch_map(&runnable, |result| {
+                result.map(|series| {
+                    if summary_only {
+                        Kept::Summary(series.summary())
+                    } else {
+                        Kept::All(Box::new(Recorded::new(series)))
+                    }
+                })
+            })
+        })
+        .into_iter();
+    let mut out = Vec::with_capacity(items.len());
+    for (i, item) in items.into_iter().enumerate() {
+        let result = match item {
+            Err(error) => Err(error),
+            Ok((_, walk)) => match results.next().expect("one result per runnable walk") {
+                Ok(Kept::All(recorded)) => Ok(recorded.into_dict(py)?),
+                Ok(Kept::Summary(summary)) => Ok(summary_dict(py, &summary)?),
+                Err(error) => Err(value_error(format!(
                     "configs[{i}]: {}",
                     walk.message(&error)
-                )));
-            }
+                ))),
+            },
+        };
+        match result {
+            Ok(dict) => out.push(dict.into_any()),
+            Err(error) if raise => return Err(error),
+            Err(error) => out.push(error.into_value(py).into_bound(py).into_any()),
         }
     }
-    let dicts = recorded
-        .into_iter()
-        .map(|walk| walk.into_dict(py))
-        .collect::<PyResult<Vec<_>>>()?;
-    PyList::new(py, dicts)
+    PyList::new(py, out)
 }

@@ -113,13 +113,16 @@ fn walks(c: &mut Criterion) {
 /// Throughput of `rollout_batch`: four 2 s walks, on one thread and on every core.
 fn batch(c: &mut Criterion) {
     let robot = Robot::phantomx();
-    let configs = [WalkConfig {
-        duration: 2.0,
-        settle_time: 0.0,
-        cross_checks: false,
-        feedforward: false,
-        ..WalkConfig::paper()
-    }; 4];
+    let configs = vec![
+        WalkConfig {
+            duration: 2.0,
+            settle_time: 0.0,
+            cross_checks: false,
+            feedforward: false,
+            ..WalkConfig::paper()
+        };
+        4
+    ];
     let mut group = c.benchmark_group("four_2s_walks");
     group.sample_size(10);
     group.bench_function("one_after_another", |b| {

@@ -371,6 +371,9 @@ pub enum SimError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// A controller failed or answered what cannot be simulated.
+    #[error("controller: {0}")]
+    Controller(String),
     /// More external wrenches at once than a simulation holds.
     #[error("at most {max} wrenches act at once")]
     TooManyWrenches {

@@ -5,6 +5,8 @@
 //!   ([`Engine`]): Rapier (module `rapier`: multibodies, [`Articulation`]) or the native one
 //!   (module `native`: hexapod-dyn's dynamics and soft contacts solved by Newton's method,
 //!   [`ContactModel`]); module `geometry` holds what both build from.
+//! - [`control`]: who drives the servos in a walk ([`control::Controller`]; the walk's own,
+//!   [`control::GaitController`]).
 //! - [`rollout`]: a walk of the gait engine run natively, with the force distributor's and
 //!   the Newton-Euler cross-checks, returned as time series, and its [`rollout::WalkSummary`].
 //! - [`run`]: a walk as `walk` and its TOML file configure it, and its report.
@@ -12,6 +14,7 @@
 //! - [`standing_report`]: the standing pose and its static torques, without simulation.
 
 mod config;
+pub mod control;
 mod geometry;
 pub mod log;
 mod native;

@@ -15,6 +15,7 @@
 //! | `/base` | `foxglove.PoseInFrame`: base pose in the world | log rate |
 //! | `/base_twist` | `hexapod.Twist`: base velocity and angular velocity (world) | log rate |
 //! | `/gait` | `hexapod.GaitPhase`: cycle phase, stance legs, planned position | log rate |
+//! | `/external_force` | `hexapod.ExternalForce`: the pushes' force on the robot (world) | log rate |
 //!
 //! The log rate (250 Hz by default) and the scene rate (50 Hz) are [`LogRates`]; the numbers
 //! are `f32`.
@@ -62,6 +63,8 @@ pub mod topics {
     pub const BASE_TWIST: &str = "/base_twist";
     /// `/gait`.
     pub const GAIT: &str = "/gait";
+    /// `/external_force`.
+    pub const EXTERNAL_FORCE: &str = "/external_force";
 }
 
 /// What can go wrong writing a log.
@@ -235,6 +238,13 @@ struct GaitPhase {
     planned_position: Vec3,
 }
 
+#[derive(Debug, Serialize)]
+struct ExternalForce {
+    timestamp: Time,
+    frame_id: &'static str,
+    force: Vec3,
+}
+
 /// JSON Schema pieces for Foxglove's types, written from its documented message fields.
 mod schema {
     use serde_json::{Value, json};
@@ -387,6 +397,14 @@ fn gait_schema() -> Value {
     )
 }
 
+fn external_force_schema() -> Value {
+    use schema::*;
+    object(
+        "hexapod.ExternalForce",
+        json!({"timestamp": time(), "frame_id": string(), "force": vector3("foxglove.Vector3")}),
+    )
+}
+
 fn robot_description_schema() -> Value {
     use schema::*;
     object("hexapod.RobotDescription", json!({"data": string()}))
@@ -405,6 +423,7 @@ struct Channels {
     base: u16,
     base_twist: u16,
     gait: u16,
+    external_force: u16,
 }
 
 /// The link frame names of each leg (URDF link names): coxa, femur, tibia, foot.
@@ -536,6 +555,7 @@ impl WalkLog {
             base: channel(topics::BASE, pose_in_frame_schema())?,
             base_twist: channel(topics::BASE_TWIST, twist_schema())?,
             gait: channel(topics::GAIT, gait_schema())?,
+            external_force: channel(topics::EXTERNAL_FORCE, external_force_schema())?,
         };
         writer
             .write_metadata(&metadata("config", config))
@@ -748,6 +768,15 @@ impl WalkLog {
                 cycle_phase: sample.cycle_phase as f32,
                 stance: sample.stance,
                 planned_position: (&sample.planned_position).into(),
+            },
+        )?;
+        self.write_json(
+            channels.external_force,
+            t,
+            &ExternalForce {
+                timestamp: stamp,
+                frame_id: "world",
+                force: (&sample.external_force).into(),
             },
         )?;
         Ok(())

@@ -9,16 +9,14 @@
 
 use std::ops::ControlFlow;
 
-use hexapod_dyn::{
-    DistributorSettings, DynData, DynModel, ForceDistributor, ForceRequest, NV, Tangent,
-    joint_effort_limits, leg_jacobians, rnea_with_foot_forces, rnea_with_foot_wrenches,
-};
+use hexapod_dyn::joint_effort_limits;
 use hexapod_kin::{
     GaitParams, GaitPlanner, GaitSample, JointVector, LegPhase, NUM_LEGS, Robot, WalkCommand,
 };
 use nalgebra::Vector3;
 
-use crate::{Engine, Sensors, SimConfig, SimError, Simulation};
+use crate::control::{Checks, Command, ControlInput, Controller, GaitController};
+use crate::{Engine, RobotBody, Sensors, SimConfig, SimError, Simulation, Wrench, WrenchFrame};
 
 /// The most steps (settling and walk) a rollout runs: it keeps every step in memory, about
 /// 2 kB each. Longer runs step a [`Simulation`] directly.
@@ -55,8 +53,65 @@ impl FeedforwardFeet {
     }
 }
 
+/// A push on the robot during a walk: a force on one body for a time window.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Push {
+    /// Walk time (s, from the start of the walk, >= 0) of the first step it acts in (rounded
+    /// to a whole step).
+    pub time: f64,
+    /// How long it acts (s, rounded to whole steps).
+    pub duration: f64,
+    /// The force (N, world axes).
+    pub force: Vector3<f64>,
+    /// The body it acts on (default the base, `base_link`).
+    #[serde(default = "base_body")]
+    pub body: RobotBody,
+    /// Where on the body (m, its own frame; default its origin).
+    #[serde(default)]
+    pub point: Vector3<f64>,
+}
+
+fn base_body() -> RobotBody {
+    RobotBody::Base
+}
+
+impl Push {
+    /// A push of `force` (N, world axes) on the base's origin from `time` for `duration` (s).
+    pub fn on_base(time: f64, duration: f64, force: Vector3<f64>) -> Push {
+        Push {
+            time,
+            duration,
+            force,
+            body: RobotBody::Base,
+            point: Vector3::zeros(),
+        }
+    }
+
+    /// The push's wrench.
+    pub fn wrench(&self) -> Wrench {
+        Wrench {
+            body: self.body,
+            force: self.force,
+            torque: Vector3::zeros(),
+            point: self.point,
+            frame: WrenchFrame::World,
+        }
+    }
+
+    /// Checks the time, the duration and the force.
+    pub fn validate(&self) -> Result<(), SimError> {
+        for (name, value) in [("push time", self.time), ("push duration", self.duration)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SimError::BadDuration { name, value });
+            }
+        }
+        self.wrench().validate()
+    }
+}
+
 /// A walk experiment.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct WalkConfig {
     /// The simulated world.
     pub sim: SimConfig,
@@ -76,6 +131,8 @@ pub struct WalkConfig {
     pub feedforward_feet: FeedforwardFeet,
     /// Run the distributor and Newton-Euler cross-checks every step.
     pub cross_checks: bool,
+    /// Pushes on the robot during the walk.
+    pub pushes: Vec<Push>,
 }
 
 impl WalkConfig {
@@ -94,6 +151,7 @@ impl WalkConfig {
             feedforward: true,
             feedforward_feet: FeedforwardFeet::Down,
             cross_checks: true,
+            pushes: Vec::new(),
         }
     }
 }
@@ -112,9 +170,12 @@ pub struct WalkSample {
     pub sensors: Sensors,
     /// The joint targets of the step (rad).
     pub target: JointVector,
-    /// The feed-forward torques added to the duty (N.m; zero without feed-forward).
+    /// The feed-forward torques added to the duty (N.m; zero without feed-forward). With a
+    /// controller that commands torques, those torques, and `target` the measured angles.
     pub feedforward: JointVector,
-    /// Which legs the gait has in stance.
+    /// The sum of the external forces (pushes) acting over the step (N, world axes).
+    pub external_force: Vector3<f64>,
+    /// Which legs the gait (the walk's plan, whatever the controller) has in stance.
     pub stance: [bool; NUM_LEGS],
     /// Gait cycle phase in `[0, 1)`.
     pub cycle_phase: f64,
@@ -162,99 +223,6 @@ pub struct Progress<'a> {
     pub steps: usize,
 }
 
-/// The configuration of the dynamic model with the base of `s` and the joint angles `q`.
-fn model_configuration(s: &Sensors, q: &JointVector) -> hexapod_dyn::Configuration {
-    DynModel::configuration(&s.base_position, &s.base_orientation, q)
-}
-
-/// The velocity of the dynamic model with the base motion of `s` (in the base frame) and the
-/// joint rates `dq`.
-fn model_velocity(s: &Sensors, dq: &JointVector) -> Tangent {
-    let (_, mut v) = s.dyn_state();
-    v.fixed_rows_mut::<18>(6).copy_from(dq);
-    v
-}
-
-/// The two cross-checks and the feed-forward, with their workspaces allocated once.
-struct Checks {
-    model: DynModel,
-    data: DynData,
-    distributor: ForceDistributor,
-    friction: f64,
-}
-
-impl Checks {
-    fn new(robot: &Robot, config: &SimConfig) -> Result<Self, SimError> {
-        let model = DynModel::new(robot).with_gravity(Vector3::new(0.0, 0.0, -config.gravity));
-        let data = DynData::new(&model);
-        let distributor = ForceDistributor::new(DistributorSettings::default())
-            .map_err(|e| SimError::Geometry(format!("force distributor: {e}")))?;
-        Ok(Self {
-            model,
-            data,
-            distributor,
-            friction: config.friction,
-        })
-    }
-
-    /// The quasi-static request of the state `s` with the feet that are down in stance.
-    fn request(&self, s: &Sensors) -> ForceRequest {
-        let robot = self.model.robot();
-        ForceRequest::quasi_static(
-            s.contacts(),
-            s.feet.map(|f| f.position),
-            leg_jacobians(robot, &s.q, &s.base_pose()),
-            s.com,
-            robot.total_mass(),
-            self.friction.max(1e-3),
-        )
-    }
-
-    /// The distributor's forces for `request`, if it solves it.
-    fn predict(&mut self, request: &ForceRequest) -> Option<[Vector3<f64>; NUM_LEGS]> {
-        match self.distributor.solve(request) {
-            Ok(solution) if solution.is_solved() => Some(solution.forces),
-            _ => None,
-        }
-    }
-
-    /// Newton-Euler joint torques of the step from `before` to `after` (the start state and
-    /// the end velocity), with the measured foot forces of `after`.
-    fn newton_euler(&mut self, before: &Sensors, after: &Sensors, dt: f64) -> Option<JointVector> {
-        let q = model_configuration(before, &before.q);
-        let v = model_velocity(before, &before.dq);
-        let v_next = model_velocity(after, &after.dq);
-        // Pinocchio's free-flyer acceleration is the rate of the base-frame components.
-        let a: Tangent = (v_next - v) / dt;
-        // The ground pushes at the contact point, off the foot sphere's centre where the
-        // recursion applies the force: the difference is a moment on the tibia.
-        let forces = after.feet.map(|f| f.force());
-        let moments = after
-            .feet
-            .map(|f| (f.contact_point - f.position).cross(&f.force()));
-        let tau =
-            rnea_with_foot_wrenches(&self.model, &mut self.data, &q, &v, &a, &forces, &moments)
-                .ok()?;
-        Some(tau.fixed_rows::<18>(NV - 18).into_owned())
-    }
-
-    /// Feed-forward torques: the Newton-Euler torques of the planned joint motion from the
-    /// measured base state, with the predicted foot forces.
-    fn feedforward(
-        &mut self,
-        s: &Sensors,
-        plan: &GaitSample,
-        forces: &[Vector3<f64>; NUM_LEGS],
-    ) -> Option<JointVector> {
-        let q = model_configuration(s, &plan.q);
-        let v = model_velocity(s, &plan.dq);
-        let mut a = Tangent::zeros();
-        a.fixed_rows_mut::<18>(6).copy_from(&plan.ddq);
-        let tau = rnea_with_foot_forces(&self.model, &mut self.data, &q, &v, &a, forces).ok()?;
-        Some(tau.fixed_rows::<18>(NV - 18).into_owned())
-    }
-}
-
 /// Checks the walk `config` on `robot` without running it: durations, the world's settings
 /// and its build from the robot's geometry, the gait and the command. Returns the command it
 /// resolves to.
@@ -277,6 +245,9 @@ fn planner_and_command(
         }
     }
     config.sim.validate()?;
+    for push in &config.pushes {
+        push.validate()?;
+    }
     let steps = ((config.duration + config.settle_time) / config.sim.time_step).round();
     if steps > MAX_STEPS as f64 {
         return Err(SimError::TooLong {
@@ -293,10 +264,11 @@ fn planner_and_command(
 }
 
 /// Runs the walk `config` on `robot`: builds the world, settles the robot standing for
-/// `settle_time`, then walks for `duration`, calling `observe` after every step (return
-/// `ControlFlow::Break` to stop early: the series so far is returned, marked interrupted).
-/// Everything is checked before the first step; an error during the walk (a divergence) is
-/// returned as it is, the series lost: [`rollout_keeping_partial`] keeps it.
+/// `settle_time`, then walks for `duration` under the walk's own [`GaitController`], calling
+/// `observe` after every step (return `ControlFlow::Break` to stop early: the series so far
+/// is returned, marked interrupted). Everything is checked before the first step; an error
+/// during the walk (a divergence) is returned as it is, the series lost:
+/// [`rollout_keeping_partial`] keeps it.
 pub fn rollout(
     robot: &Robot,
     config: &WalkConfig,
@@ -314,11 +286,27 @@ pub fn rollout(
 pub fn rollout_keeping_partial(
     robot: &Robot,
     config: &WalkConfig,
+    observe: impl FnMut(Progress<'_>) -> ControlFlow<()>,
+) -> Result<(WalkSeries, Option<SimError>), SimError> {
+    let mut controller = GaitController::new(robot, config)?;
+    rollout_controlled(robot, config, &mut controller, observe)
+}
+
+/// The walk `config` on `robot` with `controller` driving the servos at every step of the
+/// walk (the settling holds the gait's standing pose), recorded as [`rollout`] records the
+/// walk's own: the gait is planned as a reference (its targets, stance and phase are in each
+/// [`ControlInput`] and [`WalkSample`]), the cross-checks and pushes are the config's. As
+/// [`rollout_keeping_partial`], the series up to the last good step and the error that ended
+/// it; an error of the controller ends it too.
+pub fn rollout_controlled(
+    robot: &Robot,
+    config: &WalkConfig,
+    controller: &mut dyn Controller,
     mut observe: impl FnMut(Progress<'_>) -> ControlFlow<()>,
 ) -> Result<(WalkSeries, Option<SimError>), SimError> {
     let (planner, command) = planner_and_command(robot, config)?;
     let mut sim = Simulation::new(robot, config.sim)?;
-    let mut checks = if config.cross_checks || config.feedforward {
+    let mut checks = if config.cross_checks {
         Some(Checks::new(robot, &config.sim)?)
     } else {
         None
@@ -339,58 +327,69 @@ pub fn rollout_keeping_partial(
     } else {
         (config.duration / dt).round() as usize
     };
+    let push_steps: Vec<usize> = config
+        .pushes
+        .iter()
+        .map(|push| (push.time / dt).round() as usize)
+        .collect();
     let mut samples = Vec::with_capacity(steps);
     let mut interrupted = false;
     for step in 1..=steps {
         let mut advance = || -> Result<WalkSample, SimError> {
+            for (push, _) in config
+                .pushes
+                .iter()
+                .zip(&push_steps)
+                .filter(|(_, at)| **at == step - 1)
+            {
+                sim.apply_wrench(push.wrench(), push.duration)?;
+            }
             let lag = step as f64 * dt - state.time();
             planner.advance(&mut state, lag)?;
             planner.evaluate(&state, &mut plan)?;
             let before = *sim.sensors();
-            let stance = plan.phases.map(|p| p == LegPhase::Stance);
-            let mut predicted = None;
-            let mut feedforward = JointVector::zeros();
-            if let Some(checks) = &mut checks {
-                // One request (and one set of leg Jacobians) per step; the feed-forward's may
-                // differ from the cross-check's in its stance feet only.
-                let mut request = checks.request(&before);
-                let contacts = request.stance;
-                let feet = match config.feedforward_feet {
-                    FeedforwardFeet::Down => contacts,
-                    FeedforwardFeet::DownInStance => {
-                        std::array::from_fn(|i| contacts[i] && stance[i])
-                    }
-                };
-                if config.cross_checks || (config.feedforward && feet == contacts) {
-                    predicted = checks.predict(&request);
-                }
-                if config.feedforward {
-                    let forces = if feet == contacts {
-                        predicted
-                    } else {
-                        request.stance = feet;
-                        checks.predict(&request)
-                    };
-                    if let Some(tau) = forces.and_then(|f| checks.feedforward(&before, &plan, &f)) {
-                        feedforward = tau;
-                    }
-                }
-            }
-            let after = *sim.step(&plan.q, config.feedforward.then_some(&feedforward))?;
-            let newton_euler_torque = match &mut checks {
-                Some(checks) if config.cross_checks => checks.newton_euler(&before, &after, dt),
-                _ => None,
+            let predicted = checks
+                .as_mut()
+                .and_then(|checks| checks.predict(&checks.request(&before)));
+            let input = ControlInput {
+                sensors: &before,
+                time: (step - 1) as f64 * dt,
+                gait: &plan,
+                predicted_forces: predicted.as_ref(),
             };
+            let command = controller.control(&input)?;
+            let external_force = sim.external_force();
+            let (target, feedforward, after) = match command {
+                Command::Targets {
+                    targets,
+                    feedforward,
+                } => {
+                    let after = *sim.step(&targets, feedforward.as_ref())?;
+                    (
+                        targets,
+                        feedforward.unwrap_or_else(JointVector::zeros),
+                        after,
+                    )
+                }
+                Command::Torques(torques) => {
+                    let after = *sim.step_torques(&torques)?;
+                    (before.q, torques, after)
+                }
+            };
+            let newton_euler_torque = checks
+                .as_mut()
+                .and_then(|checks| checks.newton_euler(&before, &after, dt));
             let mut sensors = after;
             sensors.time = (sim.steps() - settle_steps) as f64 * dt;
             Ok(WalkSample {
                 sensors,
-                target: plan.q,
+                target,
                 feedforward,
-                stance,
+                external_force,
+                stance: plan.phases.map(|p| p == LegPhase::Stance),
                 cycle_phase: plan.cycle_phase,
                 planned_position: plan.body_pose.position,
-                predicted_forces: predicted.filter(|_| config.cross_checks),
+                predicted_forces: predicted,
                 newton_euler_torque,
             })
         };
@@ -412,7 +411,7 @@ pub fn rollout_keeping_partial(
         }
     }
     let series = WalkSeries {
-        config: *config,
+        config: config.clone(),
         command,
         weight: robot.total_mass() * config.sim.gravity,
         stall_torque: {
@@ -429,20 +428,33 @@ pub fn rollout_keeping_partial(
 /// Runs many walks on the available cores (one thread per core, each taking the next walk
 /// in turn): results in the order of `configs`.
 pub fn rollout_batch(robot: &Robot, configs: &[WalkConfig]) -> Vec<Result<WalkSeries, SimError>> {
+    let walks: Vec<(&Robot, &WalkConfig)> = configs.iter().map(|c| (robot, c)).collect();
+    rollout_batch_map(&walks, |result| result)
+}
+
+/// Runs the walks `walks` (a robot and a walk each) on the available cores, as
+/// [`rollout_batch`], turning each result into what `keep` makes of it on the thread that ran
+/// it (a summary, say, so that the walk's samples are freed at once): results in the order
+/// of `walks`.
+pub fn rollout_batch_map<T: Send>(
+    walks: &[(&Robot, &WalkConfig)],
+    keep: impl Fn(Result<WalkSeries, SimError>) -> T + Sync,
+) -> Vec<T> {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
-        .min(configs.len().max(1));
+        .min(walks.len().max(1));
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut results: Vec<Option<Result<WalkSeries, SimError>>> =
-        (0..configs.len()).map(|_| None).collect();
+    let mut results: Vec<Option<T>> = (0..walks.len()).map(|_| None).collect();
     let slots = std::sync::Mutex::new(&mut results);
     std::thread::scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(config) = configs.get(i) else { break };
-                    let result = rollout(robot, config, |_| ControlFlow::Continue(()));
+                    let Some((robot, config)) = walks.get(i) else {
+                        break;
+                    };
+                    let result = keep(rollout(robot, config, |_| ControlFlow::Continue(())));
                     slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(result);
                 }
             });
@@ -508,6 +520,8 @@ pub struct WalkSummary {
     pub newton_euler_rms: f64,
     /// See `newton_euler_rms`.
     pub applied_torque_rms: f64,
+    /// The pushes of the walk.
+    pub pushes: Vec<Push>,
 }
 
 impl WalkSeries {
@@ -623,6 +637,7 @@ impl WalkSeries {
             measured_normal_rms: rms(meas_sq, dist_n),
             newton_euler_rms: rms(ne_sq, ne_n),
             applied_torque_rms: rms(tau_sq, ne_n),
+            pushes: self.config.pushes.clone(),
         }
     }
 }
@@ -706,6 +721,19 @@ impl WalkSummary {
             "  Newton-Euler - applied   {:.4} N.m RMS (RMS of the applied torques {:.3} N.m)",
             self.newton_euler_rms, self.applied_torque_rms
         );
+        for push in &self.pushes {
+            let f = push.force;
+            let _ = writeln!(
+                w,
+                "  push                     [{:.2}, {:.2}, {:.2}] N on {} from {:.3} s for {:.3} s",
+                f.x,
+                f.y,
+                f.z,
+                push.body.name(),
+                push.time,
+                push.duration
+            );
+        }
         out
     }
 }

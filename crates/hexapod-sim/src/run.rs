@@ -8,7 +8,7 @@ use hexapod_kin::{Gait, GaitParams, LegId, Robot, SupportMode, WalkCommand};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use crate::rollout::{FeedforwardFeet, WalkConfig, WalkSummary};
+use crate::rollout::{FeedforwardFeet, Push, WalkConfig, WalkSummary};
 use crate::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};
 
 /// The gait section of a run.
@@ -136,6 +136,16 @@ impl Default for OutputSection {
     }
 }
 
+/// The robot section of a run: changes to the robot of `urdf` (or the built-in one).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotSection {
+    /// Mass (kg, >= 0; 0: none) of a payload fixed to the body ([`Robot::with_payload`]).
+    pub payload_mass: f64,
+    /// Where the payload's centre of mass is (m, body frame).
+    pub payload_com: [f64; 3],
+}
+
 /// A whole run, as the TOML file has it (every field optional: the defaults are the paper's
 /// experiment).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -155,6 +165,11 @@ pub struct RunConfig {
     pub seed: u64,
     /// A URDF to load instead of the built-in PhantomX.
     pub urdf: Option<PathBuf>,
+    /// Changes to the robot (`[robot]`).
+    pub robot: RobotSection,
+    /// Pushes during the walk (`[[pushes]]` tables: `time`, `duration`, `force`, and
+    /// optionally `body`, `point`).
+    pub pushes: Vec<Push>,
     /// The gait.
     pub gait: GaitSection,
     /// The command.
@@ -176,6 +191,8 @@ impl Default for RunConfig {
             cross_checks: w.cross_checks,
             seed: 0,
             urdf: None,
+            robot: RobotSection::default(),
+            pushes: Vec::new(),
             gait: GaitSection::default(),
             command: CommandSection::default(),
             sim: SimSection::default(),
@@ -211,10 +228,19 @@ impl RunConfig {
 
     /// The robot: the URDF at `urdf`, or the built-in PhantomX.
     pub fn robot(&self) -> Result<Robot, SimError> {
-        match &self.urdf {
-            Some(path) => Robot::from_urdf_file(path).map_err(|e| SimError::Config(e.to_string())),
-            None => Ok(Robot::phantomx()),
+        let robot = match &self.urdf {
+            Some(path) => {
+                Robot::from_urdf_file(path).map_err(|e| SimError::Config(e.to_string()))?
+            }
+            None => Robot::phantomx(),
+        };
+        let payload = &self.robot;
+        if payload.payload_mass == 0.0 {
+            return Ok(robot);
         }
+        robot
+            .with_payload(payload.payload_mass, &payload.payload_com.into())
+            .map_err(|e| SimError::Config(format!("robot.payload_mass: {e}")))
     }
 
     /// The walk this configures; the names and ranges of every setting are checked (the
@@ -304,6 +330,7 @@ impl RunConfig {
             feedforward: self.feedforward,
             feedforward_feet,
             cross_checks: self.cross_checks,
+            pushes: self.pushes.clone(),
         })
     }
 }
@@ -378,6 +405,7 @@ impl RunOutcome {
             "measured_normal_rms": s.measured_normal_rms,
             "newton_euler_rms": s.newton_euler_rms,
             "applied_torque_rms": s.applied_torque_rms,
+            "pushes": s.pushes,
             "wall_time": self.wall_time,
             "real_time_factor": self.real_time_factor(),
         })

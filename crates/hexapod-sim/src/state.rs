@@ -201,8 +201,9 @@ pub struct SimState {
     pub wrenches: Vec<ActiveWrench>,
     /// What the sensors read in this state.
     pub sensors: Sensors,
-    /// The engine's own state when it was taken, and the `q` and `v` it goes with.
-    #[serde(skip)]
+    /// The engine's own state when it was taken, and the `q` and `v` it goes with (the native
+    /// engine's is kept through serialization, Rapier's is not).
+    #[serde(default)]
     pub(crate) warm: Option<WarmStart>,
 }
 
@@ -218,33 +219,41 @@ impl PartialEq for SimState {
 }
 
 /// An engine's warm start, with the configuration and velocity it was taken at.
-#[derive(Clone)]
+#[derive(Clone, Serialize, Deserialize)]
 pub(crate) struct WarmStart {
     pub(crate) q: Configuration,
     pub(crate) v: Tangent,
-    pub(crate) engine: EngineWarmStart,
+    /// The native engine's velocity change of the last step.
+    pub(crate) native: Option<Tangent>,
+    /// The whole Rapier world (bodies, colliders, joints, contact manifolds, islands, broad
+    /// phase), shared between the copies of a state.
+    #[serde(skip)]
+    pub(crate) rapier: Option<std::sync::Arc<crate::rapier::RapierWorld>>,
 }
 
 impl std::fmt::Debug for WarmStart {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self.engine {
-            EngineWarmStart::Native { .. } => "WarmStart(native)",
-            EngineWarmStart::Rapier(_) => "WarmStart(rapier)",
-        })
+        f.debug_struct("WarmStart")
+            .field("native", &self.native.is_some())
+            .field("rapier", &self.rapier.is_some())
+            .finish()
     }
 }
 
-/// See [`WarmStart`].
-#[derive(Clone)]
-pub(crate) enum EngineWarmStart {
-    /// The native engine's velocity change of the last step.
-    Native { change: Tangent },
-    /// The whole Rapier world (bodies, colliders, joints, contact manifolds, islands, broad
-    /// phase), shared between the copies of a state.
-    Rapier(std::sync::Arc<crate::rapier::RapierWorld>),
-}
-
 impl SimState {
+    /// A state at `time` (s) in the configuration `q` with the velocity `v`, no wrenches, no
+    /// warm start: [`Simulation::set_state`](crate::Simulation::set_state) starts cold there.
+    pub fn cold(time: f64, q: Configuration, v: Tangent) -> SimState {
+        SimState {
+            time,
+            q,
+            v,
+            wrenches: Vec::new(),
+            sensors: Sensors::default(),
+            warm: None,
+        }
+    }
+
     /// Checks that the state can be simulated: finite numbers, a unit quaternion (within
     /// 1e-6), and a finite time >= 0.
     pub fn validate(&self) -> Result<(), SimError> {

@@ -12,8 +12,7 @@ use crate::native::NativeWorld;
 use crate::rapier::RapierWorld;
 use crate::servo::{Drive, Servo};
 use crate::state::{
-    ActiveWrench, EngineWarmStart, RobotBody, SimState, WarmStart, WorldWrench, Wrench,
-    check_configuration,
+    ActiveWrench, RobotBody, SimState, WarmStart, WorldWrench, Wrench, check_configuration,
 };
 
 /// A base farther than this from the origin (m), or faster than [`ESCAPE_SPEED`], has left the
@@ -264,11 +263,9 @@ impl Simulation {
     /// The whole state at this instant (a copy: the world goes on unchanged).
     pub fn state(&self) -> SimState {
         let (q, v) = self.configuration_and_velocity();
-        let engine = match &self.world {
-            World::Rapier(w) => EngineWarmStart::Rapier(std::sync::Arc::new(w.snapshot())),
-            World::Native(w) => EngineWarmStart::Native {
-                change: *w.last_change(),
-            },
+        let (native, rapier) = match &self.world {
+            World::Rapier(w) => (None, Some(std::sync::Arc::new(w.snapshot()))),
+            World::Native(w) => (Some(*w.last_change()), None),
         };
         SimState {
             time: self.time(),
@@ -276,7 +273,12 @@ impl Simulation {
             v,
             wrenches: self.wrenches.clone(),
             sensors: self.sensors,
-            warm: Some(WarmStart { q, v, engine }),
+            warm: Some(WarmStart {
+                q,
+                v,
+                native,
+                rapier,
+            }),
         }
     }
 
@@ -295,13 +297,21 @@ impl Simulation {
             .warm
             .as_ref()
             .filter(|warm| warm.q == state.q && warm.v == state.v);
-        match (warm.map(|w| &w.engine), &mut self.world) {
-            (Some(EngineWarmStart::Rapier(snapshot)), World::Rapier(world)) => {
-                **world = snapshot.snapshot();
-            }
-            (Some(EngineWarmStart::Native { change }), World::Native(world)) => {
-                world.set_state(&state.q, &state.v, change)
-            }
+        match (warm, &mut self.world) {
+            (
+                Some(WarmStart {
+                    rapier: Some(snapshot),
+                    ..
+                }),
+                World::Rapier(world),
+            ) => **world = snapshot.snapshot(),
+            (
+                Some(WarmStart {
+                    native: Some(change),
+                    ..
+                }),
+                World::Native(world),
+            ) => world.set_state(&state.q, &state.v, change),
             _ => return self.start_at(state.time, &state.q, &state.v, &state.wrenches),
         }
         self.wrenches.clear();

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
-use hexapod_sim::rollout::{self, rollout_keeping_partial};
+use hexapod_sim::rollout::{self, Push, rollout_keeping_partial};
 use hexapod_sim::run::{RunConfig, RunOutcome};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -109,6 +109,15 @@ struct Args {
     /// Rate (Hz) of the log's numeric topics [default: 250].
     #[arg(long, value_name = "HZ")]
     log_rate: Option<f64>,
+    /// A push on the base during the walk: walk time T (s), DURATION (s) and the force FX,
+    /// FY, FZ (N, world axes), at the base's origin; repeat for more pushes (added to the
+    /// config's [[pushes]]).
+    #[arg(long, value_name = "T,DURATION,FX,FY,FZ", value_parser = parse_push)]
+    push: Vec<Push>,
+    /// A payload (kg) fixed at the body's origin [default: 0, none]; `[robot] payload_com` in
+    /// the config places it elsewhere.
+    #[arg(long, value_name = "KG")]
+    payload: Option<f64>,
     /// Print the standing pose and its static joint torques, and exit.
     #[arg(long)]
     statics: bool,
@@ -148,8 +157,32 @@ impl Args {
         if let Some(urdf) = &self.urdf {
             c.urdf = Some(urdf.clone());
         }
+        if let Some(payload) = self.payload {
+            c.robot.payload_mass = payload;
+        }
+        c.pushes.extend_from_slice(&self.push);
         Ok(c)
     }
+}
+
+/// A `--push T,DURATION,FX,FY,FZ`.
+fn parse_push(text: &str) -> Result<Push, String> {
+    let numbers: Vec<f64> = text
+        .split(',')
+        .map(|part| part.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("{e} in '{text}': five numbers T,DURATION,FX,FY,FZ are needed"))?;
+    let &[time, duration, fx, fy, fz] = numbers.as_slice() else {
+        return Err(format!(
+            "'{text}' has {} numbers: five, T,DURATION,FX,FY,FZ (s, s, N), are needed",
+            numbers.len()
+        ));
+    };
+    Ok(Push::on_base(
+        time,
+        duration,
+        nalgebra::Vector3::new(fx, fy, fz),
+    ))
 }
 
 fn fail(message: impl std::fmt::Display) -> ExitCode {

@@ -1,0 +1,188 @@
+"""The simulation under the user's control from Python: state, copies and pickles, pushes,
+payloads, controllers, batch modes, and the bridges to the dynamics."""
+
+import copy
+import pickle
+
+import numpy as np
+import pytest
+
+import hexapod
+
+ENGINES = ["rapier", "native"]
+
+
+def swinging(robot, k):
+    """Joint targets swinging around the standing pose at step k."""
+    stand = robot.standing_pose()
+    return stand + 0.25 * np.sin(9e-3 * k + np.arange(18))
+
+
+def run(sim, robot, start, stop):
+    """Steps k = start..stop-1 and the sensors after each."""
+    out = []
+    for k in range(start, stop):
+        sim.step(swinging(robot, k))
+        out.append(sim.sensors())
+    return out
+
+
+def same(a, b):
+    for x, y in zip(a, b, strict=True):
+        for key in x:
+            assert np.array_equal(x[key], y[key]), key
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_state_round_trip_copy_and_pickle_resume_bit_identically(engine):
+    robot = hexapod.Robot()
+    sim = hexapod.Simulation(robot, engine=engine)
+    run(sim, robot, 0, 200)
+    sim.apply_wrench([0.0, 2.0, 0.0], duration=0.03)
+    state = sim.state()
+    twin = copy.deepcopy(sim)
+    pickled = pickle.loads(pickle.dumps(sim))
+    first = run(sim, robot, 200, 350)
+    sim.set_state(state)
+    same(run(sim, robot, 200, 350), first)
+    same(run(twin, robot, 200, 350), first)
+    resumed = run(pickled, robot, 200, 350)
+    if engine == "native":
+        same(resumed, first)
+    else:
+        # Rapier's contact cache does not pickle: the same state, contacts solved cold.
+        gap = max(np.abs(a["base_position"] - b["base_position"]).max()
+                  for a, b in zip(resumed, first))
+        assert gap < 1e-3
+    back = pickle.loads(pickle.dumps(state))
+    assert back.time == state.time
+    assert np.array_equal(back.q, state.q) and np.array_equal(back.v, state.v)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_reset_to_and_sensors_to_state(engine):
+    sim = hexapod.Simulation(engine=engine)
+    q, v = hexapod.sensors_to_state(sim.sensors())
+    assert q.shape == (25,) and v.shape == (24,)
+    q[2] = 0.4
+    q[3:7] = hexapod.rpy_to_quaternion(0.1, -0.2, 0.3)
+    v[0] = 0.3
+    sim.reset_to(q, v)
+    q2, v2 = hexapod.sensors_to_state(sim.sensors())
+    np.testing.assert_allclose(q2, q, atol=1e-9)
+    np.testing.assert_allclose(v2, v, atol=1e-9)
+    np.testing.assert_allclose(hexapod.quaternion_to_rpy(q2[3:7]), (0.1, -0.2, 0.3), atol=1e-12)
+    assert not sim.sensors()["contact"].any()
+    bad = q.copy()
+    bad[3] = 3.0
+    with pytest.raises(ValueError, match="unit quaternion"):
+        sim.reset_to(bad, v)
+    # The Newton-Euler torques of a sensed state need no hand rotation.
+    dynamics = hexapod.Dynamics(sim.robot)
+    tau = dynamics.rnea(q2, v2, np.zeros(24))
+    assert np.isfinite(tau).all()
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_push_in_flight_changes_the_momentum_by_its_impulse(engine):
+    robot = hexapod.Robot()
+    sim = hexapod.Simulation(robot, engine=engine)
+    q, v = hexapod.sensors_to_state(sim.sensors())
+    q[2] = 2.0
+    sim.reset_to(q, v)
+    mass = robot.total_mass
+    dynamics = hexapod.Dynamics(robot)
+
+    def momentum():
+        q, v = hexapod.sensors_to_state(sim.sensors())
+        return dynamics.centroidal(q, v, np.zeros(24))["linear_momentum"]
+
+    before = momentum()
+    sim.apply_wrench([5.0, -10.0, 0.0], duration=0.1)
+    for _ in range(100):
+        sim.step(robot.standing_pose())
+    change = momentum() - before - np.array([0.0, 0.0, -9.81 * mass * 0.1])
+    np.testing.assert_allclose(change, [0.5, -1.0, 0.0], rtol=0, atol=0.02 * np.hypot(0.5, 1.0))
+    with pytest.raises(ValueError, match="body"):
+        sim.apply_wrench([1.0, 0, 0], duration=0.1, body="leg9_tibia")
+
+
+def test_a_python_controller_reproduces_the_walk_and_commands_torques():
+    walk = dict(duration=0.6, settle_time=0.1, engine="native")
+    own = hexapod.rollout(**walk)
+    calls = []
+
+    def follow(s):
+        calls.append(s["time"])
+        return {"targets": s["gait_targets"], "feedforward": s["gait_feedforward"]}
+
+    mine = hexapod.rollout(controller=follow, **walk)
+    assert len(calls) == 600
+    for key in ("q", "torque", "normal_force", "base_position", "feedforward"):
+        assert np.array_equal(mine[key], own[key]), key
+    slow = []
+    hexapod.rollout(controller=lambda s: slow.append(1) or s["gait_targets"],
+                    control_rate=100.0, **walk)
+    assert len(slow) == 60
+    limp = hexapod.rollout(controller=lambda s: {"torques": np.zeros(18)}, **walk)
+    assert limp["base_position"][-1, 2] < own["base_position"][-1, 2]
+
+    def broken(s):
+        raise KeyError("mine")
+
+    with pytest.raises(KeyError, match="mine"):
+        hexapod.rollout(controller=broken, **walk)
+    with pytest.raises(ValueError, match="targets"):
+        hexapod.rollout(controller=lambda s: {"target": 1}, **walk)
+
+
+def test_pushes_in_a_walk_are_in_its_arrays_and_summary():
+    walk = hexapod.rollout(duration=0.5, settle_time=0.1, engine="native",
+                           pushes=[{"time": 0.2, "duration": 0.1, "force": [0.0, 3.0, 0.0]}])
+    pushed = walk["external_force"][:, 1] > 0
+    assert pushed.sum() == 100
+    assert walk["time"][pushed][0] == pytest.approx(0.201)
+    assert walk["summary"]["pushes"][0]["time"] == 0.2
+    with pytest.raises(ValueError, match="pushes"):
+        hexapod.rollout(duration=0.1, pushes=[{"time": 0.0, "duration": 1.0}])
+
+
+def test_payload_sweep_and_batch_modes():
+    robot = hexapod.Robot()
+    heavy = robot.with_payload(0.5, [0.0, 0.0, 0.01])
+    assert heavy.total_mass == pytest.approx(robot.total_mass + 0.5)
+    assert "0.5" in heavy.urdf or heavy.urdf != robot.urdf
+    configs = [dict(duration=0.2, settle_time=0.1, engine="native", robot=r)
+               for r in (robot, heavy)]
+    configs.append(dict(duration=0.2, step_time=-1.0))
+    results = hexapod.rollout_batch(configs, keep="summary", errors="return")
+    assert [type(r) for r in results[:2]] == [dict, dict]
+    assert "q" not in results[0] and results[0]["steps"] == 200
+    assert results[1]["weight"] > results[0]["weight"]
+    assert isinstance(results[2], ValueError) and "configs[2]" in str(results[2])
+    with pytest.raises(ValueError, match="configs\\[2\\]"):
+        hexapod.rollout_batch(configs)
+    for bad in (robot.with_payload, robot.with_mass_scale, robot.with_joint_effort):
+        with pytest.raises(ValueError):
+            bad(-1.0)
+    assert robot.with_joint_effort(3.0).effort_limits().max() == 3.0
+
+
+def test_the_stub_names_what_the_module_has():
+    import ast
+    import pathlib
+
+    stub = pathlib.Path(hexapod.__file__).with_name("__init__.pyi")
+    if not stub.is_file():
+        stub = pathlib.Path(__file__).parents[2] / "crates/hexapod-py/hexapod.pyi"
+    tree = ast.parse(stub.read_text())
+    top = {n.name for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
+    top |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
+    public = {name for name in hexapod.__all__ if not name.startswith("__")}
+    assert public <= top, public - top
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef) and node.name in public:
+            cls = getattr(hexapod, node.name)
+            stubbed = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+            real = {name for name in dir(cls) if not name.startswith("_")}
+            assert real <= stubbed | {"mro"}, (node.name, real - stubbed)
