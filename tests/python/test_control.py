@@ -165,7 +165,7 @@ def test_payload_sweep_and_batch_modes():
     for bad in (robot.with_payload, robot.with_mass_scale, robot.with_joint_effort):
         with pytest.raises(ValueError):
             bad(-1.0)
-    assert robot.with_joint_effort(3.0).effort_limits().max() == 3.0
+    assert robot.with_joint_effort(3.0).effort_limits.max() == 3.0
 
 
 def test_the_stub_names_what_the_module_has():
@@ -184,5 +184,6 @@ def test_the_stub_names_what_the_module_has():
         if isinstance(node, ast.ClassDef) and node.name in public:
             cls = getattr(hexapod, node.name)
             stubbed = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+            stubbed |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
             real = {name for name in dir(cls) if not name.startswith("_")}
             assert real <= stubbed | {"mro"}, (node.name, real - stubbed)

@@ -33,6 +33,7 @@ WALK_SHAPES = {
     **SENSOR_SHAPES,
     "target": (18,),
     "feedforward": (18,),
+    "external_force": (3,),
     "newton_euler_torque": (18,),
     "predicted_force": (6, 3),
     "stance": (6,),
@@ -64,6 +65,7 @@ SUMMARY_FIELDS = {
     "measured_normal_rms",
     "newton_euler_rms",
     "applied_torque_rms",
+    "pushes",
 }
 DEFAULT_CONFIG = {
     "time_step": 1e-3,
@@ -544,12 +546,12 @@ def test_setting_errors(kwargs, error, message):
         ({"support": "none"}, ValueError, r"^support must be 'paper' or 'straight', got 'none'$"),
         ({"feedforward": 1}, TypeError, r"^feedforward must be a bool, got int$"),
         ({"duration": None}, TypeError, r"^duration must be a float, got NoneType$"),
-        ({"robot": None}, TypeError, r"unexpected keyword argument 'robot'"),
+        ({"robot": 3}, TypeError, r"^configs\[0\]: robot must be a Robot or None, got int$"),
     ],
 )
 def test_walk_errors(kwargs, error, message):
     kwargs = {"duration": 0.0, **kwargs}
-    if "robot" in kwargs:  # only a positional or keyword argument of rollout itself
+    if "robot" in kwargs:  # a batch's per-walk robot; rollout's own is its argument
         with pytest.raises(error, match=message):
             hexapod.rollout_batch([kwargs])
         return
@@ -560,7 +562,7 @@ def test_walk_errors(kwargs, error, message):
 
 
 def test_batch_errors():
-    message = r"^configs\[1\] must be a dict of rollout's keyword arguments, got int$"
+    message = r"^configs\[1\] must be a dict of rollout's keyword arguments \(and robot\), got int$"
     with pytest.raises(TypeError, match=message):
         hexapod.rollout_batch([{}, 3])
     with pytest.raises(TypeError, match=r"^configs\[0\] must be a dict"):
