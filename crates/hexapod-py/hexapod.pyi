@@ -36,6 +36,7 @@ __all__ = [
     "read_log",
     "rollout",
     "rollout_batch",
+    "rollout_sequence",
     "rpy_to_quaternion",
     "sensors_to_state",
     "__version__",
@@ -1758,6 +1759,32 @@ def rollout_batch(
     (``ValueError``) after all have run; ``ValueError`` for more than a million steps in
     all.
     """
+
+def rollout_sequence(
+    robot: Optional[Robot] = None,
+    *,
+    targets: Optional[_ArrayLike] = None,
+    feedforward: Optional[_ArrayLike] = None,
+    torques: Optional[_ArrayLike] = None,
+    initial_state: Union["SimState", Sequence["SimState"], None] = None,
+    time_step: float = 1e-3,
+    gravity: float = 9.81,
+    friction: float = 0.8,
+    restitution: float = 0.0,
+    solver_iterations: int = 2,
+    terrain: _Terrain = "flat",
+    compliance_slope: float = 0.16378456323700455,
+    armature: float = 0.0,
+    articulation: _Articulation = "multibody",
+    engine: _Engine = "rapier",
+    contact: Optional[_ContactModel] = None,
+) -> dict[str, _Array]:
+    """Runs open-loop sequences natively without the GIL (as ``mujoco.rollout``): ``targets``
+    (N, 18) (rad, with ``feedforward`` (N, 18) N.m) or ``torques`` (N, 18) (N.m), one row per
+    step, from ``initial_state`` (default the world as built); a leading axis B on the
+    sequences and/or a list of B states runs B rollouts on all cores. Returns the sensors
+    after each step with a rows axis (N, ...) or (B, N, ...); equals stepping the same
+    commands one by one. ``ValueError`` for wrong shapes or a failing step."""
 
 def read_log(path: Union[str, os.PathLike[str]]) -> _WalkLog:
     """Reads the MCAP log that ``walk`` writes (``walk.mcap``, or the ``walk.mcap.partial``

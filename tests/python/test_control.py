@@ -187,3 +187,39 @@ def test_the_stub_names_what_the_module_has():
             stubbed |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
             real = {name for name in dir(cls) if not name.startswith("_")}
             assert real <= stubbed | {"mro"}, (node.name, real - stubbed)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_rollout_sequence_equals_stepping_and_batches(engine):
+    robot = hexapod.Robot()
+    targets = np.array([swinging(robot, k) for k in range(120)])
+    feedforward = 0.05 * np.sin(np.arange(120 * 18).reshape(120, 18))
+    sim = hexapod.Simulation(robot, engine=engine)
+    start = sim.state()
+    out = hexapod.rollout_sequence(robot, targets=targets, feedforward=feedforward,
+                                   initial_state=start, engine=engine)
+    assert out["q"].shape == (120, 18) and out["normal_force"].shape == (120, 6, 3)
+    for k in range(120):
+        sim.step(targets[k], feedforward[k])
+        s = sim.sensors()
+        for key in ("q", "torque", "base_position", "normal_force"):
+            assert np.array_equal(out[key][k], s[key]), (k, key)
+    # Batched: one sequence from three states, and three sequences from one.
+    sim.reset()
+    states = []
+    for _ in range(3):
+        sim.hold(robot.standing_pose(), 0.05)
+        states.append(sim.state())
+    many = hexapod.rollout_sequence(robot, targets=targets, initial_state=states, engine=engine)
+    assert many["q"].shape == (3, 120, 18)
+    alone = hexapod.rollout_sequence(robot, targets=targets, initial_state=states[1],
+                                     engine=engine)
+    assert np.array_equal(many["q"][1], alone["q"])
+    three = hexapod.rollout_sequence(robot, torques=np.zeros((3, 40, 18)), engine=engine)
+    assert three["base_position"].shape == (3, 40, 3)
+    bad = targets.copy()
+    bad[7, 0] = 10.0
+    with pytest.raises(ValueError, match="sequence 0, step 7"):
+        hexapod.rollout_sequence(robot, targets=bad, engine=engine)
+    with pytest.raises(ValueError, match="one of the two"):
+        hexapod.rollout_sequence(robot, engine=engine)

@@ -567,6 +567,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::quaternion_to_rpy, m)?)?;
     m.add_function(wrap_pyfunction!(sim::rollout, m)?)?;
     m.add_function(wrap_pyfunction!(sim::rollout_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::rollout_sequence, m)?)?;
     m.add_function(wrap_pyfunction!(walklog::read_log, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("NUM_LEGS", NUM_LEGS)?;
@@ -590,6 +591,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "read_log",
             "rollout",
             "rollout_batch",
+            "rollout_sequence",
             "rpy_to_quaternion",
             "sensors_to_state",
             "__version__",

@@ -15,7 +15,9 @@ use std::ops::ControlFlow;
 
 use hexapod_dyn::{Configuration, NQ, NV, Tangent};
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
-use hexapod_sim::control::{Command, ControlInput, Controller, GaitController};
+use hexapod_sim::control::{
+    Command, ControlInput, Controller, GaitController, Sequence, run_sequence,
+};
 use hexapod_sim::rollout::{
     FeedforwardFeet, Push, WalkConfig, WalkSample, WalkSeries, WalkSummary,
 };
@@ -1769,6 +1771,207 @@ pub(crate) fn rollout<'py>(
         Ok((series, None)) => Recorded::new(series).into_dict(py),
         Ok((_, Some(error))) | Err(error) => Err(value_error(walk.message(&error))),
     }
+}
+
+/// Joint vectors of a sequence argument: (N, 18) or (B, N, 18), as B rows of N steps (B = 1
+/// and `batched` false for the first).
+fn sequence_rows(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<Vec<JointVector>>, bool)> {
+    let (input, k) = Input::with_shape(
+        obj,
+        name,
+        &[&[None, Some(NUM_JOINTS)], &[None, None, Some(NUM_JOINTS)]],
+    )?;
+    let shape = input.shape().to_vec();
+    let (batch, steps) = if k == 0 {
+        (1, shape[0])
+    } else {
+        (shape[0], shape[1])
+    };
+    let data = input.data()?;
+    let rows = (0..batch)
+        .map(|b| {
+            (0..steps)
+                .map(|n| {
+                    let at = (b * steps + n) * NUM_JOINTS;
+                    JointVector::from_column_slice(&data[at..at + NUM_JOINTS])
+                })
+                .collect()
+        })
+        .collect();
+    Ok((rows, k == 1))
+}
+
+/// Runs open-loop sequences natively, without the GIL and without a call back per step, as
+/// ``mujoco.rollout`` does: each step of a new world of ``robot`` (default: the built-in
+/// PhantomX) with the keywords of ``Simulation`` takes the next row of ``targets`` (N, 18)
+/// (rad; with ``feedforward`` (N, 18) torques N.m added to the duty, if given) or of
+/// ``torques`` (N, 18) (N.m, the motors commanded as ``step_torques``), from
+/// ``initial_state`` (a ``SimState``; default the world as built, standing). Batched: a
+/// leading axis B on the sequences ((B, N, 18)) and/or a list of B states runs B rollouts on
+/// the available cores (one sequence from many states, many from one, or one each).
+///
+/// Returns the sensors after each step as the dict of ``Simulation.sensors()`` with a rows
+/// axis N (and the batch axis B first when batched). Equals stepping the same commands one by
+/// one from the same state. Raises ``ValueError`` for wrong shapes, sequences and states of
+/// different batch sizes, both or neither of ``targets`` and ``torques``, and for a step that
+/// fails (a target outside its limits, a divergence: ``"sequence b, step k: ..."``).
+#[pyfunction]
+#[pyo3(signature = (robot = None, *, targets = None, feedforward = None, torques = None, initial_state = None, **config))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rollout_sequence<'py>(
+    py: Python<'py>,
+    robot: Option<PyRef<'py, Robot>>,
+    targets: Option<&Bound<'py, PyAny>>,
+    feedforward: Option<&Bound<'py, PyAny>>,
+    torques: Option<&Bound<'py, PyAny>>,
+    initial_state: Option<&Bound<'py, PyAny>>,
+    config: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let options = Options::new(py, config, "")?;
+    let sim_config = sim_config(&options)?;
+    options.finish("rollout_sequence()", &[&SIM_KEYWORDS])?;
+    let robot = robot_or_default(robot);
+    let (rows, feedforward_rows, torques, mut batched) = match (targets, torques) {
+        (Some(targets), None) => {
+            let (rows, batched) = sequence_rows(targets, "targets")?;
+            let feedforward = feedforward
+                .map(|f| sequence_rows(f, "feedforward"))
+                .transpose()?;
+            if let Some((f, _)) = &feedforward
+                && (f.len() != rows.len() || f[0].len() != rows[0].len())
+            {
+                return Err(value_error(
+                    "feedforward must have the shape of targets: one row per step",
+                ));
+            }
+            (rows, feedforward.map(|(f, _)| f), false, batched)
+        }
+        (None, Some(torques)) => {
+            if feedforward.is_some() {
+                return Err(value_error(
+                    "feedforward goes with targets, not with torques",
+                ));
+            }
+            let (rows, batched) = sequence_rows(torques, "torques")?;
+            (rows, None, true, batched)
+        }
+        _ => {
+            return Err(value_error(
+                "rollout_sequence() takes targets (and feedforward) or torques: one of the two",
+            ));
+        }
+    };
+    let states: Vec<Option<hexapod_sim::SimState>> = match initial_state {
+        None => vec![None],
+        Some(state) if state.is_none() => vec![None],
+        Some(state) => match state.cast::<SimState>() {
+            Ok(state) => vec![Some(state.get().inner.clone())],
+            Err(_) => {
+                batched = true;
+                let mut states = Vec::new();
+                for (i, item) in state.try_iter()?.enumerate() {
+                    let item = item?;
+                    let one = item.cast::<SimState>().map_err(|_| {
+                        wrong_type(&format!("initial_state[{i}]"), "a SimState", &item)
+                    })?;
+                    states.push(Some(one.get().inner.clone()));
+                }
+                states
+            }
+        },
+    };
+    let batch = rows.len().max(states.len());
+    if (rows.len() != 1 && rows.len() != batch) || (states.len() != 1 && states.len() != batch) {
+        return Err(value_error(format!(
+            "{} sequences and {} initial states: give one of either, or as many of both",
+            rows.len(),
+            states.len()
+        )));
+    }
+    let steps = rows[0].len();
+    if batch.saturating_mul(steps) > MAX_STEPS {
+        return Err(value_error(format!(
+            "{batch} sequences of {steps} steps are more than the {MAX_STEPS} one call may take"
+        )));
+    }
+    let results: Vec<Result<Vec<Sensors>, String>> = py.detach(|| {
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(batch);
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let slots = std::sync::Mutex::new(vec![None; batch]);
+        std::thread::scope(|scope| {
+            for _ in 0..threads {
+                scope.spawn(|| {
+                    let mut sim = match SimSimulation::new(&robot, sim_config) {
+                        Ok(sim) => Some(sim),
+                        Err(error) => {
+                            let mut slots = slots.lock().unwrap_or_else(|e| e.into_inner());
+                            slots.fill(Some(Err(error.to_string())));
+                            None
+                        }
+                    };
+                    let Some(sim) = sim.as_mut() else { return };
+                    let built = sim.state();
+                    loop {
+                        let b = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if b >= batch {
+                            break;
+                        }
+                        let pick = |n: usize| if n == 1 { 0 } else { b };
+                        let state = states[pick(states.len())].as_ref().unwrap_or(&built);
+                        let sequence = if torques {
+                            Sequence::Torques(&rows[pick(rows.len())])
+                        } else {
+                            Sequence::Targets {
+                                targets: &rows[pick(rows.len())],
+                                feedforward: feedforward_rows
+                                    .as_ref()
+                                    .map(|f| f[pick(f.len())].as_slice()),
+                            }
+                        };
+                        let mut out = Vec::new();
+                        let result = match run_sequence(sim, Some(state), &sequence, &mut out) {
+                            Ok(()) => Ok(out),
+                            Err(e) => Err(format!("sequence {b}, step {}: {e}", out.len())),
+                        };
+                        slots.lock().unwrap_or_else(|e| e.into_inner())[b] = Some(result);
+                    }
+                });
+            }
+        });
+        slots
+            .into_inner()
+            .unwrap_or_else(|e| e.into_inner())
+            .into_iter()
+            .map(|r| r.unwrap_or_else(|| Err("not run".into())))
+            .collect()
+    });
+    let mut columns = Columns::new(batch * steps, false);
+    for result in results {
+        for sensors in &result.map_err(value_error)? {
+            columns.push_sensors(sensors);
+        }
+    }
+    let items = columns.into_items(py, false)?;
+    if !batched {
+        return dict(py, &items);
+    }
+    let reshaped = items
+        .into_iter()
+        .map(|(name, array)| {
+            let mut shape: Vec<usize> = vec![batch, steps];
+            shape.extend(
+                array
+                    .getattr("shape")?
+                    .extract::<Vec<usize>>()?
+                    .into_iter()
+                    .skip(1),
+            );
+            Ok((name, array.call_method1("reshape", (shape,))?))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    dict(py, &reshaped)
 }
 
 /// Runs many walks on the available cores (the Rust ``rollout_batch``, one thread per core,

@@ -275,3 +275,58 @@ fn bad_wrenches_are_refused() {
     );
     assert_eq!(RobotBody::from_name("leg7_femur"), None);
 }
+
+/// An open-loop sequence run at once equals the same commands stepped one by one.
+#[test]
+fn a_sequence_equals_stepping_its_commands() {
+    use hexapod_sim::control::{Sequence, run_sequence};
+    let robot = Robot::phantomx();
+    for config in worlds() {
+        let mut sim = Simulation::new(&robot, config).unwrap();
+        sim.hold(&robot.standing_pose(), 0.1).unwrap();
+        let start = sim.state();
+        let targets: Vec<JointVector> = (0..150).map(|k| swinging(&robot, k)).collect();
+        let feedforward: Vec<JointVector> = (0..150)
+            .map(|k| JointVector::from_element(0.05 * (k as f64 * 0.1).sin()))
+            .collect();
+        let mut out = Vec::new();
+        let sequence = Sequence::Targets {
+            targets: &targets,
+            feedforward: Some(&feedforward),
+        };
+        run_sequence(&mut sim, Some(&start), &sequence, &mut out).unwrap();
+        sim.set_state(&start).unwrap();
+        let by_hand: Vec<_> = targets
+            .iter()
+            .zip(&feedforward)
+            .map(|(t, f)| *sim.step(t, Some(f)).unwrap())
+            .collect();
+        assert_eq!(out, by_hand, "{}", label(&config));
+        let torques = vec![JointVector::from_element(0.1); 50];
+        run_sequence(
+            &mut sim,
+            Some(&start),
+            &Sequence::Torques(&torques),
+            &mut out,
+        )
+        .unwrap();
+        assert_eq!(out.len(), 50);
+        let mut bad = targets.clone();
+        bad[20][0] = 10.0;
+        let error = run_sequence(
+            &mut sim,
+            Some(&start),
+            &Sequence::Targets {
+                targets: &bad,
+                feedforward: None,
+            },
+            &mut out,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(error, SimError::BadJointInput { joint: 0, .. }),
+            "{error}"
+        );
+        assert_eq!(out.len(), 20);
+    }
+}
