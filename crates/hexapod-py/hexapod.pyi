@@ -1225,6 +1225,7 @@ class ForceDistributor:
         ``torques`` (N, 6, 3) N.m or None, ``objective`` (N,), ``iterations`` (N,) int64.
         Bad values raise ``ValueError`` starting with ``"row r: "``."""
 
+    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
     def __repr__(self) -> str: ...
 
 class _FlatTerrain(TypedDict):

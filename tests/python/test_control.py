@@ -223,3 +223,18 @@ def test_rollout_sequence_equals_stepping_and_batches(engine):
         hexapod.rollout_sequence(robot, targets=bad, engine=engine)
     with pytest.raises(ValueError, match="one of the two"):
         hexapod.rollout_sequence(robot, engine=engine)
+
+
+def test_a_force_distributor_pickles_and_copies_with_its_settings():
+    robot = hexapod.Robot()
+    for fd in (hexapod.ForceDistributor(mu=0.6, f_max=20.0, weights=[1, 2, 1, 1, 2, 1]),
+               hexapod.ForceDistributor(objective="torque", torque_limit=1.5,
+                                        regularization=1e-5, friction="pyramid")):
+        back = pickle.loads(pickle.dumps(fd))
+        twin = copy.deepcopy(fd)
+        assert repr(back) == repr(fd) and back.settings == fd.settings
+        args = (robot, robot.standing_pose(), [0, 0, 0.14, 0, 0, 0], [True] * 6)
+        np.testing.assert_array_equal(back.solve_robot(*args)["forces"],
+                                      fd.solve_robot(*args)["forces"])
+        np.testing.assert_array_equal(twin.solve_robot(*args)["forces"],
+                                      fd.solve_robot(*args)["forces"])

@@ -946,6 +946,29 @@ impl ForceDistributor {
         )
     }
 
+    /// Pickle (and ``copy``) support: the constructor's arguments that build this
+    /// distributor again.
+    fn __getnewargs_ex__<'py>(slf: &Bound<'py, Self>) -> PyResult<((), Bound<'py, PyDict>)> {
+        let py = slf.py();
+        let this = slf.get();
+        let kwargs = this.settings(py)?;
+        for key in [
+            "friction",
+            "objective",
+            "mu",
+            "f_min",
+            "f_max",
+            "torque_limit",
+            "weights",
+        ] {
+            kwargs.set_item(key, slf.getattr(key)?)?;
+        }
+        if let Objective::JointTorque { regularization } = this.defaults.objective {
+            kwargs.set_item("regularization", regularization)?;
+        }
+        Ok(((), kwargs))
+    }
+
     fn __repr__(&self) -> String {
         let mut text = format!(
             "ForceDistributor(friction='{}', objective='{}', mu={}, f_min={}",

@@ -6,8 +6,10 @@
 //! classes `Gait`, `GaitPlanner` and `GaitState` (in [`gait`]), the walking trajectories of
 //! [`hexapod_kin::GaitPlanner`], `ForceDistributor` (in [`distribution`]), the foot-force
 //! distributor of [`hexapod_dyn::ForceDistributor`], and `Simulation`, `rollout` and
-//! `rollout_batch` (in [`sim`]), the Rapier simulation of [`hexapod_sim`] stepped from Python
-//! and its walks run natively, and `read_log` (in [`walklog`]), the MCAP log of the `walk`
+//! `rollout_batch` (in [`sim`]), the simulation of [`hexapod_sim`] stepped from Python and its
+//! walks run natively, `SimState` and the bridges to the dynamics' layout (in [`state`]),
+//! Python controllers and open-loop sequences (`rollout(controller=)`, `rollout_sequence`, in
+//! [`control`]), and `read_log` (in [`walklog`]), the MCAP log of the `walk`
 //! program read back. Their methods take and return float64 numpy arrays (SI units,
 //! the frames and layouts of the Rust crates). Each kinematics and dynamics method has a
 //! single form (one configuration) and a batch form (a leading axis of N configurations) that
@@ -18,11 +20,13 @@
 //! with the Rust message; wrong shapes, dtypes, legs and frames are `ValueError`s too. The
 //! type stubs are in `hexapod.pyi` beside `Cargo.toml`.
 
+mod control;
 mod convert;
 mod distribution;
 mod dynamics;
 mod gait;
 mod sim;
+mod state;
 mod walklog;
 
 use std::path::PathBuf;
@@ -561,13 +565,13 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<gait::GaitPlanner>()?;
     m.add_class::<gait::GaitState>()?;
     m.add_class::<sim::Simulation>()?;
-    m.add_class::<sim::SimState>()?;
-    m.add_function(wrap_pyfunction!(sim::sensors_to_state, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::rpy_to_quaternion, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::quaternion_to_rpy, m)?)?;
+    m.add_class::<state::SimState>()?;
+    m.add_function(wrap_pyfunction!(state::sensors_to_state, m)?)?;
+    m.add_function(wrap_pyfunction!(state::rpy_to_quaternion, m)?)?;
+    m.add_function(wrap_pyfunction!(state::quaternion_to_rpy, m)?)?;
     m.add_function(wrap_pyfunction!(sim::rollout, m)?)?;
     m.add_function(wrap_pyfunction!(sim::rollout_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::rollout_sequence, m)?)?;
+    m.add_function(wrap_pyfunction!(control::rollout_sequence, m)?)?;
     m.add_function(wrap_pyfunction!(walklog::read_log, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("NUM_LEGS", NUM_LEGS)?;

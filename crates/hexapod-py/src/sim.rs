@@ -13,11 +13,8 @@
 
 use std::ops::ControlFlow;
 
-use hexapod_dyn::{Configuration, NQ, NV, Tangent};
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
-use hexapod_sim::control::{
-    Command, ControlInput, Controller, GaitController, Sequence, run_sequence,
-};
+use hexapod_sim::control::GaitController;
 use hexapod_sim::rollout::{
     FeedforwardFeet, Push, WalkConfig, WalkSample, WalkSeries, WalkSummary,
 };
@@ -26,7 +23,7 @@ use hexapod_sim::{
     Articulation, ContactModel, Engine, FootContact, RobotBody, Sensors, ServoModel, SimConfig,
     SimError, Simulation as SimSimulation, Terrain, Wrench, WrenchFrame,
 };
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use numpy::ndarray::{Array1, ArrayD, IxDyn};
 use numpy::{Element, IntoPyArray, PyArray1};
 use pyo3::IntoPyObjectExt;
@@ -35,17 +32,19 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyInt, PyList, PyString};
 
 use crate::Robot;
+use crate::control::PyController;
 use crate::convert::{Input, dict, repr, value_error, wrong_type};
 use crate::gait::GaitArgs;
+use crate::state::{SimState, configuration_and_velocity};
 
 /// Most steps one call may take: `hold`'s, a rollout's settling, a rollout's walk, and a
 /// batch's walks in all. A recorded step holds about 3.5 kB until the call returns, and
 /// 10^6 steps take a couple of minutes; longer runs are refused with a `ValueError` before
 /// anything runs.
-const MAX_STEPS: usize = 1_000_000;
+pub(crate) const MAX_STEPS: usize = 1_000_000;
 
 /// The keyword arguments of the simulated world, in the order of [`SimConfig`]'s fields.
-const SIM_KEYWORDS: [&str; 11] = [
+pub(crate) const SIM_KEYWORDS: [&str; 11] = [
     "time_step",
     "gravity",
     "friction",
@@ -82,7 +81,7 @@ const WALK_KEYWORDS: [&str; 15] = [
 
 /// Keyword arguments (or a dict of them) taken key by key; the keys left at the end are
 /// unknown.
-struct Options<'py> {
+pub(crate) struct Options<'py> {
     /// The keys not taken yet (a copy of the caller's dict).
     items: Bound<'py, PyDict>,
     /// Prefix of the names in the messages (`"terrain."` for the fields of a terrain).
@@ -91,7 +90,7 @@ struct Options<'py> {
 
 impl<'py> Options<'py> {
     /// A copy of `items` (`None`: no keywords).
-    fn new(
+    pub(crate) fn new(
         py: Python<'py>,
         items: Option<&Bound<'py, PyDict>>,
         prefix: &'static str,
@@ -157,7 +156,7 @@ impl<'py> Options<'py> {
 
     /// Refuses the keys not taken: `TypeError` as Python gives for a call of `function`
     /// with an unknown keyword, listing `keywords`.
-    fn finish(self, function: &str, keywords: &[&[&str]]) -> PyResult<()> {
+    pub(crate) fn finish(self, function: &str, keywords: &[&[&str]]) -> PyResult<()> {
         match self.left() {
             None => Ok(()),
             Some(key) => Err(PyTypeError::new_err(format!(
@@ -171,7 +170,7 @@ impl<'py> Options<'py> {
 
 /// The simulated world from the keywords [`SIM_KEYWORDS`], taken from `options`; the ones
 /// not given keep [`SimConfig::default`]. The values are checked by the simulation.
-fn sim_config(options: &Options<'_>) -> PyResult<SimConfig> {
+pub(crate) fn sim_config(options: &Options<'_>) -> PyResult<SimConfig> {
     let mut config = SimConfig::default();
     let set = |field: &mut f64, key: &str| -> PyResult<()> {
         if let Some(value) = options.float(key)? {
@@ -475,13 +474,13 @@ fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, 
 }
 
 /// A joint vector argument, (18,).
-fn joint_vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<JointVector> {
+pub(crate) fn joint_vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<JointVector> {
     let (input, _) = Input::with_shape(obj, name, &[&[Some(NUM_JOINTS)]])?;
     Ok(JointVector::from_column_slice(input.data()?))
 }
 
 /// The `robot` argument: the robot given, or the built-in PhantomX.
-fn robot_or_default(robot: Option<PyRef<'_, Robot>>) -> KinRobot {
+pub(crate) fn robot_or_default(robot: Option<PyRef<'_, Robot>>) -> KinRobot {
     robot.map_or_else(KinRobot::phantomx, |robot| robot.inner.clone())
 }
 
@@ -620,7 +619,7 @@ impl WalkArgs {
 /// The float64 fields of a sensor reading and their shapes (without a rows axis), in the
 /// order [`Columns::push_sensors`] writes them; the bool field `contact` (6,) follows
 /// `contact_point`.
-const SENSOR_FIELDS: [(&str, &[usize]); 13] = [
+pub(crate) const SENSOR_FIELDS: [(&str, &[usize]); 13] = [
     ("time", &[]),
     ("q", &[NUM_JOINTS]),
     ("dq", &[NUM_JOINTS]),
@@ -637,7 +636,7 @@ const SENSOR_FIELDS: [(&str, &[usize]); 13] = [
 ];
 
 /// The number of float64 sensor fields.
-const NS: usize = SENSOR_FIELDS.len();
+pub(crate) const NS: usize = SENSOR_FIELDS.len();
 
 /// The walk's own float64 fields, per step, in the order [`Columns::push_walk`] writes them;
 /// the bool field `stance` (6,) follows `predicted_force`.
@@ -654,6 +653,44 @@ const WALK_FIELDS: [(&str, &[usize]); 7] = [
 /// The number of the walk's float64 fields.
 const NW: usize = WALK_FIELDS.len();
 
+/// Calls `write(field, values)` for each float64 field of [`SENSOR_FIELDS`] of the reading `s`,
+/// in order.
+pub(crate) fn sensor_values(s: &Sensors, mut write: impl FnMut(usize, &[f64])) {
+    let Sensors {
+        time,
+        q,
+        dq,
+        torque,
+        feet,
+        base_position,
+        base_orientation,
+        base_linear_velocity,
+        base_angular_velocity,
+        com,
+    } = s;
+    let of_feet = |field: fn(&FootContact) -> Vector3<f64>| flatten(&feet.map(|f| field(&f)));
+    // nalgebra keeps a quaternion as (i, j, k, w): x, y, z, w.
+    let orientation = base_orientation.coords;
+    let values: [&[f64]; NS] = [
+        &[*time],
+        q.as_slice(),
+        dq.as_slice(),
+        torque.as_slice(),
+        &of_feet(|f| f.normal_force),
+        &of_feet(|f| f.friction_force),
+        &of_feet(|f| f.position),
+        &of_feet(|f| f.contact_point),
+        base_position.as_slice(),
+        orientation.as_slice(),
+        base_linear_velocity.as_slice(),
+        base_angular_velocity.as_slice(),
+        com.as_slice(),
+    ];
+    for (field, values) in values.into_iter().enumerate() {
+        write(field, values);
+    }
+}
+
 /// Six 3-vectors, row by row.
 fn flatten(v: &[Vector3<f64>; NUM_LEGS]) -> [f64; 3 * NUM_LEGS] {
     std::array::from_fn(|j| v[j / 3][j % 3])
@@ -661,7 +698,7 @@ fn flatten(v: &[Vector3<f64>; NUM_LEGS]) -> [f64; 3 * NUM_LEGS] {
 
 /// Sensor readings, and walk samples, copied row by row into one buffer per field, to
 /// become numpy arrays (without a copy).
-struct Columns {
+pub(crate) struct Columns {
     rows: usize,
     sensors: [Vec<f64>; NS],
     contact: Vec<bool>,
@@ -673,7 +710,7 @@ struct Columns {
 
 impl Columns {
     /// Empty buffers for `rows` rows of sensor readings, or with `walk` of walk samples.
-    fn new(rows: usize, walk: bool) -> Self {
+    pub(crate) fn new(rows: usize, walk: bool) -> Self {
         let buffer =
             |(_, tail): (&str, &[usize])| Vec::with_capacity(rows * tail.iter().product::<usize>());
         let n = if walk { rows } else { 0 };
@@ -689,41 +726,11 @@ impl Columns {
     }
 
     /// Appends a sensor reading.
-    fn push_sensors(&mut self, s: &Sensors) {
-        let Sensors {
-            time,
-            q,
-            dq,
-            torque,
-            feet,
-            base_position,
-            base_orientation,
-            base_linear_velocity,
-            base_angular_velocity,
-            com,
-        } = s;
-        let of_feet = |field: fn(&FootContact) -> Vector3<f64>| flatten(&feet.map(|f| field(&f)));
-        // nalgebra keeps a quaternion as (i, j, k, w): x, y, z, w.
-        let orientation = base_orientation.coords;
-        let values: [&[f64]; NS] = [
-            &[*time],
-            q.as_slice(),
-            dq.as_slice(),
-            torque.as_slice(),
-            &of_feet(|f| f.normal_force),
-            &of_feet(|f| f.friction_force),
-            &of_feet(|f| f.position),
-            &of_feet(|f| f.contact_point),
-            base_position.as_slice(),
-            orientation.as_slice(),
-            base_linear_velocity.as_slice(),
-            base_angular_velocity.as_slice(),
-            com.as_slice(),
-        ];
-        for (column, values) in self.sensors.iter_mut().zip(values) {
-            column.extend_from_slice(values);
-        }
-        self.contact.extend(feet.iter().map(|f| f.in_contact));
+    pub(crate) fn push_sensors(&mut self, s: &Sensors) {
+        sensor_values(s, |field, values| {
+            self.sensors[field].extend_from_slice(values)
+        });
+        self.contact.extend(s.feet.iter().map(|f| f.in_contact));
         self.rows += 1;
     }
 
@@ -764,7 +771,7 @@ impl Columns {
 
     /// The named arrays, with a rows axis; or with `single` the one row without it (and
     /// `time` a float).
-    fn into_items<'py>(self, py: Python<'py>, single: bool) -> PyResult<Vec<Item<'py>>> {
+    pub(crate) fn into_items<'py>(self, py: Python<'py>, single: bool) -> PyResult<Vec<Item<'py>>> {
         let rows = (!single).then_some(self.rows);
         let mut items = Vec::with_capacity(NS + NW + 2);
         let mut contact = self.contact;
@@ -822,7 +829,10 @@ fn float_column<'py>(
 }
 
 /// The dict of one sensor reading.
-fn sensors_dict<'py>(py: Python<'py>, sensors: &Sensors) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn sensors_dict<'py>(
+    py: Python<'py>,
+    sensors: &Sensors,
+) -> PyResult<Bound<'py, PyDict>> {
     let mut columns = Columns::new(1, false);
     columns.push_sensors(sensors);
     dict(py, &columns.into_items(py, true)?)
@@ -1175,15 +1185,7 @@ impl Simulation {
     /// are not finite or a quaternion whose norm is not 1 within 1e-6.
     #[pyo3(signature = (q, v = None))]
     fn reset_to(&mut self, q: &Bound<'_, PyAny>, v: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let (q, _) = Input::with_shape(q, "q", &[&[Some(NQ)]])?;
-        let q = Configuration::from_column_slice(q.data()?);
-        let v = match v {
-            Some(v) => {
-                let (v, _) = Input::with_shape(v, "v", &[&[Some(NV)]])?;
-                Tangent::from_column_slice(v.data()?)
-            }
-            None => Tangent::zeros(),
-        };
+        let (q, v) = configuration_and_velocity(q, v)?;
         self.inner.reset_to(&q, &v).map_err(value_error)
     }
 
@@ -1242,9 +1244,7 @@ impl Simulation {
     /// Pickle support: the robot, the settings and the state. An unpickled native simulation
     /// continues bit-identically; a Rapier one from its state's ``q`` and ``v``, its contact
     /// cache cold (Rapier's world does not serialize).
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Robot, Bound<'py, PyDict>, SimState))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py>> {
         let py = slf.py();
         let this = slf.borrow();
         let restore = slf.get_type().getattr("_restore")?;
@@ -1342,6 +1342,12 @@ fn parse_pushes(value: &Bound<'_, PyAny>) -> PyResult<Vec<Push>> {
     Ok(pushes)
 }
 
+/// What `Simulation.__reduce__` gives: the function that rebuilds it and its arguments.
+type Reduced<'py> = (Bound<'py, PyAny>, (Robot, Bound<'py, PyDict>, SimState));
+
+/// A float64 vector returned to Python.
+pub(crate) type Array<'py> = Bound<'py, PyArray1<f64>>;
+
 /// A (3,) vector argument.
 fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
     let (input, _) = Input::with_shape(obj, name, &[&[Some(3)]])?;
@@ -1358,264 +1364,7 @@ fn parse_body(name: &str) -> PyResult<RobotBody> {
     })
 }
 
-/// Everything a simulation is at one instant (the Rust ``hexapod_sim::SimState``): ``time``
-/// (s), ``q`` (25,) and ``v`` (24,) in hexapod-dyn's layout (see ``Simulation.reset_to``),
-/// ``sensors`` (the dict ``Simulation.sensors()`` gives in this state), and privately the
-/// engine's warm start. ``Simulation.state()`` gives one, ``Simulation.set_state`` takes one;
-/// it pickles (with the native engine's warm start, not Rapier's).
-#[pyclass(frozen, module = "hexapod", name = "SimState")]
-pub(crate) struct SimState {
-    inner: hexapod_sim::SimState,
-}
-
-#[pymethods]
-impl SimState {
-    /// A state at ``time`` s in the configuration ``q`` (25,) with the velocity ``v`` (24,),
-    /// no wrenches; ``set_state`` of it starts cold there, as ``reset_to`` does.
-    #[new]
-    #[pyo3(signature = (q, v = None, time = 0.0))]
-    fn new(q: &Bound<'_, PyAny>, v: Option<&Bound<'_, PyAny>>, time: f64) -> PyResult<Self> {
-        let (q, _) = Input::with_shape(q, "q", &[&[Some(NQ)]])?;
-        let q = Configuration::from_column_slice(q.data()?);
-        let v = match v {
-            Some(v) => {
-                let (v, _) = Input::with_shape(v, "v", &[&[Some(NV)]])?;
-                Tangent::from_column_slice(v.data()?)
-            }
-            None => Tangent::zeros(),
-        };
-        let inner = hexapod_sim::SimState::cold(time, q, v);
-        inner.validate().map_err(value_error)?;
-        Ok(Self { inner })
-    }
-
-    /// Simulated time (``float``, s).
-    #[getter]
-    fn time(&self) -> f64 {
-        self.inner.time
-    }
-
-    /// Configuration (25,): base position (m), quaternion x y z w, 18 joint angles (rad).
-    #[getter]
-    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.q.as_slice().to_vec()).into_pyarray(py)
-    }
-
-    /// Velocity (24,): the base's linear (m/s, of its origin) and angular (rad/s) velocity in
-    /// the base frame, then the 18 joint rates (rad/s).
-    #[getter]
-    fn v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.v.as_slice().to_vec()).into_pyarray(py)
-    }
-
-    /// What the sensors read in this state (a dict as ``Simulation.sensors()``).
-    #[getter]
-    fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        sensors_dict(py, &self.inner.sensors)
-    }
-
-    /// The state as JSON text (exact: floats round-trip), and back with ``from_json``.
-    fn to_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.inner).map_err(value_error)
-    }
-
-    /// The state of ``to_json``'s text. Raises ``ValueError`` for text that is not one.
-    #[staticmethod]
-    fn from_json(text: &str) -> PyResult<Self> {
-        let inner: hexapod_sim::SimState =
-            serde_json::from_str(text).map_err(|e| value_error(format!("SimState JSON: {e}")))?;
-        inner.validate().map_err(value_error)?;
-        Ok(Self { inner })
-    }
-
-    /// Pickle support, through ``to_json``.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let from_json = slf.get_type().getattr("from_json")?;
-        Ok((from_json, (slf.get().to_json()?,)))
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "SimState(time={} s, base at {:?} m, {} wrenches)",
-            self.inner.time,
-            [self.inner.q[0], self.inner.q[1], self.inner.q[2]],
-            self.inner.wrenches.len()
-        )
-    }
-}
-
-/// The configuration ``q`` (25,) and velocity ``v`` (24,) of a sensor reading (the dict of
-/// ``Simulation.sensors()``, or one row of a rollout's arrays as a dict) in hexapod-dyn's layout,
-/// as ``Dynamics.rnea`` and ``Simulation.reset_to`` take them: the base's world-frame
-/// velocities turned into the base frame. Raises ``KeyError`` for a missing key and
-/// ``ValueError`` for a wrong shape.
-#[pyfunction]
-pub(crate) fn sensors_to_state<'py>(
-    py: Python<'py>,
-    sensors: &Bound<'py, PyDict>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
-    let field = |name: &str, n: usize| -> PyResult<Vec<f64>> {
-        let value = sensors
-            .get_item(name)?
-            .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err(name.to_owned()))?;
-        let (input, _) = Input::with_shape(&value, name, &[&[Some(n)]])?;
-        Ok(input.data()?.to_vec())
-    };
-    let orientation = field("base_orientation", 4)?;
-    let reading = Sensors {
-        q: JointVector::from_column_slice(&field("q", NUM_JOINTS)?),
-        dq: JointVector::from_column_slice(&field("dq", NUM_JOINTS)?),
-        base_position: Vector3::from_column_slice(&field("base_position", 3)?),
-        base_orientation: UnitQuaternion::new_normalize(Quaternion::new(
-            orientation[3],
-            orientation[0],
-            orientation[1],
-            orientation[2],
-        )),
-        base_linear_velocity: Vector3::from_column_slice(&field("base_linear_velocity", 3)?),
-        base_angular_velocity: Vector3::from_column_slice(&field("base_angular_velocity", 3)?),
-        ..Sensors::default()
-    };
-    let (q, v) = reading.dyn_state();
-    Ok((
-        Array1::from(q.as_slice().to_vec()).into_pyarray(py),
-        Array1::from(v.as_slice().to_vec()).into_pyarray(py),
-    ))
-}
-
-/// The unit quaternion (4,) (x, y, z, w) of ROS roll, pitch, yaw (rad): ``R = Rz(yaw) Ry(pitch)
-/// Rx(roll)``, as ``base_orientation`` and ``q[3:7]`` hold it.
-#[pyfunction]
-pub(crate) fn rpy_to_quaternion(
-    py: Python<'_>,
-    roll: f64,
-    pitch: f64,
-    yaw: f64,
-) -> Bound<'_, PyArray1<f64>> {
-    let q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
-    Array1::from(q.coords.as_slice().to_vec()).into_pyarray(py)
-}
-
-/// ROS roll, pitch, yaw (rad; pitch in [-pi/2, pi/2]) of the quaternion ``q`` (4,) (x, y, z,
-/// w; normalized first), the inverse of ``rpy_to_quaternion``. Raises ``ValueError`` for a
-/// zero or non-finite quaternion.
-#[pyfunction]
-pub(crate) fn quaternion_to_rpy(q: &Bound<'_, PyAny>) -> PyResult<(f64, f64, f64)> {
-    let (input, _) = Input::with_shape(q, "q", &[&[Some(4)]])?;
-    let c = input.data()?;
-    let quaternion = Quaternion::new(c[3], c[0], c[1], c[2]);
-    let norm = quaternion.norm();
-    if !(norm.is_finite() && norm > 0.0) {
-        return Err(value_error(format!(
-            "q must be a non-zero finite quaternion (x, y, z, w), got norm {norm}"
-        )));
-    }
-    Ok(UnitQuaternion::new_normalize(quaternion).euler_angles())
-}
-
 // ------------------------------------------------------------------------------- rollouts
-
-/// A Python callable as the walk's [`Controller`], called every `every` steps (the last
-/// command held between calls), with the GIL taken for the call only.
-struct PyController {
-    callable: Py<PyAny>,
-    /// The walk's own controller: its command is the callable's reference.
-    default: GaitController,
-    every: usize,
-    step: usize,
-    last: Option<Command>,
-    /// The exception the callable raised, to re-raise as it is.
-    error: Option<PyErr>,
-}
-
-impl PyController {
-    /// The command of the callable's answer: an (18,) array of targets, or a dict of
-    /// `targets` (and `feedforward`) or of `torques`.
-    fn command(answer: &Bound<'_, PyAny>) -> PyResult<Command> {
-        let Ok(fields) = answer.cast::<PyDict>() else {
-            return Ok(Command::Targets {
-                targets: joint_vector(answer, "the controller's targets")?,
-                feedforward: None,
-            });
-        };
-        for key in fields.keys() {
-            let key = key.to_string();
-            if !["targets", "feedforward", "torques"].contains(&key.as_str()) {
-                return Err(value_error(format!(
-                    "the controller's dict has the unknown key '{key}': allowed are targets, \
-                     feedforward (with targets) or torques"
-                )));
-            }
-        }
-        let get = |key: &str| fields.get_item(key);
-        match (get("targets")?, get("feedforward")?, get("torques")?) {
-            (Some(targets), feedforward, None) => Ok(Command::Targets {
-                targets: joint_vector(&targets, "the controller's targets")?,
-                feedforward: feedforward
-                    .map(|f| joint_vector(&f, "the controller's feedforward"))
-                    .transpose()?,
-            }),
-            (None, None, Some(torques)) => Ok(Command::Torques(joint_vector(
-                &torques,
-                "the controller's torques",
-            )?)),
-            _ => Err(value_error(
-                "the controller must return (18,) targets, or a dict of targets (and \
-                 feedforward), or of torques",
-            )),
-        }
-    }
-}
-
-impl Controller for PyController {
-    fn control(&mut self, input: &ControlInput<'_>) -> Result<Command, SimError> {
-        let step = self.step;
-        self.step += 1;
-        if let Some(last) = self.last.filter(|_| step % self.every != 0) {
-            return Ok(last);
-        }
-        let reference = self.default.control(input)?;
-        let (targets, feedforward) = match reference {
-            Command::Targets {
-                targets,
-                feedforward,
-            } => (targets, feedforward.unwrap_or_else(JointVector::zeros)),
-            Command::Torques(torques) => (input.gait.q, torques),
-        };
-        let answer = Python::attach(|py| -> PyResult<Command> {
-            let sensors = sensors_dict(py, input.sensors)?;
-            let vector = |v: &JointVector| Array1::from(v.as_slice().to_vec()).into_pyarray(py);
-            sensors.set_item("time", input.time)?;
-            sensors.set_item("gait_targets", vector(&targets))?;
-            sensors.set_item("gait_feedforward", vector(&feedforward))?;
-            sensors.set_item(
-                "stance",
-                Array1::from(
-                    input
-                        .gait
-                        .phases
-                        .map(|p| p == hexapod_kin::LegPhase::Stance)
-                        .to_vec(),
-                )
-                .into_pyarray(py),
-            )?;
-            sensors.set_item("cycle_phase", input.gait.cycle_phase)?;
-            let answer = self.callable.bind(py).call1((sensors,))?;
-            Self::command(&answer)
-        });
-        match answer {
-            Ok(command) => {
-                self.last = Some(command);
-                Ok(command)
-            }
-            Err(error) => {
-                let message = Python::attach(|py| error.value(py).to_string());
-                self.error = Some(error);
-                Err(SimError::Controller(message))
-            }
-        }
-    }
-}
 
 /// Runs a walk of the gait engine in the simulation and records it: builds the world (the
 /// keywords of ``Simulation``), settles the robot standing for ``settle_time`` s, then walks
@@ -1751,227 +1500,23 @@ pub(crate) fn rollout<'py>(
             )));
         }
     };
-    let mut controller = PyController {
-        callable: callable.unbind(),
-        default: GaitController::new(&robot, &config).map_err(value_error)?,
+    let mut controller = PyController::new(
+        callable.unbind(),
+        GaitController::new(&robot, &config).map_err(value_error)?,
         every,
-        step: 0,
-        last: None,
-        error: None,
-    };
+    );
     let result = py.detach(|| {
         hexapod_sim::rollout::rollout_controlled(&robot, &config, &mut controller, |_| {
             ControlFlow::Continue(())
         })
     });
-    if let Some(error) = controller.error.take() {
+    if let Some(error) = controller.take_error() {
         return Err(error);
     }
     match result {
         Ok((series, None)) => Recorded::new(series).into_dict(py),
         Ok((_, Some(error))) | Err(error) => Err(value_error(walk.message(&error))),
     }
-}
-
-/// Joint vectors of a sequence argument: (N, 18) or (B, N, 18), as B rows of N steps (B = 1
-/// and `batched` false for the first).
-fn sequence_rows(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<Vec<JointVector>>, bool)> {
-    let (input, k) = Input::with_shape(
-        obj,
-        name,
-        &[&[None, Some(NUM_JOINTS)], &[None, None, Some(NUM_JOINTS)]],
-    )?;
-    let shape = input.shape().to_vec();
-    let (batch, steps) = if k == 0 {
-        (1, shape[0])
-    } else {
-        (shape[0], shape[1])
-    };
-    let data = input.data()?;
-    let rows = (0..batch)
-        .map(|b| {
-            (0..steps)
-                .map(|n| {
-                    let at = (b * steps + n) * NUM_JOINTS;
-                    JointVector::from_column_slice(&data[at..at + NUM_JOINTS])
-                })
-                .collect()
-        })
-        .collect();
-    Ok((rows, k == 1))
-}
-
-/// Runs open-loop sequences natively, without the GIL and without a call back per step, as
-/// ``mujoco.rollout`` does: each step of a new world of ``robot`` (default: the built-in
-/// PhantomX) with the keywords of ``Simulation`` takes the next row of ``targets`` (N, 18)
-/// (rad; with ``feedforward`` (N, 18) torques N.m added to the duty, if given) or of
-/// ``torques`` (N, 18) (N.m, the motors commanded as ``step_torques``), from
-/// ``initial_state`` (a ``SimState``; default the world as built, standing). Batched: a
-/// leading axis B on the sequences ((B, N, 18)) and/or a list of B states runs B rollouts on
-/// the available cores (one sequence from many states, many from one, or one each).
-///
-/// Returns the sensors after each step as the dict of ``Simulation.sensors()`` with a rows
-/// axis N (and the batch axis B first when batched). Equals stepping the same commands one by
-/// one from the same state. Raises ``ValueError`` for wrong shapes, sequences and states of
-/// different batch sizes, both or neither of ``targets`` and ``torques``, and for a step that
-/// fails (a target outside its limits, a divergence: ``"sequence b, step k: ..."``).
-#[pyfunction]
-#[pyo3(signature = (robot = None, *, targets = None, feedforward = None, torques = None, initial_state = None, **config))]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn rollout_sequence<'py>(
-    py: Python<'py>,
-    robot: Option<PyRef<'py, Robot>>,
-    targets: Option<&Bound<'py, PyAny>>,
-    feedforward: Option<&Bound<'py, PyAny>>,
-    torques: Option<&Bound<'py, PyAny>>,
-    initial_state: Option<&Bound<'py, PyAny>>,
-    config: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let options = Options::new(py, config, "")?;
-    let sim_config = sim_config(&options)?;
-    options.finish("rollout_sequence()", &[&SIM_KEYWORDS])?;
-    let robot = robot_or_default(robot);
-    let (rows, feedforward_rows, torques, mut batched) = match (targets, torques) {
-        (Some(targets), None) => {
-            let (rows, batched) = sequence_rows(targets, "targets")?;
-            let feedforward = feedforward
-                .map(|f| sequence_rows(f, "feedforward"))
-                .transpose()?;
-            if let Some((f, _)) = &feedforward
-                && (f.len() != rows.len() || f[0].len() != rows[0].len())
-            {
-                return Err(value_error(
-                    "feedforward must have the shape of targets: one row per step",
-                ));
-            }
-            (rows, feedforward.map(|(f, _)| f), false, batched)
-        }
-        (None, Some(torques)) => {
-            if feedforward.is_some() {
-                return Err(value_error(
-                    "feedforward goes with targets, not with torques",
-                ));
-            }
-            let (rows, batched) = sequence_rows(torques, "torques")?;
-            (rows, None, true, batched)
-        }
-        _ => {
-            return Err(value_error(
-                "rollout_sequence() takes targets (and feedforward) or torques: one of the two",
-            ));
-        }
-    };
-    let states: Vec<Option<hexapod_sim::SimState>> = match initial_state {
-        None => vec![None],
-        Some(state) if state.is_none() => vec![None],
-        Some(state) => match state.cast::<SimState>() {
-            Ok(state) => vec![Some(state.get().inner.clone())],
-            Err(_) => {
-                batched = true;
-                let mut states = Vec::new();
-                for (i, item) in state.try_iter()?.enumerate() {
-                    let item = item?;
-                    let one = item.cast::<SimState>().map_err(|_| {
-                        wrong_type(&format!("initial_state[{i}]"), "a SimState", &item)
-                    })?;
-                    states.push(Some(one.get().inner.clone()));
-                }
-                states
-            }
-        },
-    };
-    let batch = rows.len().max(states.len());
-    if (rows.len() != 1 && rows.len() != batch) || (states.len() != 1 && states.len() != batch) {
-        return Err(value_error(format!(
-            "{} sequences and {} initial states: give one of either, or as many of both",
-            rows.len(),
-            states.len()
-        )));
-    }
-    let steps = rows[0].len();
-    if batch.saturating_mul(steps) > MAX_STEPS {
-        return Err(value_error(format!(
-            "{batch} sequences of {steps} steps are more than the {MAX_STEPS} one call may take"
-        )));
-    }
-    let results: Vec<Result<Vec<Sensors>, String>> = py.detach(|| {
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .min(batch);
-        let next = std::sync::atomic::AtomicUsize::new(0);
-        let slots = std::sync::Mutex::new(vec![None; batch]);
-        std::thread::scope(|scope| {
-            for _ in 0..threads {
-                scope.spawn(|| {
-                    let mut sim = match SimSimulation::new(&robot, sim_config) {
-                        Ok(sim) => Some(sim),
-                        Err(error) => {
-                            let mut slots = slots.lock().unwrap_or_else(|e| e.into_inner());
-                            slots.fill(Some(Err(error.to_string())));
-                            None
-                        }
-                    };
-                    let Some(sim) = sim.as_mut() else { return };
-                    let built = sim.state();
-                    loop {
-                        let b = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if b >= batch {
-                            break;
-                        }
-                        let pick = |n: usize| if n == 1 { 0 } else { b };
-                        let state = states[pick(states.len())].as_ref().unwrap_or(&built);
-                        let sequence = if torques {
-                            Sequence::Torques(&rows[pick(rows.len())])
-                        } else {
-                            Sequence::Targets {
-                                targets: &rows[pick(rows.len())],
-                                feedforward: feedforward_rows
-                                    .as_ref()
-                                    .map(|f| f[pick(f.len())].as_slice()),
-                            }
-                        };
-                        let mut out = Vec::new();
-                        let result = match run_sequence(sim, Some(state), &sequence, &mut out) {
-                            Ok(()) => Ok(out),
-                            Err(e) => Err(format!("sequence {b}, step {}: {e}", out.len())),
-                        };
-                        slots.lock().unwrap_or_else(|e| e.into_inner())[b] = Some(result);
-                    }
-                });
-            }
-        });
-        slots
-            .into_inner()
-            .unwrap_or_else(|e| e.into_inner())
-            .into_iter()
-            .map(|r| r.unwrap_or_else(|| Err("not run".into())))
-            .collect()
-    });
-    let mut columns = Columns::new(batch * steps, false);
-    for result in results {
-        for sensors in &result.map_err(value_error)? {
-            columns.push_sensors(sensors);
-        }
-    }
-    let items = columns.into_items(py, false)?;
-    if !batched {
-        return dict(py, &items);
-    }
-    let reshaped = items
-        .into_iter()
-        .map(|(name, array)| {
-            let mut shape: Vec<usize> = vec![batch, steps];
-            shape.extend(
-                array
-                    .getattr("shape")?
-                    .extract::<Vec<usize>>()?
-                    .into_iter()
-                    .skip(1),
-            );
-            Ok((name, array.call_method1("reshape", (shape,))?))
-        })
-        .collect::<PyResult<Vec<_>>>()?;
-    dict(py, &reshaped)
 }
 
 /// Runs many walks on the available cores (the Rust ``rollout_batch``, one thread per core,
@@ -2073,14 +1618,14 @@ pub(crate) fn rollout_batch<'py>(
     /// A walk as the batch keeps it.
     enum Kept {
         All(Box<Recorded>),
-        Summary(WalkSummary),
+        Summary(Box<WalkSummary>),
     }
     let mut results = py
         .detach(|| {
             hexapod_sim::rollout::rollout_batch_map(&runnable, |result| {
                 result.map(|series| {
                     if summary_only {
-                        Kept::Summary(series.summary())
+                        Kept::Summary(Box::new(series.summary()))
                     } else {
                         Kept::All(Box::new(Recorded::new(series)))
                     }
