@@ -462,15 +462,12 @@ impl ForceDistributor {
         iterative_refinement: bool,
     ) -> PyResult<Self> {
         const _: () = assert!(DEFAULT_TORQUE_REGULARIZATION == 1e-6);
-        let friction = match friction {
-            "cone" => FrictionModel::Cone,
-            "pyramid" => FrictionModel::Pyramid,
-            _ => {
-                return Err(value_error(format!(
-                    "friction must be 'cone' or 'pyramid', got '{friction}'"
-                )));
-            }
-        };
+        let friction = FrictionModel::from_name(friction).ok_or_else(|| {
+            let names = FrictionModel::ALL
+                .map(|m| format!("'{}'", m.name()))
+                .join(" or ");
+            value_error(format!("friction must be {names}, got '{friction}'"))
+        })?;
         let objective = match (objective, weights) {
             ("force", w) => Objective::ForceNorm {
                 weights: w.map(parse_weights).transpose()?.unwrap_or([1.0; NUM_LEGS]),
@@ -552,10 +549,7 @@ impl ForceDistributor {
     /// The friction model, ``"cone"`` or ``"pyramid"``.
     #[getter]
     fn friction(&self) -> &'static str {
-        match self.settings.friction {
-            FrictionModel::Cone => "cone",
-            FrictionModel::Pyramid => "pyramid",
-        }
+        self.settings.friction.name()
     }
 
     /// The objective, ``"force"`` or ``"torque"``.

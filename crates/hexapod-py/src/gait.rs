@@ -73,14 +73,6 @@ fn phase_name(phase: LegPhase) -> &'static str {
     }
 }
 
-/// The name of a support mode, as the constructor takes it.
-fn support_name(support: SupportMode) -> &'static str {
-    match support {
-        SupportMode::Paper => "paper",
-        SupportMode::Straight => "straight",
-    }
-}
-
 /// A body pose as `[x, y, z, roll, pitch, yaw]` (m, rad; ROS roll-pitch-yaw, yaw in
 /// (-pi, pi]), with -0 shown as 0.
 fn pose_row(pose: &BodyPose) -> [f64; 6] {
@@ -529,27 +521,24 @@ fn parse_gait(gait: Option<&Bound<'_, PyAny>>) -> PyResult<KinGait> {
     if let Ok(g) = gait.cast::<Gait>() {
         return Ok(g.get().inner);
     }
-    match gait.extract::<&str>() {
-        Ok("tripod") => Ok(KinGait::tripod()),
-        Ok("ripple") => Ok(KinGait::ripple()),
-        Ok("wave") => Ok(KinGait::wave()),
-        Ok("tetrapod") => Ok(KinGait::tetrapod()),
-        _ => Err(value_error(format!(
-            "gait must be 'tripod', 'ripple', 'wave', 'tetrapod' or a hexapod.Gait, got {}",
+    let named = gait.extract::<&str>().ok().and_then(GaitKind::from_name);
+    named.and_then(KinGait::of_kind).ok_or_else(|| {
+        let names = GaitKind::ALL.map(|k| format!("'{}'", k.name())).join(", ");
+        value_error(format!(
+            "gait must be {names} or a hexapod.Gait, got {}",
             repr(gait)
-        ))),
-    }
+        ))
+    })
 }
 
 /// Parses the `support` argument.
 fn parse_support(support: &str) -> PyResult<SupportMode> {
-    match support {
-        "paper" => Ok(SupportMode::Paper),
-        "straight" => Ok(SupportMode::Straight),
-        _ => Err(value_error(format!(
-            "support must be 'paper' or 'straight', got '{support}'"
-        ))),
-    }
+    SupportMode::from_name(support).ok_or_else(|| {
+        let names = SupportMode::ALL
+            .map(|m| format!("'{}'", m.name()))
+            .join(" or ");
+        value_error(format!("support must be {names}, got '{support}'"))
+    })
 }
 
 /// The `samples` argument: an `int`. A negative one is passed on as 0 (refused by the
@@ -862,7 +851,7 @@ impl GaitPlanner {
     /// The support mode, ``"paper"`` or ``"straight"`` (``str``).
     #[getter]
     fn support(&self) -> &'static str {
-        support_name(self.inner.params().support)
+        SupportMode::name(self.inner.params().support)
     }
 
     /// Time over which a new command is blended in (``float``, s).
@@ -1182,7 +1171,7 @@ impl GaitPlanner {
             p.step_height,
             p.step_time,
             p.samples,
-            support_name(p.support),
+            SupportMode::name(p.support),
             p.ramp_time,
             neutral,
         );
@@ -1202,7 +1191,7 @@ impl GaitPlanner {
             p.step_height,
             p.step_time,
             p.samples,
-            support_name(p.support),
+            SupportMode::name(p.support),
             p.ramp_time,
         )
     }

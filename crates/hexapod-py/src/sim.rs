@@ -401,15 +401,12 @@ fn terrain_seed(value: &Bound<'_, PyAny>) -> PyResult<u64> {
 
 /// A terrain in the form the `terrain` keyword takes.
 fn terrain_object<'py>(py: Python<'py>, terrain: &Terrain) -> PyResult<Bound<'py, PyAny>> {
-    let kind = |name: &str| name.into_bound_py_any(py);
+    let kind = || terrain.kind().into_bound_py_any(py);
     match *terrain {
-        Terrain::Flat => kind("flat"),
+        Terrain::Flat => kind(),
         Terrain::Slope { angle } => dict(
             py,
-            &[
-                ("kind", kind("slope")?),
-                ("angle", angle.into_bound_py_any(py)?),
-            ],
+            &[("kind", kind()?), ("angle", angle.into_bound_py_any(py)?)],
         )
         .map(Bound::into_any),
         Terrain::Rough {
@@ -420,7 +417,7 @@ fn terrain_object<'py>(py: Python<'py>, terrain: &Terrain) -> PyResult<Bound<'py
         } => dict(
             py,
             &[
-                ("kind", kind("rough")?),
+                ("kind", kind()?),
                 ("amplitude", amplitude.into_bound_py_any(py)?),
                 ("cell", cell.into_bound_py_any(py)?),
                 ("size", size.into_bound_py_any(py)?),

@@ -30,6 +30,20 @@ pub enum Terrain {
     },
 }
 
+impl Terrain {
+    /// The kinds of terrain, by name: `flat`, `slope`, `rough`.
+    pub const KINDS: [&'static str; 3] = ["flat", "slope", "rough"];
+
+    /// This terrain's kind, one of [`Terrain::KINDS`].
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Terrain::Flat => Self::KINDS[0],
+            Terrain::Slope { .. } => Self::KINDS[1],
+            Terrain::Rough { .. } => Self::KINDS[2],
+        }
+    }
+}
+
 /// How the robot's joints are simulated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Articulation {

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use hexapod_kin::{Gait, GaitParams, LegId, Robot, SupportMode, WalkCommand};
+use hexapod_kin::{Gait, GaitKind, GaitParams, LegId, Robot, SupportMode, WalkCommand};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
@@ -35,12 +35,12 @@ impl Default for GaitSection {
     fn default() -> Self {
         let p = GaitParams::paper();
         Self {
-            gait: "tripod".into(),
+            gait: p.gait.kind().name().into(),
             step_length: p.step_length,
             step_height: p.step_height,
             step_time: p.step_time,
             samples: p.samples,
-            support: "paper".into(),
+            support: p.support.name().into(),
             ramp_time: None,
         }
     }
@@ -99,7 +99,7 @@ impl Default for SimSection {
             articulation: Articulation::default().name().into(),
             engine: Engine::default().name().into(),
             contact: ContactModel::default(),
-            terrain: "flat".into(),
+            terrain: Terrain::Flat.kind().into(),
             slope: 0.1,
             rough_amplitude: 0.005,
             rough_cell: 0.05,
@@ -246,24 +246,22 @@ impl RunConfig {
     /// The walk this configures; the names and ranges of every setting are checked (the
     /// values' physical ranges again by [`crate::rollout::check`]).
     pub fn walk_config(&self) -> Result<WalkConfig, SimError> {
-        let gait = match self.gait.gait.as_str() {
-            "tripod" => Gait::tripod(),
-            "ripple" => Gait::ripple(),
-            "wave" => Gait::wave(),
-            "tetrapod" => Gait::tetrapod(),
-            other => {
-                return Err(unknown(
+        let gait = GaitKind::from_name(&self.gait.gait)
+            .and_then(Gait::of_kind)
+            .ok_or_else(|| {
+                unknown(
                     "gait.gait",
-                    other,
-                    "tripod, ripple, wave, tetrapod",
-                ));
-            }
-        };
-        let support = match self.gait.support.as_str() {
-            "paper" => SupportMode::Paper,
-            "straight" => SupportMode::Straight,
-            other => return Err(unknown("gait.support", other, "paper, straight")),
-        };
+                    &self.gait.gait,
+                    &GaitKind::ALL.map(GaitKind::name).join(", "),
+                )
+            })?;
+        let support = SupportMode::from_name(&self.gait.support).ok_or_else(|| {
+            unknown(
+                "gait.support",
+                &self.gait.support,
+                &SupportMode::ALL.map(SupportMode::name).join(", "),
+            )
+        })?;
         let articulation = Articulation::from_name(&self.sim.articulation).ok_or_else(|| {
             unknown(
                 "sim.articulation",
@@ -297,7 +295,7 @@ impl RunConfig {
                 size: self.sim.rough_size,
                 seed: self.seed,
             },
-            other => return Err(unknown("sim.terrain", other, "flat, slope, rough")),
+            other => return Err(unknown("sim.terrain", other, &Terrain::KINDS.join(", "))),
         };
         let paper = WalkConfig::paper();
         Ok(WalkConfig {

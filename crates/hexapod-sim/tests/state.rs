@@ -330,3 +330,47 @@ fn a_sequence_equals_stepping_its_commands() {
         assert_eq!(out.len(), 20);
     }
 }
+
+/// Every enumerated setting has one name table: each name gives back its choice, and the
+/// configuration's errors list the table.
+#[test]
+fn every_choice_has_one_name_table() {
+    use hexapod_dyn::FrictionModel;
+    use hexapod_kin::{GaitKind, SupportMode};
+    use hexapod_sim::rollout::FeedforwardFeet;
+    macro_rules! round_trip {
+        ($($kind:ty),*) => {$(
+            for choice in <$kind>::ALL {
+                assert_eq!(<$kind>::from_name(choice.name()), Some(choice));
+            }
+            assert_eq!(<$kind>::from_name("nonsense"), None);
+        )*};
+    }
+    round_trip!(
+        GaitKind,
+        SupportMode,
+        FrictionModel,
+        Engine,
+        Articulation,
+        FeedforwardFeet,
+        WrenchFrame
+    );
+    for body in RobotBody::all() {
+        assert_eq!(RobotBody::from_name(&body.name()), Some(body));
+    }
+    assert_eq!(RobotBody::all().count(), 19);
+    for kind in GaitKind::ALL {
+        assert_eq!(
+            hexapod_kin::Gait::of_kind(kind).map(|g| g.kind()),
+            Some(kind)
+        );
+    }
+    let mut run = hexapod_sim::run::RunConfig::default();
+    run.gait.gait = "gallop".into();
+    let error = run.walk_config().unwrap_err().to_string();
+    assert!(error.contains("tripod, ripple, wave, tetrapod"), "{error}");
+    run.gait.gait = "wave".into();
+    run.sim.terrain = "ice".into();
+    let error = run.walk_config().unwrap_err().to_string();
+    assert!(error.contains("flat, slope, rough"), "{error}");
+}

@@ -134,6 +134,24 @@ pub enum FrictionModel {
     Pyramid,
 }
 
+impl FrictionModel {
+    /// Every model.
+    pub const ALL: [FrictionModel; 2] = [FrictionModel::Cone, FrictionModel::Pyramid];
+
+    /// The model's name in configurations (Python): `cone` or `pyramid`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FrictionModel::Cone => "cone",
+            FrictionModel::Pyramid => "pyramid",
+        }
+    }
+
+    /// The model of this [`FrictionModel::name`].
+    pub fn from_name(name: &str) -> Option<FrictionModel> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
 /// Construction-time settings of a [`ForceDistributor`]: which rows the problem has (its
 /// structure never changes afterwards) and how Clarabel is tuned. Each field documents its
 /// default ([`DistributorSettings::default`]).

@@ -29,15 +29,36 @@ pub enum GaitKind {
     Custom,
 }
 
-impl fmt::Display for GaitKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
+impl GaitKind {
+    /// The built-in patterns, the ones [`Gait::of_kind`] makes (not `Custom`).
+    pub const ALL: [GaitKind; 4] = [
+        GaitKind::Tripod,
+        GaitKind::Ripple,
+        GaitKind::Wave,
+        GaitKind::Tetrapod,
+    ];
+
+    /// The pattern's name in configurations (TOML, CLI, Python): `tripod`, `ripple`, `wave`,
+    /// `tetrapod` (or `custom`).
+    pub fn name(self) -> &'static str {
+        match self {
             GaitKind::Tripod => "tripod",
             GaitKind::Ripple => "ripple",
             GaitKind::Wave => "wave",
             GaitKind::Tetrapod => "tetrapod",
             GaitKind::Custom => "custom",
-        })
+        }
+    }
+
+    /// The built-in pattern of this [`GaitKind::name`].
+    pub fn from_name(name: &str) -> Option<GaitKind> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+impl fmt::Display for GaitKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -101,6 +122,17 @@ impl Gait {
             2.0 / 3.0,
             [2.0 / 3.0, 1.0 / 3.0, 0.0, 2.0 / 3.0, 0.0, 1.0 / 3.0],
         )
+    }
+
+    /// The built-in gait of `kind`; `None` for [`GaitKind::Custom`].
+    pub fn of_kind(kind: GaitKind) -> Option<Gait> {
+        match kind {
+            GaitKind::Tripod => Some(Gait::tripod()),
+            GaitKind::Ripple => Some(Gait::ripple()),
+            GaitKind::Wave => Some(Gait::wave()),
+            GaitKind::Tetrapod => Some(Gait::tetrapod()),
+            GaitKind::Custom => None,
+        }
     }
 
     fn builtin(kind: GaitKind, duty_factor: f64, phase_offsets: [f64; NUM_LEGS]) -> Gait {

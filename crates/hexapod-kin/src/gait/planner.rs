@@ -22,6 +22,24 @@ pub enum SupportMode {
     Straight,
 }
 
+impl SupportMode {
+    /// Every mode.
+    pub const ALL: [SupportMode; 2] = [SupportMode::Paper, SupportMode::Straight];
+
+    /// The mode's name in configurations (TOML, CLI, Python): `paper` or `straight`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SupportMode::Paper => "paper",
+            SupportMode::Straight => "straight",
+        }
+    }
+
+    /// The mode of this [`SupportMode::name`].
+    pub fn from_name(name: &str) -> Option<SupportMode> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
 /// The parameters of a walk, as the paper's Fig. 6 has them (step length, step height, step
 /// time, samples) plus the gait, the support mode and how fast commands change. Checked by
 /// [`GaitPlanner::new`].
