@@ -24,14 +24,19 @@ __all__ = [
     "NUM_JOINTS",
     "NUM_LEGS",
     "SINGULARITY_TOLERANCE",
+    "ConfigError",
+    "DivergenceError",
     "Dynamics",
     "ForceDistributor",
     "Gait",
     "GaitPlanner",
     "GaitState",
+    "HexapodError",
+    "JointLimitError",
     "Robot",
     "SimState",
     "Simulation",
+    "UnreachableError",
     "quaternion_to_rpy",
     "read_log",
     "rollout",
@@ -81,6 +86,22 @@ class _ContactModel(TypedDict, total=False):
 _FeedforwardFeet = Literal["down", "down-in-stance"]
 
 __version__: str
+class HexapodError(Exception):
+    """Base of every error the hexapod package raises for what it was asked to do."""
+
+class ConfigError(HexapodError, ValueError):
+    """A setting, a robot or a state that cannot be used: out of range, of an unknown name, or
+    inconsistent."""
+
+class UnreachableError(HexapodError, ValueError):
+    """A foot target no leg posture reaches (also in a batch: the message names the row)."""
+
+class JointLimitError(HexapodError, ValueError):
+    """A joint angle or target beyond the joint's URDF limits."""
+
+class DivergenceError(HexapodError, ValueError, RuntimeError):
+    """A simulation that blew up: a state that is not finite, or the robot leaving the scene."""
+
 NUM_LEGS: int
 """Number of legs (6)."""
 NUM_JOINTS: int

@@ -185,7 +185,7 @@ def test_the_stub_names_what_the_module_has():
             cls = getattr(hexapod, node.name)
             stubbed = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
             stubbed |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
-            real = {name for name in dir(cls) if not name.startswith("_")}
+            real = {name for name in vars(cls) if not name.startswith("_")}
             assert real <= stubbed | {"mro"}, (node.name, real - stubbed)
 
 
@@ -238,3 +238,35 @@ def test_a_force_distributor_pickles_and_copies_with_its_settings():
                                       fd.solve_robot(*args)["forces"])
         np.testing.assert_array_equal(twin.solve_robot(*args)["forces"],
                                       fd.solve_robot(*args)["forces"])
+
+
+def test_errors_are_typed_under_hexapod_error():
+    robot = hexapod.Robot()
+    for name in ("ConfigError", "UnreachableError", "JointLimitError", "DivergenceError"):
+        cls = getattr(hexapod, name)
+        assert issubclass(cls, hexapod.HexapodError) and issubclass(cls, ValueError)
+        assert cls.__module__ == "hexapod"
+    assert issubclass(hexapod.DivergenceError, RuntimeError)
+    far = robot.fk(robot.standing_pose(), frame="body")
+    far[0] *= 3.0
+    with pytest.raises(hexapod.UnreachableError, match="unreachable"):
+        robot.ik(far, frame="body")
+    with pytest.raises(hexapod.UnreachableError, match="row 1"):
+        robot.ik(np.stack([far * 0 + robot.fk(robot.standing_pose(), frame="body"), far]),
+                 frame="body")
+    sim = hexapod.Simulation()
+    target = robot.standing_pose()
+    target[1] = 10.0
+    with pytest.raises(hexapod.JointLimitError, match="target of joint 1"):
+        sim.step(target)
+    with pytest.raises(hexapod.ConfigError, match="friction"):
+        hexapod.Simulation(friction=-1.0)
+    with pytest.raises(hexapod.ConfigError):
+        robot.with_payload(-1.0)
+    q, v = hexapod.sensors_to_state(sim.sensors())
+    v[0] = 1e3
+    sim.reset_to(q, v)
+    with pytest.raises(hexapod.DivergenceError, match="diverged"):
+        sim.step(robot.standing_pose())
+    results = hexapod.rollout_batch([{"duration": 0.1, "friction": -1.0}], errors="return")
+    assert isinstance(results[0], hexapod.ConfigError)

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::Robot;
-use crate::convert::{Input, dict, value_error, wrong_type};
+use crate::convert::{Input, dict, sim_error, value_error, wrong_type};
 use crate::sim::{
     Columns, MAX_STEPS, NS, Options, SENSOR_FIELDS, SIM_KEYWORDS, joint_vector, robot_or_default,
     sensor_values, sim_config,
@@ -350,7 +350,7 @@ pub(crate) fn rollout_sequence<'py>(
             "{batch} sequences of {steps} steps are more than the {MAX_STEPS} one call may take"
         )));
     }
-    let results: Vec<Result<Vec<Sensors>, String>> = py.detach(|| {
+    let results: Vec<Result<Vec<Sensors>, (usize, SimError)>> = py.detach(|| {
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
             .min(batch);
@@ -363,7 +363,7 @@ pub(crate) fn rollout_sequence<'py>(
                         Ok(sim) => Some(sim),
                         Err(error) => {
                             let mut slots = slots.lock().unwrap_or_else(|e| e.into_inner());
-                            slots.fill(Some(Err(error.to_string())));
+                            slots.fill(Some(Err((0, error))));
                             None
                         }
                     };
@@ -389,7 +389,7 @@ pub(crate) fn rollout_sequence<'py>(
                         let mut out = Vec::new();
                         let result = match run_sequence(sim, Some(state), &sequence, &mut out) {
                             Ok(()) => Ok(out),
-                            Err(e) => Err(format!("sequence {b}, step {}: {e}", out.len())),
+                            Err(e) => Err((out.len(), e)),
                         };
                         slots.lock().unwrap_or_else(|e| e.into_inner())[b] = Some(result);
                     }
@@ -400,12 +400,14 @@ pub(crate) fn rollout_sequence<'py>(
             .into_inner()
             .unwrap_or_else(|e| e.into_inner())
             .into_iter()
-            .map(|r| r.unwrap_or_else(|| Err("not run".into())))
+            .map(|r| r.expect("every sequence was run"))
             .collect()
     });
     let mut columns = Columns::new(batch * steps, false);
-    for result in results {
-        for sensors in &result.map_err(value_error)? {
+    for (b, result) in results.into_iter().enumerate() {
+        let steps =
+            result.map_err(|(k, e)| sim_error(&e, format!("sequence {b}, step {k}: {e}")))?;
+        for sensors in &steps {
             columns.push_sensors(sensors);
         }
     }

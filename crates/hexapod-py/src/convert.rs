@@ -22,9 +22,138 @@ pub(crate) fn value_error(message: impl Display) -> PyErr {
     PyValueError::new_err(message.to_string())
 }
 
-/// A kinematics error as a `ValueError` carrying exactly the Rust message.
+/// The package's exception classes under `hexapod.HexapodError`, defined at import
+/// ([`register_errors`]). Each subclasses the built-in exception the same error raised before
+/// it existed, so `except ValueError` goes on catching them.
+const ERRORS_PY: &std::ffi::CStr = c"
+class HexapodError(Exception):
+    \"\"\"Base of every error the hexapod package raises for what it was asked to do.\"\"\"
+    __module__ = 'hexapod'
+
+class ConfigError(HexapodError, ValueError):
+    \"\"\"A setting, a robot or a state that cannot be used: out of range, of an unknown name,
+    or inconsistent.\"\"\"
+    __module__ = 'hexapod'
+
+class UnreachableError(HexapodError, ValueError):
+    \"\"\"A foot target no leg posture reaches.\"\"\"
+    __module__ = 'hexapod'
+
+class JointLimitError(HexapodError, ValueError):
+    \"\"\"A joint angle or target beyond the joint's URDF limits.\"\"\"
+    __module__ = 'hexapod'
+
+class DivergenceError(HexapodError, ValueError, RuntimeError):
+    \"\"\"A simulation that blew up: a state that is not finite, or the robot leaving the
+    scene.\"\"\"
+    __module__ = 'hexapod'
+";
+
+/// The names of the classes of [`ERRORS_PY`], in [`ErrorKind`] order (the base first).
+pub(crate) const ERROR_NAMES: [&str; 5] = [
+    "HexapodError",
+    "ConfigError",
+    "UnreachableError",
+    "JointLimitError",
+    "DivergenceError",
+];
+
+/// The exception classes, once the module is imported.
+static ERROR_CLASSES: PyOnceLock<Vec<Py<PyAny>>> = PyOnceLock::new();
+
+/// Which of the package's exceptions an error is (its index in [`ERROR_NAMES`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ErrorKind {
+    /// `ConfigError`.
+    Config = 1,
+    /// `UnreachableError`.
+    Unreachable = 2,
+    /// `JointLimitError`.
+    JointLimit = 3,
+    /// `DivergenceError`.
+    Divergence = 4,
+}
+
+/// Defines the exception classes and adds them to the module `m`.
+pub(crate) fn register_errors(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    let code = PyModule::from_code(py, ERRORS_PY, c"hexapod_errors.py", c"hexapod_errors")?;
+    let mut classes = Vec::with_capacity(ERROR_NAMES.len());
+    for name in ERROR_NAMES {
+        let class = code.getattr(name)?;
+        m.add(name, &class)?;
+        classes.push(class.unbind());
+    }
+    let _ = ERROR_CLASSES.set(py, classes);
+    Ok(())
+}
+
+/// An exception of `kind` with `message` (a `ValueError` if the classes are not defined).
+pub(crate) fn hexapod_error(kind: ErrorKind, message: impl Display) -> PyErr {
+    let message = message.to_string();
+    Python::attach(|py| {
+        let Some(class) = ERROR_CLASSES.get(py).map(|c| c[kind as usize].bind(py)) else {
+            return PyValueError::new_err(message);
+        };
+        match class.call1((message,)) {
+            Ok(instance) => PyErr::from_value(instance),
+            Err(error) => error,
+        }
+    })
+}
+
+/// An error of the Rust crates as the Python exception that says what it is.
+pub(crate) trait ToPyErr {
+    /// The exception, with exactly the Rust message.
+    fn to_py_err(self) -> PyErr;
+}
+
+impl ToPyErr for KinError {
+    /// `UnreachableError` and `JointLimitError` for those (also in a batch, naming the row);
+    /// the others `ValueError`.
+    fn to_py_err(self) -> PyErr {
+        let mut cause = &self;
+        while let KinError::InBatch { source, .. } = cause {
+            cause = source;
+        }
+        match cause {
+            KinError::Unreachable { .. } => hexapod_error(ErrorKind::Unreachable, self),
+            KinError::JointLimit { .. } => hexapod_error(ErrorKind::JointLimit, self),
+            _ => value_error(self),
+        }
+    }
+}
+
+/// A simulation error as its exception: `DivergenceError` for a divergence,
+/// `JointLimitError` for a target beyond its joint's limits, `ValueError` for a controller's
+/// failure, `ConfigError` for the rest (settings, robot, state, wrench, durations), with
+/// `message`.
+pub(crate) fn sim_error(error: &hexapod_sim::SimError, message: impl Display) -> PyErr {
+    use hexapod_sim::SimError;
+    match error {
+        SimError::Diverged { .. } => hexapod_error(ErrorKind::Divergence, message),
+        SimError::BadJointInput { what: "target", .. } => {
+            hexapod_error(ErrorKind::JointLimit, message)
+        }
+        SimError::Controller(_) => value_error(message),
+        _ => hexapod_error(ErrorKind::Config, message),
+    }
+}
+
+/// [`sim_error`] with the error's own message.
+pub(crate) fn sim_err(error: hexapod_sim::SimError) -> PyErr {
+    sim_error(&error, &error)
+}
+
+/// A robot model's error (a URDF that does not load, a payload out of range) as a
+/// `ConfigError`.
+pub(crate) fn config_error(error: hexapod_kin::UrdfError) -> PyErr {
+    hexapod_error(ErrorKind::Config, error)
+}
+
+/// A kinematics error as its exception ([`ToPyErr`]).
 pub(crate) fn kin_error(error: KinError) -> PyErr {
-    value_error(error)
+    error.to_py_err()
 }
 
 /// An input array converted to float64, with its shape and its values in C order.
@@ -193,7 +322,7 @@ pub(crate) fn outputs<'py, const K: usize, E, F>(
     fill: F,
 ) -> PyResult<[Bound<'py, PyArrayDyn<f64>>; K]>
 where
-    E: Display + Send,
+    E: ToPyErr + Send,
     F: FnOnce([&mut [f64]; K]) -> Result<(), E> + Send,
 {
     let internal = |e: &dyn Display| PyRuntimeError::new_err(e.to_string());
@@ -218,7 +347,7 @@ where
         } else {
             fill(slices)
         };
-        result.map_err(value_error)?;
+        result.map_err(ToPyErr::to_py_err)?;
     }
     arrays
         .try_into()

@@ -43,6 +43,12 @@ impl fmt::Display for RowError {
     }
 }
 
+impl crate::convert::ToPyErr for RowError {
+    fn to_py_err(self) -> PyErr {
+        value_error(self)
+    }
+}
+
 /// The leading input of a call: shape `tail` (single form) or `(N, *tail)` (batch of N).
 fn leading<'py>(
     obj: &Bound<'py, PyAny>,

@@ -65,6 +65,12 @@ fn gait_error(error: GaitError) -> PyErr {
     value_error(error)
 }
 
+impl crate::convert::ToPyErr for GaitError {
+    fn to_py_err(self) -> PyErr {
+        gait_error(self)
+    }
+}
+
 /// `"stance"` or `"swing"`.
 fn phase_name(phase: LegPhase) -> &'static str {
     match phase {

@@ -41,8 +41,8 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::convert::{
-    FrameArg, Input, check_joint_vector, check_leg_angles, output, parse_leg, per_row,
-    pose_from_slice, six_vectors, six_vectors_array, value_error, write_row_major,
+    FrameArg, Input, check_joint_vector, check_leg_angles, config_error, output, parse_leg,
+    per_row, pose_from_slice, six_vectors, six_vectors_array, value_error, write_row_major,
 };
 
 /// The return type of the kinematics methods.
@@ -105,7 +105,7 @@ impl Robot {
     fn from_urdf(path: PathBuf) -> PyResult<Self> {
         KinRobot::from_urdf_file(&path)
             .map(|inner| Self { inner })
-            .map_err(value_error)
+            .map_err(config_error)
     }
 
     /// Parses and validates a URDF document given as text.
@@ -116,7 +116,7 @@ impl Robot {
     fn from_urdf_string(text: &str) -> PyResult<Self> {
         KinRobot::from_urdf_str(text)
             .map(|inner| Self { inner })
-            .map_err(value_error)
+            .map_err(config_error)
     }
 
     /// This robot carrying a payload: a point mass of ``mass`` kg (> 0) at ``com`` (3,) (m, body
@@ -137,7 +137,7 @@ impl Robot {
         self.inner
             .with_payload(mass, &com)
             .map(|inner| Self { inner })
-            .map_err(value_error)
+            .map_err(config_error)
     }
 
     /// This robot with every link's mass and inertia multiplied by ``factor`` (> 0).
@@ -145,7 +145,7 @@ impl Robot {
         self.inner
             .with_mass_scale(factor)
             .map(|inner| Self { inner })
-            .map_err(value_error)
+            .map_err(config_error)
     }
 
     /// This robot with link ``link`` (``"base_link"``, ``"legN_coxa"``, ``"legN_femur"``,
@@ -154,7 +154,7 @@ impl Robot {
         self.inner
             .with_link_mass(link, mass)
             .map(|inner| Self { inner })
-            .map_err(value_error)
+            .map_err(config_error)
     }
 
     /// This robot with every joint's effort limit, the servo's stall torque, set to ``effort``
@@ -163,7 +163,7 @@ impl Robot {
         self.inner
             .with_joint_effort(effort)
             .map(|inner| Self { inner })
-            .map_err(value_error)
+            .map_err(config_error)
     }
 
     /// The URDF robot name (``str``).
@@ -558,6 +558,7 @@ impl Robot {
 /// hexapod-dyn and hexapod-sim), with numpy arrays.
 #[pymodule]
 fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    convert::register_errors(m)?;
     m.add_class::<Robot>()?;
     m.add_class::<dynamics::Dynamics>()?;
     m.add_class::<distribution::ForceDistributor>()?;
@@ -583,14 +584,19 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "NUM_JOINTS",
             "NUM_LEGS",
             "SINGULARITY_TOLERANCE",
+            "ConfigError",
+            "DivergenceError",
             "Dynamics",
             "ForceDistributor",
             "Gait",
             "GaitPlanner",
             "GaitState",
+            "HexapodError",
+            "JointLimitError",
             "Robot",
             "SimState",
             "Simulation",
+            "UnreachableError",
             "quaternion_to_rpy",
             "read_log",
             "rollout",

@@ -33,7 +33,7 @@ use pyo3::types::{PyDict, PyInt, PyList, PyString};
 
 use crate::Robot;
 use crate::control::PyController;
-use crate::convert::{Input, dict, repr, value_error, wrong_type};
+use crate::convert::{Input, dict, repr, sim_err, sim_error, value_error, wrong_type};
 use crate::gait::GaitArgs;
 use crate::state::{SimState, configuration_and_velocity};
 
@@ -1041,7 +1041,7 @@ impl Simulation {
         let robot = robot_or_default(robot);
         py.detach(|| SimSimulation::new(&robot, config))
             .map(|inner| Self { inner })
-            .map_err(value_error)
+            .map_err(sim_err)
     }
 
     /// Advances one time step (``time_step`` s) with the servos driving towards ``targets``
@@ -1066,7 +1066,7 @@ impl Simulation {
         self.inner
             .step(&targets, feedforward.as_ref())
             .map(|_| ())
-            .map_err(value_error)
+            .map_err(sim_err)
     }
 
     /// Advances one time step with each servo's motor commanded to a torque (18,) (N.m,
@@ -1081,7 +1081,7 @@ impl Simulation {
         self.inner
             .step_torques(&torques)
             .map(|_| ())
-            .map_err(value_error)
+            .map_err(sim_err)
     }
 
     /// Puts the world back as it was built: the robot standing at rest above the origin,
@@ -1102,7 +1102,7 @@ impl Simulation {
         }
         let sim = &mut self.inner;
         py.detach(|| sim.hold(&targets, duration).map(|_| ()))
-            .map_err(value_error)
+            .map_err(sim_err)
     }
 
     /// What the sensors read after the last step (at rest before the first), as a dict:
@@ -1171,7 +1171,7 @@ impl Simulation {
     /// ``ValueError`` for numbers that are not finite or a quaternion that is not unit, leaving
     /// the world as it was.
     fn set_state(&mut self, state: PyRef<'_, SimState>) -> PyResult<()> {
-        self.inner.set_state(&state.inner).map_err(value_error)
+        self.inner.set_state(&state.inner).map_err(sim_err)
     }
 
     /// Starts over at time 0 from the configuration ``q`` (25,) (base position m, quaternion
@@ -1183,7 +1183,7 @@ impl Simulation {
     #[pyo3(signature = (q, v = None))]
     fn reset_to(&mut self, q: &Bound<'_, PyAny>, v: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let (q, v) = configuration_and_velocity(q, v)?;
-        self.inner.reset_to(&q, &v).map_err(value_error)
+        self.inner.reset_to(&q, &v).map_err(sim_err)
     }
 
     /// Applies an external ``force`` (3,) (N) and ``torque`` (3,) (N.m, default none) to
@@ -1213,9 +1213,7 @@ impl Simulation {
                 value_error(format!("frame must be 'world' or 'body', got '{frame}'"))
             })?,
         };
-        self.inner
-            .apply_wrench(wrench, duration)
-            .map_err(value_error)
+        self.inner.apply_wrench(wrench, duration).map_err(sim_err)
     }
 
     /// The sum of the external forces that act in the next step (3,) (N, world axes).
@@ -1228,8 +1226,8 @@ impl Simulation {
     /// would (bit-identically).
     fn __copy__(&self) -> PyResult<Self> {
         let mut copy =
-            SimSimulation::new(self.inner.robot(), *self.inner.config()).map_err(value_error)?;
-        copy.set_state(&self.inner.state()).map_err(value_error)?;
+            SimSimulation::new(self.inner.robot(), *self.inner.config()).map_err(sim_err)?;
+        copy.set_state(&self.inner.state()).map_err(sim_err)?;
         Ok(Self { inner: copy })
     }
 
@@ -1271,8 +1269,8 @@ impl Simulation {
         let options = Options::new(py, Some(config), "")?;
         let config = sim_config(&options)?;
         options.finish("Simulation()", &[&SIM_KEYWORDS])?;
-        let mut inner = SimSimulation::new(&robot.inner, config).map_err(value_error)?;
-        inner.set_state(&state.inner).map_err(value_error)?;
+        let mut inner = SimSimulation::new(&robot.inner, config).map_err(sim_err)?;
+        inner.set_state(&state.inner).map_err(sim_err)?;
         Ok(Self { inner })
     }
 
@@ -1473,7 +1471,7 @@ pub(crate) fn rollout<'py>(
                 hexapod_sim::rollout::rollout(&robot, &config, |_| ControlFlow::Continue(()))
                     .map(Recorded::new)
             })
-            .map_err(|error| value_error(walk.message(&error)))?
+            .map_err(|error| sim_error(&error, walk.message(&error)))?
             .into_dict(py);
     };
     if !callable.is_callable() {
@@ -1499,7 +1497,7 @@ pub(crate) fn rollout<'py>(
     };
     let mut controller = PyController::new(
         callable.unbind(),
-        GaitController::new(&robot, &config).map_err(value_error)?,
+        GaitController::new(&robot, &config).map_err(sim_err)?,
         every,
     );
     let result = py.detach(|| {
@@ -1512,7 +1510,7 @@ pub(crate) fn rollout<'py>(
     }
     match result {
         Ok((series, None)) => Recorded::new(series).into_dict(py),
-        Ok((_, Some(error))) | Err(error) => Err(value_error(walk.message(&error))),
+        Ok((_, Some(error))) | Err(error) => Err(sim_error(&error, walk.message(&error))),
     }
 }
 
@@ -1593,7 +1591,7 @@ pub(crate) fn rollout_batch<'py>(
             total += walk.steps()?;
             // Every walk is checked before any runs.
             hexapod_sim::rollout::check(&robot, &walk.config)
-                .map_err(|e| value_error(walk.message(&e)))?;
+                .map_err(|e| sim_error(&e, walk.message(&e)))?;
             Ok((robot, walk))
         })()
         .map_err(|e| in_config(i, e));
@@ -1637,10 +1635,10 @@ pub(crate) fn rollout_batch<'py>(
             Ok((_, walk)) => match results.next().expect("one result per runnable walk") {
                 Ok(Kept::All(recorded)) => Ok(recorded.into_dict(py)?),
                 Ok(Kept::Summary(summary)) => Ok(summary_dict(py, &summary)?),
-                Err(error) => Err(value_error(format!(
-                    "configs[{i}]: {}",
-                    walk.message(&error)
-                ))),
+                Err(error) => Err(sim_error(
+                    &error,
+                    format!("configs[{i}]: {}", walk.message(&error)),
+                )),
             },
         };
         match result {

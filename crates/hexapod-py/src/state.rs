@@ -11,7 +11,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{Input, value_error};
+use crate::convert::{Input, sim_err, value_error};
 use crate::sim::{Array, sensors_dict};
 
 /// Everything a simulation is at one instant (the Rust ``hexapod_sim::SimState``): ``time``
@@ -33,7 +33,7 @@ impl SimState {
     fn new(q: &Bound<'_, PyAny>, v: Option<&Bound<'_, PyAny>>, time: f64) -> PyResult<Self> {
         let (q, v) = configuration_and_velocity(q, v)?;
         let inner = hexapod_sim::SimState::cold(time, q, v);
-        inner.validate().map_err(value_error)?;
+        inner.validate().map_err(sim_err)?;
         Ok(Self { inner })
     }
 
@@ -72,7 +72,7 @@ impl SimState {
     fn from_json(text: &str) -> PyResult<Self> {
         let inner: hexapod_sim::SimState =
             serde_json::from_str(text).map_err(|e| value_error(format!("SimState JSON: {e}")))?;
-        inner.validate().map_err(value_error)?;
+        inner.validate().map_err(sim_err)?;
         Ok(Self { inner })
     }
 
