@@ -337,8 +337,22 @@ pub enum SimError {
     },
     /// The robot's geometry cannot be simulated (a mesh collision shape, a foot without
     /// its sphere...).
-    #[error("robot geometry: {0}")]
-    Geometry(String),
+    #[error(
+        "robot geometry{}: {reason}",
+        .link.as_deref().map(|l| format!(" of link '{l}'")).unwrap_or_default()
+    )]
+    Geometry {
+        /// The URDF link at fault, when one is.
+        link: Option<String>,
+        /// What is wrong, and what is allowed.
+        reason: String,
+    },
+    /// The robot cannot be loaded or changed (its URDF, a payload).
+    #[error("robot: {0}")]
+    Robot(#[from] hexapod_kin::UrdfError),
+    /// The force distributor refused its settings.
+    #[error("force distributor: {0}")]
+    Distributor(#[from] hexapod_dyn::DistributionError),
     /// The gait engine refused its parameters or command.
     #[error("gait: {0}")]
     Gait(#[from] hexapod_kin::GaitError),

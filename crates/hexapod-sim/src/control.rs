@@ -200,8 +200,7 @@ impl Checks {
     pub(crate) fn new(robot: &Robot, config: &SimConfig) -> Result<Self, SimError> {
         let model = DynModel::new(robot).with_gravity(Vector3::new(0.0, 0.0, -config.gravity));
         let data = DynData::new(&model);
-        let distributor = ForceDistributor::new(DistributorSettings::default())
-            .map_err(|e| SimError::Geometry(format!("force distributor: {e}")))?;
+        let distributor = ForceDistributor::new(DistributorSettings::default())?;
         Ok(Self {
             model,
             data,

@@ -50,13 +50,21 @@ pub(crate) fn from_pose(pose: &Pose) -> Isometry3<f64> {
     )
 }
 
+/// A [`SimError::Geometry`] of `link` (if one is at fault): `reason`.
+pub(crate) fn geometry(link: Option<&str>, reason: impl Into<String>) -> SimError {
+    SimError::Geometry {
+        link: link.map(str::to_owned),
+        reason: reason.into(),
+    }
+}
+
 /// The collision shapes of `link` in the URDF, with their poses in the link frame.
 pub(crate) fn link_shapes(
     urdf: &urdf_rs::Robot,
     link: &str,
 ) -> Result<Vec<(Pose, SharedShape)>, SimError> {
     let Some(link) = urdf.links.iter().find(|l| l.name == link) else {
-        return Err(SimError::Geometry(format!("no link '{link}' in the URDF")));
+        return Err(geometry(Some(link), "not in the URDF"));
     };
     link.collision
         .iter()
@@ -86,11 +94,13 @@ pub(crate) fn link_shapes(
                     ));
                 }
                 urdf_rs::Geometry::Mesh { filename, .. } => {
-                    return Err(SimError::Geometry(format!(
-                        "link '{}': mesh collision geometry ({filename}) is not supported; \
-                         use boxes, spheres, cylinders or capsules",
-                        link.name
-                    )));
+                    return Err(geometry(
+                        Some(&link.name),
+                        format!(
+                            "mesh collision geometry ({filename}) is not supported; use boxes, \
+                             spheres, cylinders or capsules"
+                        ),
+                    ));
                 }
             };
             Ok((pose, shape))
@@ -166,11 +176,10 @@ impl RobotShapes {
         for leg in robot.legs() {
             let shapes = link_shapes(urdf, &leg.foot_name)?;
             let [(pose, shape)] = <[_; 1]>::try_from(shapes).map_err(|shapes| {
-                SimError::Geometry(format!(
-                    "foot link '{}' has {} collision shapes; one is needed",
-                    leg.foot_name,
-                    shapes.len()
-                ))
+                geometry(
+                    Some(&leg.foot_name),
+                    format!("{} collision shapes where one is needed", shapes.len()),
+                )
             })?;
             let aabb = shape.compute_aabb(&pose);
             lowest_foot = lowest_foot.min(feet_body[leg.id.index()].z + aabb.mins.z);
@@ -178,7 +187,7 @@ impl RobotShapes {
         }
         let feet = feet
             .try_into()
-            .map_err(|_| SimError::Geometry("the robot does not have six feet".into()))?;
+            .map_err(|_| geometry(None, "the robot does not have six feet"))?;
         Ok(Self {
             feet,
             body: link_shapes(urdf, &robot.base().name)?,

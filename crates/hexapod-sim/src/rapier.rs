@@ -8,7 +8,7 @@ use rapier3d_f64::prelude::*;
 
 use crate::config::{Articulation, SimConfig, SimError};
 use crate::geometry::{
-    RobotShapes, from_pose, from_rotation, from_vec, ground_shape, to_pose, to_vec,
+    RobotShapes, from_pose, from_rotation, from_vec, geometry, ground_shape, to_pose, to_vec,
 };
 use crate::servo::{Drive, Servo};
 use crate::state::{RobotBody, WorldWrench};
@@ -207,7 +207,10 @@ impl RapierWorld {
                         .multibody_joints
                         .insert(parent, link, generic, true)
                         .ok_or_else(|| {
-                            SimError::Geometry(format!("joint '{}' closes a loop", joint.name))
+                            geometry(
+                                Some(&leg.links[k].name),
+                                format!("its joint '{}' closes a loop", joint.name),
+                            )
                         })?;
                 }
                 joints.push(SimJoint {
@@ -235,7 +238,7 @@ impl RapierWorld {
         }
         let mut joints: [SimJoint; NUM_JOINTS] = joints
             .try_into()
-            .map_err(|_| SimError::Geometry("the robot does not have 18 joints".into()))?;
+            .map_err(|_| geometry(None, "the robot does not have 18 joints"))?;
 
         // Multibody joints: where they are, the standing pose, and the servos' damping and
         // armature; the roots' free joints take the bodies' poses.
@@ -245,18 +248,16 @@ impl RapierWorld {
                 continue;
             }
             let Some(id) = world.multibody_joints.rigid_body_link(joint.child).copied() else {
-                return Err(SimError::Geometry(
-                    "a leg link is not in a multibody".into(),
-                ));
+                return Err(geometry(None, "a leg link is not in a multibody"));
             };
             let mb = world
                 .multibody_joints
                 .get_multibody_mut(id.multibody)
-                .ok_or_else(|| SimError::Geometry("no multibody".into()))?;
+                .ok_or_else(|| geometry(None, "no multibody"))?;
             let link = mb
                 .link(id.id)
                 .filter(|l| !l.is_root())
-                .ok_or_else(|| SimError::Geometry("a joint is a multibody's root".into()))?;
+                .ok_or_else(|| geometry(None, "a joint is a multibody's root"))?;
             let dof = link.assembly_id();
             joint.kind = JointKind::Reduced {
                 multibody: id.multibody,
@@ -278,7 +279,7 @@ impl RapierWorld {
             let mb = world
                 .multibody_joints
                 .get_multibody_mut(*index)
-                .ok_or_else(|| SimError::Geometry("no multibody".into()))?;
+                .ok_or_else(|| geometry(None, "no multibody"))?;
             mb.forward_kinematics(&world.bodies, true);
             mb.update_rigid_bodies(&mut world.bodies, true);
         }

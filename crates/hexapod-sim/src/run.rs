@@ -229,9 +229,7 @@ impl RunConfig {
     /// The robot: the URDF at `urdf`, or the built-in PhantomX.
     pub fn robot(&self) -> Result<Robot, SimError> {
         let robot = match &self.urdf {
-            Some(path) => {
-                Robot::from_urdf_file(path).map_err(|e| SimError::Config(e.to_string()))?
-            }
+            Some(path) => Robot::from_urdf_file(path)?,
             None => Robot::phantomx(),
         };
         let payload = &self.robot;
@@ -240,7 +238,7 @@ impl RunConfig {
         }
         robot
             .with_payload(payload.payload_mass, &payload.payload_com.into())
-            .map_err(|e| SimError::Config(format!("robot.payload_mass: {e}")))
+            .map_err(SimError::Robot)
     }
 
     /// The walk this configures; the names and ranges of every setting are checked (the

@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
 use crate::config::{Engine, SimConfig, SimError};
-use crate::geometry::{RobotShapes, ground_shape};
+use crate::geometry::{RobotShapes, geometry, ground_shape};
 use crate::native::NativeWorld;
 use crate::rapier::RapierWorld;
 use crate::servo::{Drive, Servo};
@@ -204,7 +204,7 @@ impl Simulation {
     pub fn new(robot: &Robot, config: SimConfig) -> Result<Simulation, SimError> {
         config.validate()?;
         let urdf = urdf_rs::read_from_string(robot.urdf())
-            .map_err(|e| SimError::Geometry(format!("the robot's URDF: {e}")))?;
+            .map_err(|e| geometry(None, format!("the robot's URDF: {e}")))?;
         let shapes = RobotShapes::new(robot, &urdf)?;
         let servos = std::array::from_fn(|j| {
             config

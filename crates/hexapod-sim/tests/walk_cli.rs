@@ -179,3 +179,41 @@ fn the_native_engine_writes_the_same_log_report_and_figures() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn pushes_and_a_payload_from_the_command_line_reach_the_report() {
+    assert_refused(&["--push", "1,2"], "five, T,DURATION,FX,FY,FZ");
+    assert_refused(&["--push", "1,-0.1,0,5,0"], "push duration = -0.1 s");
+    assert_refused(&["--payload", "-1"], "payload mass (kg) = -1");
+    let dir = scratch("push");
+    let out = walk(
+        &dir,
+        &[
+            "--duration",
+            "0.4",
+            "--engine",
+            "native",
+            "--push",
+            "0.1,0.1,0,20,0",
+            "--payload",
+            "0.3",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap(),
+    )
+    .unwrap();
+    let push = &report["pushes"][0];
+    assert_eq!(push["time"], 0.1);
+    assert_eq!(push["force"][1], 20.0);
+    assert_eq!(push["body"], "base_link");
+    let weight = report["weight"].as_f64().unwrap();
+    let plain = hexapod_kin::Robot::phantomx().total_mass() * 9.81;
+    assert!((weight - plain - 0.3 * 9.81).abs() < 1e-9, "{weight}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

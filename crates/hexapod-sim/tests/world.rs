@@ -403,3 +403,48 @@ fn a_payload_is_the_robot_of_the_edited_urdf() {
         );
     }
 }
+
+/// Errors carry what they wrap, typed: the link at fault of a geometry, the URDF error of a
+/// robot change.
+#[test]
+fn errors_carry_their_causes_typed() {
+    let robot = Robot::phantomx();
+    let boxed_foot = robot.urdf().replacen(
+        r#"<collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.010"/></geometry>"#,
+        r#"<collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.02 0.02 0.02"/></geometry>"#,
+        1,
+    );
+    let boxed = Robot::from_urdf_str(&boxed_foot).unwrap();
+    let native = SimConfig {
+        engine: Engine::Native,
+        ..SimConfig::default()
+    };
+    let error = Simulation::new(&boxed, native).unwrap_err();
+    match &error {
+        SimError::Geometry { link, reason } => {
+            assert_eq!(link.as_deref(), Some("leg1_foot"));
+            assert!(reason.contains("sphere"), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        error
+            .to_string()
+            .starts_with("robot geometry of link 'leg1_foot': "),
+        "{error}"
+    );
+    let mut run = hexapod_sim::run::RunConfig::default();
+    run.robot.payload_mass = -2.0;
+    let error = run.robot().unwrap_err();
+    assert!(
+        matches!(
+            error,
+            SimError::Robot(hexapod_kin::UrdfError::BadParameter { .. })
+        ),
+        "{error:?}"
+    );
+}

@@ -7,7 +7,7 @@ use rapier3d_f64::parry::shape::{Ball, HeightField};
 use rapier3d_f64::prelude::{Pose, SharedShape};
 
 use crate::config::{ContactModel, SimError, Terrain};
-use crate::geometry::{from_vec, ground_shape, to_vec};
+use crate::geometry::{from_vec, geometry, ground_shape, to_vec};
 
 /// Where a sphere touches the ground.
 #[derive(Debug, Clone, Copy)]
@@ -50,9 +50,7 @@ impl Ground {
             }
         } else if shape.as_heightfield().is_some() {
             let Terrain::Rough { amplitude, .. } = *terrain else {
-                return Err(SimError::Geometry(
-                    "a heightfield for a plane terrain".into(),
-                ));
+                return Err(geometry(None, "a heightfield for a plane terrain"));
             };
             Ground::Field {
                 shape,
@@ -60,7 +58,7 @@ impl Ground {
                 top: amplitude,
             }
         } else {
-            return Err(SimError::Geometry("an unknown ground shape".into()));
+            return Err(geometry(None, "an unknown ground shape"));
         };
         Ok((ground, top))
     }

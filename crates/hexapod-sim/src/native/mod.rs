@@ -26,7 +26,7 @@ use hexapod_kin::{LegId, NUM_JOINTS, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, Matrix3, Matrix3x6, Translation3, UnitQuaternion, Vector3};
 
 use crate::config::{ContactModel, SimConfig, SimError};
-use crate::geometry::{RobotShapes, from_vec};
+use crate::geometry::{RobotShapes, from_vec, geometry};
 use crate::servo::{Drive, Servo};
 use crate::state::{RobotBody, WorldWrench};
 use crate::world::{FootContact, Sensors};
@@ -96,10 +96,10 @@ impl NativeWorld {
             radius: shape.as_ball().map_or(0.0, |b| b.radius),
         });
         if let Some(leg) = shapes.feet.iter().position(|(_, s)| s.as_ball().is_none()) {
-            return Err(SimError::Geometry(format!(
-                "the native engine needs a sphere as the collision shape of foot {}",
-                leg + 1
-            )));
+            return Err(geometry(
+                Some(&robot.legs()[leg].foot_name),
+                "the native engine needs a sphere as a foot's collision shape",
+            ));
         }
         let mut body = Vec::new();
         for (pose, shape) in &shapes.body {
@@ -119,9 +119,9 @@ impl NativeWorld {
                     radius: ball.radius,
                 });
             } else {
-                return Err(SimError::Geometry(
-                    "the native engine takes boxes and spheres as the body's collision shapes"
-                        .into(),
+                return Err(geometry(
+                    Some(&robot.base().name),
+                    "the native engine takes boxes and spheres as the body's collision shapes",
                 ));
             }
         }
