@@ -234,16 +234,23 @@ class Robot:
         """
 
     def ik(
-        self, feet: _ArrayLike, frame: _Frame = "body", pose: Optional[_ArrayLike] = None
-    ) -> _Array:
+        self,
+        feet: _ArrayLike,
+        frame: _Frame = "body",
+        pose: Optional[_ArrayLike] = None,
+        *,
+        on_error: Literal["raise", "mask"] = "raise",
+    ) -> Any:
         """Inverse kinematics of the whole robot: the 18 joint angles (rad, leg-major) that put
         the six feet at ``feet`` (m), on the knee-up branch of the real robot.
 
         Shapes: feet (6, 3) -> (18,); feet (N, 6, 3) -> (N, 18). Row i of ``feet`` is leg
         i + 1. ``frame``: ``"body"`` (default), ``"hip"`` (each foot in its own hip frame) or
-        ``"world"`` (with ``pose``). Raises ``ValueError`` for non-finite targets, targets out
-        of reach and solutions outside the joint limits; in a batch, for the first failing
-        row.
+        ``"world"`` (with ``pose``). Raises ``UnreachableError`` for targets out of reach,
+        ``JointLimitError`` for solutions outside the joint limits (in a batch for the first
+        failing row) and ``ValueError`` for non-finite targets. With ``on_error="mask"``,
+        returns ``(q, ok)``: ``ok`` (N,) bool (a bool for one row) says which rows have a
+        solution; the other rows of ``q`` are NaN.
         """
 
     def leg_ik(

@@ -270,3 +270,22 @@ def test_errors_are_typed_under_hexapod_error():
         sim.step(robot.standing_pose())
     results = hexapod.rollout_batch([{"duration": 0.1, "friction": -1.0}], errors="return")
     assert isinstance(results[0], hexapod.ConfigError)
+
+
+def test_batch_ik_can_mask_the_rows_it_cannot_solve():
+    robot = hexapod.Robot()
+    feet = robot.fk(robot.standing_pose(), frame="body")
+    far = feet.copy()
+    far[2] *= 3.0
+    batch = np.stack([feet, far, feet])
+    q, ok = robot.ik(batch, on_error="mask")
+    assert q.shape == (3, 18) and ok.dtype == bool
+    assert ok.tolist() == [True, False, True]
+    np.testing.assert_allclose(q[0], robot.ik(feet), atol=1e-12)
+    assert np.isnan(q[1]).all()
+    q1, ok1 = robot.ik(far, on_error="mask")
+    assert ok1 is False and np.isnan(q1).all()
+    with pytest.raises(hexapod.UnreachableError, match="row 1"):
+        robot.ik(batch)
+    with pytest.raises(ValueError, match="on_error"):
+        robot.ik(batch, on_error="skip")

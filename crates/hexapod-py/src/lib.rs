@@ -38,6 +38,7 @@ use hexapod_kin::{
 use nalgebra::Vector3;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn};
+use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 
 use crate::convert::{
@@ -323,16 +324,20 @@ impl Robot {
     ///
     /// Shapes: feet (6, 3) -> (18,); feet (N, 6, 3) -> (N, 18). Row i of ``feet`` is leg i + 1.
     /// ``frame``: ``"body"`` (default), ``"hip"`` (each foot in its own hip frame) or
-    /// ``"world"`` (with ``pose``). Raises ``ValueError`` for non-finite targets, targets out
-    /// of reach and solutions outside the joint limits; in a batch, for the first failing row.
-    #[pyo3(signature = (feet, frame = "body", pose = None))]
+    /// ``"world"`` (with ``pose``). Raises ``UnreachableError`` for targets out of reach,
+    /// ``JointLimitError`` for solutions outside the joint limits (both ``ValueError``s, in a
+    /// batch for the first failing row) and ``ValueError`` for non-finite targets. With
+    /// ``on_error="mask"``, returns ``(q, ok)`` instead: ``ok`` (N,) bool (or a bool) says which
+    /// rows have a solution, the others' ``q`` rows are NaN.
+    #[pyo3(signature = (feet, frame = "body", pose = None, *, on_error = "raise"))]
     fn ik<'py>(
         &self,
         py: Python<'py>,
         feet: &Bound<'py, PyAny>,
         frame: &str,
         pose: Option<&Bound<'py, PyAny>>,
-    ) -> Out<'py> {
+        on_error: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let frame = FrameArg::parse(frame, pose)?;
         let (feet, form) = Input::with_shape(
             feet,
@@ -341,18 +346,39 @@ impl Robot {
         )?;
         let (targets, _) = feet.data()?.as_chunks::<3>();
         let robot = &self.inner;
-        if form == 0 {
-            return output(py, &[NUM_JOINTS], false, |out| {
-                let q = robot.ik(&six_vectors(targets.as_flattened()), frame.get())?;
-                out.copy_from_slice(q.as_slice());
-                Ok(())
-            });
+        match on_error {
+            "raise" => {}
+            "mask" => {
+                let rows = targets.len() / NUM_LEGS;
+                let (q, ok) = py.detach(|| {
+                    let mut q = vec![f64::NAN; rows * NUM_JOINTS];
+                    let mut ok = vec![false; rows];
+                    for (r, row) in targets.chunks_exact(NUM_LEGS).enumerate() {
+                        if let Ok(angles) = robot.ik(&six_vectors(row.as_flattened()), frame.get())
+                        {
+                            q[r * NUM_JOINTS..(r + 1) * NUM_JOINTS]
+                                .copy_from_slice(angles.as_slice());
+                            ok[r] = true;
+                        }
+                    }
+                    (q, ok)
+                });
+                let batch = (form == 1).then_some(rows);
+                let q = sim::array(py, batch, &[NUM_JOINTS], q)?;
+                let ok = match batch {
+                    Some(_) => sim::array(py, batch, &[], ok)?,
+                    None => ok[0].into_bound_py_any(py)?,
+                };
+                return (q, ok).into_bound_py_any(py);
+            }
+            other => {
+                return Err(value_error(format!(
+                    "on_error must be 'raise' or 'mask', got '{other}'"
+                )));
+            }
         }
-        let rows = targets.len() / NUM_LEGS;
-        output(py, &[rows, NUM_JOINTS], true, |out| {
-            let (out, _) = out.as_chunks_mut::<3>();
-            robot.ik_batch(targets, frame.get(), out)
-        })
+        let q = self.ik_raising(py, targets, form, &frame)?;
+        Ok(q.into_any())
     }
 
     /// Inverse kinematics of one leg: the joint angles (coxa, femur, tibia; rad) that put its
@@ -551,6 +577,31 @@ impl Robot {
             self.inner.name(),
             self.inner.total_mass()
         )
+    }
+}
+
+impl Robot {
+    /// [`Robot::ik`] raising the first failing row's error.
+    fn ik_raising<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &[[f64; 3]],
+        form: usize,
+        frame: &FrameArg,
+    ) -> Out<'py> {
+        let robot = &self.inner;
+        if form == 0 {
+            return output(py, &[NUM_JOINTS], false, |out| {
+                let q = robot.ik(&six_vectors(targets.as_flattened()), frame.get())?;
+                out.copy_from_slice(q.as_slice());
+                Ok(())
+            });
+        }
+        let rows = targets.len() / NUM_LEGS;
+        output(py, &[rows, NUM_JOINTS], true, |out| {
+            let (out, _) = out.as_chunks_mut::<3>();
+            robot.ik_batch(targets, frame.get(), out)
+        })
     }
 }
 
