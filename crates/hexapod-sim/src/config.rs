@@ -5,7 +5,8 @@ use thiserror::Error;
 use crate::ServoModel;
 
 /// The ground. The world is z-up (ROS); the robot starts above the origin facing +x.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Terrain {
     /// Level ground: the plane `z = 0`.
     Flat,
@@ -45,7 +46,8 @@ impl Terrain {
 }
 
 /// How the robot's joints are simulated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Articulation {
     /// The whole robot as one reduced-coordinate multibody (free base and 18 revolute
     /// joints): exact joints, all servos integrated implicitly.
@@ -79,7 +81,8 @@ impl Articulation {
 
 /// Which engine steps the world. Both simulate the same robot, servos, ground and sensors;
 /// README "Engines" says when to pick which, and BENCHMARKS.md how closely they agree.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Engine {
     /// Rapier: the robot as multibodies ([`Articulation`]) with rigid contacts solved by
     /// projected Gauss-Seidel.
@@ -195,7 +198,8 @@ impl ContactModel {
 }
 
 /// Settings of the simulated world.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SimConfig {
     /// Time step (s, in `[1e-4, 1e-2]`). Default 1 ms.
     pub time_step: f64,

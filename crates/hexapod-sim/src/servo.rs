@@ -32,7 +32,8 @@ pub const AX12_POSITION_UNIT: f64 = 300.0 / 1023.0 * std::f64::consts::PI / 180.
 pub const AX12_DEFAULT_SLOPE_UNITS: f64 = 32.0;
 
 /// The servo model shared by every joint: the part of it the URDF does not hold.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ServoModel {
     /// Position error (rad, > 0) at which the duty saturates: the compliance slope. Default:
     /// the AX-12's 32 units, 0.164 rad.

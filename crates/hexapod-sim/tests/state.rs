@@ -374,3 +374,33 @@ fn every_choice_has_one_name_table() {
     let error = run.walk_config().unwrap_err().to_string();
     assert!(error.contains("flat, slope, rough"), "{error}");
 }
+
+/// The world's settings serialize with the names of the name tables (the terrain tagged by
+/// its kind), and back.
+#[test]
+fn settings_serialize_with_their_names() {
+    let config = SimConfig {
+        terrain: hexapod_sim::Terrain::Rough {
+            amplitude: 0.01,
+            cell: 0.05,
+            size: 4.0,
+            seed: 7,
+        },
+        articulation: Articulation::LegMultibodies,
+        engine: Engine::Native,
+        ..SimConfig::default()
+    };
+    let json = serde_json::to_value(config).unwrap();
+    assert_eq!(json["terrain"]["kind"], "rough");
+    assert_eq!(json["articulation"], Articulation::LegMultibodies.name());
+    assert_eq!(json["engine"], Engine::Native.name());
+    let back: SimConfig = serde_json::from_value(json).unwrap();
+    assert_eq!(back, config);
+    let slope: hexapod_sim::Terrain =
+        serde_json::from_str(r#"{"kind": "slope", "angle": 0.1}"#).unwrap();
+    assert_eq!(slope.kind(), "slope");
+    assert!(serde_json::from_str::<hexapod_sim::Terrain>(r#"{"kind": "ice"}"#).is_err());
+    let partial: SimConfig = serde_json::from_str(r#"{"friction": 0.5}"#).unwrap();
+    assert_eq!(partial.friction, 0.5);
+    assert_eq!(partial.time_step, SimConfig::default().time_step);
+}
