@@ -8,7 +8,7 @@ use hexapod_sim::control::{
 use hexapod_sim::{Sensors, SimError, Simulation as SimSimulation};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::Robot;
 use crate::convert::{Input, dict, sim_error, value_error, wrong_type};
@@ -22,6 +22,9 @@ use crate::state::SimState;
 /// arrays are the same objects from call to call.
 pub(crate) struct ControlDict {
     dict: Py<PyDict>,
+    /// The call's arguments, `(dict,)`, made once too: no Python container is allocated per
+    /// call (which would run the garbage collector now and then).
+    args: Py<PyTuple>,
     /// The float64 arrays of [`SENSOR_FIELDS`] (the scalar `time` excepted: `None`).
     sensors: Vec<Option<Py<PyArray1<f64>>>>,
     contact: Py<PyArray1<bool>>,
@@ -59,6 +62,7 @@ impl ControlDict {
         dict.set_item("gait_feedforward", &gait_feedforward)?;
         dict.set_item("stance", &stance)?;
         Ok(Self {
+            args: PyTuple::new(py, [&dict])?.unbind(),
             dict: dict.unbind(),
             sensors,
             contact: contact.unbind(),
@@ -68,14 +72,15 @@ impl ControlDict {
         })
     }
 
-    /// Fills the dict for `input` with the reference command `targets`, `feedforward`.
+    /// Fills the dict for `input` with the reference command `targets`, `feedforward`, and
+    /// gives the call's arguments.
     fn fill<'py>(
         &self,
         py: Python<'py>,
         input: &ControlInput<'_>,
         targets: &JointVector,
         feedforward: &JointVector,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyTuple>> {
         let dict = self.dict.bind(py);
         // Safety (each `as_slice_mut`): the arrays were made here, C-contiguous; the GIL is
         // held and no other reference into their data lives across these copies.
@@ -103,7 +108,7 @@ impl ControlDict {
             .map(|p| p == hexapod_kin::LegPhase::Stance);
         unsafe { self.stance.bind(py).as_slice_mut() }?.copy_from_slice(&stance);
         dict.set_item(pyo3::intern!(py, "cycle_phase"), input.gait.cycle_phase)?;
-        Ok(dict.clone())
+        Ok(self.args.bind(py).clone())
     }
 }
 
@@ -211,8 +216,8 @@ impl Controller for PyController {
                 self.dict = Some(ControlDict::new(py)?);
             }
             let dict = self.dict.as_ref().expect("made above");
-            let sensors = dict.fill(py, input, &targets, &feedforward)?;
-            let answer = self.callable.bind(py).call1((sensors,))?;
+            let args = dict.fill(py, input, &targets, &feedforward)?;
+            let answer = self.callable.bind(py).call1(args)?;
             Self::command(&answer)
         });
         match answer {
