@@ -1008,9 +1008,13 @@ impl Recorded {
 /// ``step(targets)`` advances one time step with the servos driving towards the joint
 /// targets, ``hold(targets, duration)`` many (without the GIL), ``sensors()`` reads the state
 /// after the last step. Joint vectors are (18,) leg-major (rad, N.m); the world frame is z up.
+/// ``state()``, ``set_state(s)`` and ``reset_to(q, v)`` take and put the whole state,
+/// ``apply_wrench`` pushes a body; ``copy.deepcopy`` continues bit-identically, and so does an
+/// unpickled native simulation (a Rapier one from its state with its contacts cold).
 /// Bad settings, targets outside the joint limits, NaN and a simulation that diverges raise
-/// ``ValueError`` with the Rust message, an unknown keyword ``TypeError``. Not picklable; while
-/// ``hold`` runs, a call from another thread raises ``RuntimeError`` (already borrowed).
+/// ``ValueError`` with the Rust message (``ConfigError``, ``JointLimitError``,
+/// ``DivergenceError``), an unknown keyword ``TypeError``. While ``hold`` runs, a call from
+/// another thread raises ``RuntimeError`` (already borrowed).
 #[pyclass(module = "hexapod", name = "Simulation")]
 pub(crate) struct Simulation {
     inner: SimSimulation,
