@@ -1427,6 +1427,7 @@ class _Rollout(TypedDict):
     com: _Array
     target: _Array
     feedforward: _Array
+    external_force: _Array
     newton_euler_torque: _Array
     predicted_force: _Array
     stance: _BoolArray
@@ -1606,8 +1607,8 @@ class Simulation:
         """The robot simulated (a new copy at each access)."""
 
     def state(self) -> "SimState":
-        """The whole state now (time, ``q`` (25,), ``v`` (24,), wrenches, sensors, the engine's
-        warm start); the world goes on unchanged."""
+        """The whole state now (time, ``q`` (25,), ``v`` (24,), the sensors; kept inside, the
+        wrenches acting and the engine's warm start); the world goes on unchanged."""
 
     def set_state(self, state: "SimState") -> None:
         """Puts the world in ``state``: one from ``state()`` on this engine continues
@@ -1737,7 +1738,15 @@ def rollout(
     the force distributor's prediction and the Newton-Euler torques every step). The gait:
     ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
     ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's
-    walk).
+    walk). ``pushes``: a list of dicts of ``time``, ``duration`` (s), ``force`` (3,) (N,
+    world axes), and optionally ``body`` and ``point`` (3,) (m, body frame).
+
+    ``controller``: a callable driving the servos instead of the walk's own controller,
+    called every ``1 / control_rate`` s (default every step) with the GIL taken for the call
+    only; it gets the sensors dict with ``time`` (walk time), ``gait_targets``,
+    ``gait_feedforward`` (the walk's own command), ``stance`` and ``cycle_phase`` (reused
+    from call to call: copy what you keep), and returns (18,) targets, or a dict of
+    ``targets`` (and ``feedforward``) or of ``torques``.
 
     ``config``: instead of those keywords, the settings of a walk as ``walk --config FILE``
     reads them, the TOML text of the file (``walk --print-config`` prints every key; the keys
@@ -1752,7 +1761,8 @@ def rollout(
     Returns a dict of arrays with one row per step of the walk (N steps, ``time`` from the
     start of the walk, the end of each step): the keys of ``Simulation.sensors()`` with a
     rows axis; ``target``, ``feedforward`` (N, 18): the joint targets (rad) and feed-forward
-    torques (N.m; zero without feed-forward); ``newton_euler_torque`` (N, 18): the joint
+    torques (N.m; zero without feed-forward); ``external_force`` (N, 3): the pushes' force
+    (N, world axes); ``newton_euler_torque`` (N, 18): the joint
     torques of the measured motion with the measured foot forces (N.m; NaN rows without
     cross-checks); ``predicted_force`` (N, 6, 3): the distributor's quasi-static ground
     forces for the feet in contact at the start of the step (N, world frame; NaN where it

@@ -289,3 +289,18 @@ def test_batch_ik_can_mask_the_rows_it_cannot_solve():
         robot.ik(batch)
     with pytest.raises(ValueError, match="on_error"):
         robot.ik(batch, on_error="skip")
+
+
+def test_misuse_of_sequences_and_controllers_is_refused():
+    with pytest.raises(ValueError, match="at least one sequence"):
+        hexapod.rollout_sequence(targets=np.zeros((0, 5, 18)), initial_state=[])
+
+    def retype(s):
+        s["gait_targets"].dtype = np.float32
+        return np.zeros(18)
+
+    with pytest.raises(ValueError, match="changed an array"):
+        hexapod.rollout(controller=retype, duration=0.01, settle_time=0.0, engine="native")
+    heavy = hexapod.rollout(config="duration = 0.01\nsettle_time = 0.0\n[robot]\npayload_mass = 0.5\n")
+    plain = hexapod.rollout(config="duration = 0.01\nsettle_time = 0.0\n")
+    assert heavy["weight"] == pytest.approx(plain["weight"] + 0.5 * 9.81)

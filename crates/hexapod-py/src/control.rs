@@ -6,7 +6,7 @@ use hexapod_sim::control::{
     Command, ControlInput, Controller, GaitController, Sequence, run_sequence,
 };
 use hexapod_sim::{Sensors, SimError, Simulation as SimSimulation};
-use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -82,11 +82,8 @@ impl ControlDict {
         feedforward: &JointVector,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let dict = self.dict.bind(py);
-        // Safety (each `as_slice_mut`): the arrays were made here, C-contiguous; the GIL is
-        // held and no other reference into their data lives across these copies.
         let write = |array: &Py<PyArray1<f64>>, values: &[f64]| -> PyResult<()> {
-            unsafe { array.bind(py).as_slice_mut() }?.copy_from_slice(values);
-            Ok(())
+            copy_into(array.bind(py), values)
         };
         let mut result = Ok(());
         sensor_values(input.sensors, |field, values| {
@@ -98,18 +95,39 @@ impl ControlDict {
         });
         result?;
         dict.set_item(pyo3::intern!(py, "time"), input.time)?;
-        let contacts = input.sensors.contacts();
-        unsafe { self.contact.bind(py).as_slice_mut() }?.copy_from_slice(&contacts);
+        copy_into(self.contact.bind(py), &input.sensors.contacts())?;
         write(&self.gait_targets, targets.as_slice())?;
         write(&self.gait_feedforward, feedforward.as_slice())?;
         let stance = input
             .gait
             .phases
             .map(|p| p == hexapod_kin::LegPhase::Stance);
-        unsafe { self.stance.bind(py).as_slice_mut() }?.copy_from_slice(&stance);
+        copy_into(self.stance.bind(py), &stance)?;
         dict.set_item(pyo3::intern!(py, "cycle_phase"), input.gait.cycle_phase)?;
         Ok(self.args.bind(py).clone())
     }
+}
+
+/// Copies `values` into `array`, one of the arrays a controller was given, after checking that
+/// it is still what it was made as (the callable may have changed its dtype or shape).
+fn copy_into<T: numpy::Element + Copy>(
+    array: &Bound<'_, PyArray1<T>>,
+    values: &[T],
+) -> PyResult<()> {
+    let py = array.py();
+    let intact = array.dtype().is_equiv_to(&numpy::dtype::<T>(py))
+        && array.is_contiguous()
+        && PyUntypedArrayMethods::len(array) == values.len();
+    if !intact {
+        return Err(value_error(
+            "the controller changed an array it was given (its dtype or shape): copy the \
+             arrays you change or keep",
+        ));
+    }
+    // Safety: the array is C-contiguous with `values.len()` elements of `T` (checked just
+    // now), the GIL is held, and no other reference into its data lives across this copy.
+    unsafe { array.as_slice_mut() }?.copy_from_slice(values);
+    Ok(())
 }
 
 /// A Python callable as the walk's [`Controller`], called every `every` steps (the last
@@ -299,7 +317,7 @@ pub(crate) fn rollout_sequence<'py>(
                 .map(|f| sequence_rows(f, "feedforward"))
                 .transpose()?;
             if let Some((f, _)) = &feedforward
-                && (f.len() != rows.len() || f[0].len() != rows[0].len())
+                && (f.len() != rows.len() || f.iter().zip(&rows).any(|(f, t)| f.len() != t.len()))
             {
                 return Err(value_error(
                     "feedforward must have the shape of targets: one row per step",
@@ -349,7 +367,11 @@ pub(crate) fn rollout_sequence<'py>(
             states.len()
         )));
     }
-    let steps = rows[0].len();
+    let Some(steps) = rows.first().map(Vec::len).filter(|_| batch > 0) else {
+        return Err(value_error(
+            "rollout_sequence() needs at least one sequence and one initial state",
+        ));
+    };
     if batch.saturating_mul(steps) > MAX_STEPS {
         return Err(value_error(format!(
             "{batch} sequences of {steps} steps are more than the {MAX_STEPS} one call may take"

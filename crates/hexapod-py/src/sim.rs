@@ -18,7 +18,7 @@ use hexapod_sim::control::GaitController;
 use hexapod_sim::rollout::{
     FeedforwardFeet, Push, WalkConfig, WalkSample, WalkSeries, WalkSummary,
 };
-use hexapod_sim::run::RunConfig;
+use hexapod_sim::run::{RobotSection, RunConfig};
 use hexapod_sim::{
     Articulation, ContactModel, Engine, FootContact, RobotBody, Sensors, ServoModel, SimConfig,
     SimError, Simulation as SimSimulation, Terrain, Wrench, WrenchFrame,
@@ -573,16 +573,17 @@ impl WalkArgs {
     /// parsed and checked by [`RunConfig::from_toml`] and [`RunConfig::walk_config`]; with
     /// the robot of its `urdf`, if set ([`RunConfig::robot`]). Their errors are `ValueError`s
     /// with the Rust message after `"config: "`.
-    fn from_toml(text: &str) -> PyResult<(Self, Option<KinRobot>)> {
+    fn from_toml(text: &str) -> PyResult<(Self, Option<KinRobot>, RobotSection)> {
         let error = |e: SimError| value_error(format!("config: {e}"));
         let run = RunConfig::from_toml(text).map_err(error)?;
         let config = run.walk_config().map_err(error)?;
         let robot = match run.urdf {
+            // With its payload, if any.
             Some(_) => Some(run.robot().map_err(error)?),
             None => None,
         };
         let gait = GaitArgs::from_params(config.gait);
-        Ok((Self { config, gait }, robot))
+        Ok((Self { config, gait }, robot, run.robot))
     }
 
     /// The steps the walk records. A settling or a walk of more than [`MAX_STEPS`] steps is
@@ -1161,8 +1162,9 @@ impl Simulation {
         }
     }
 
-    /// The whole state now (a ``SimState``: time, ``q`` (25,), ``v`` (24,), the wrenches acting,
-    /// the sensors, and the engine's warm start); the world goes on unchanged.
+    /// The whole state now (a ``SimState``: time, ``q`` (25,), ``v`` (24,), the sensors, and
+    /// kept inside, the wrenches still acting and the engine's warm start); the world goes on
+    /// unchanged.
     fn state(&self) -> SimState {
         SimState {
             inner: self.inner.state(),
@@ -1382,6 +1384,18 @@ fn parse_body(name: &str) -> PyResult<RobotBody> {
 /// the force distributor's prediction and the Newton-Euler torques every step). The gait:
 /// ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
 /// ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's walk).
+/// ``pushes``: a list of dicts of ``time`` (s, walk time), ``duration`` (s), ``force`` (3,)
+/// (N, world axes) and optionally ``body`` (a URDF link, default ``"base_link"``) and
+/// ``point`` (3,) (m, body frame).
+///
+/// ``controller``: a callable that drives the servos instead of the walk's own controller,
+/// called every ``1 / control_rate`` s (default every step; the last command held between
+/// calls) with the GIL taken for the call only. It gets the dict of ``Simulation.sensors()``
+/// with ``time`` the walk time, plus ``gait_targets`` and ``gait_feedforward`` (18,) (the walk's
+/// own command: returning both reproduces its walk exactly), ``stance`` (6,) and
+/// ``cycle_phase``; the dict and its arrays are reused from call to call (copy what you keep).
+/// It returns (18,) targets (rad), or a dict of ``targets`` (and ``feedforward``, N.m) or of
+/// ``torques`` (N.m). Its exception is raised as it is.
 ///
 /// ``config``: instead of those keywords, the settings of a walk as ``walk --config FILE``
 /// reads them, the TOML text of the file (``walk --print-config`` prints every key; the keys
@@ -1396,7 +1410,8 @@ fn parse_body(name: &str) -> PyResult<RobotBody> {
 /// Returns a dict of arrays with one row per step of the walk (N steps, ``time`` from the
 /// start of the walk, the end of each step): the keys of ``Simulation.sensors()`` with a rows
 /// axis; ``target``, ``feedforward`` (N, 18): the joint targets (rad) and feed-forward
-/// torques (N.m; zero without feed-forward); ``newton_euler_torque`` (N, 18): the joint
+/// torques (N.m; zero without feed-forward); ``external_force`` (N, 3): the pushes' force over
+/// each step (N, world axes); ``newton_euler_torque`` (N, 18): the joint
 /// torques of the measured motion with the measured foot forces (N.m; NaN rows without
 /// cross-checks); ``predicted_force`` (N, 6, 3): the distributor's quasi-static ground
 /// forces for the feet in contact at the start of the step (N, world frame; NaN where it has
@@ -1448,7 +1463,7 @@ pub(crate) fn rollout<'py>(
                     names.join(", ")
                 )));
             }
-            let (walk, urdf_robot) = WalkArgs::from_toml(text)?;
+            let (walk, urdf_robot, payload) = WalkArgs::from_toml(text)?;
             let robot = match (urdf_robot, robot) {
                 (Some(_), Some(_)) => {
                     return Err(value_error(
@@ -1457,6 +1472,10 @@ pub(crate) fn rollout<'py>(
                     ));
                 }
                 (Some(robot), None) => robot,
+                // The given robot (or the built-in one) with the config's payload.
+                (None, robot) if payload.payload_mass != 0.0 => robot_or_default(robot)
+                    .with_payload(payload.payload_mass, &payload.payload_com.into())
+                    .map_err(|e| value_error(format!("config: robot: {e}")))?,
                 (None, robot) => robot_or_default(robot),
             };
             (walk, robot)

@@ -284,6 +284,12 @@ impl RapierWorld {
             mb.update_rigid_bodies(&mut world.bodies, true);
         }
 
+        // Rapier merges the additional mass properties at the first step; the centre of mass
+        // is needed before (a velocity set at it, a force at a point in the first step).
+        let handles: Vec<RigidBodyHandle> = world.bodies.iter().map(|(h, _)| h).collect();
+        for handle in handles {
+            world.bodies[handle].recompute_mass_properties_from_colliders(&world.colliders);
+        }
         let mut rapier = RapierWorld {
             world,
             base,

@@ -248,6 +248,11 @@ fn planner_and_command(
     for push in &config.pushes {
         push.validate()?;
     }
+    if config.pushes.len() > crate::MAX_WRENCHES {
+        return Err(SimError::TooManyWrenches {
+            max: crate::MAX_WRENCHES,
+        });
+    }
     let steps = ((config.duration + config.settle_time) / config.sim.time_step).round();
     if steps > MAX_STEPS as f64 {
         return Err(SimError::TooLong {

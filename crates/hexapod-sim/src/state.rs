@@ -221,6 +221,10 @@ impl PartialEq for SimState {
 /// An engine's warm start, with the configuration and velocity it was taken at.
 #[derive(Clone, Serialize, Deserialize)]
 pub(crate) struct WarmStart {
+    /// The robot and settings of the simulation it was taken from: only one of the same takes
+    /// it (it holds that world).
+    #[serde(skip)]
+    pub(crate) origin: Option<std::sync::Arc<(hexapod_kin::Robot, crate::SimConfig)>>,
     pub(crate) q: Configuration,
     pub(crate) v: Tangent,
     /// The native engine's velocity change of the last step.

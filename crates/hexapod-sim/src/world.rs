@@ -274,6 +274,7 @@ impl Simulation {
             wrenches: self.wrenches.clone(),
             sensors: self.sensors,
             warm: Some(WarmStart {
+                origin: Some(std::sync::Arc::new((self.robot.clone(), self.config))),
                 q,
                 v,
                 native,
@@ -296,7 +297,14 @@ impl Simulation {
         let warm = state
             .warm
             .as_ref()
-            .filter(|warm| warm.q == state.q && warm.v == state.v);
+            .filter(|warm| warm.q == state.q && warm.v == state.v)
+            .filter(|warm| {
+                // A warm start is this simulation's robot's and settings' (a deserialized
+                // native one, without its origin, is taken as it says).
+                warm.origin
+                    .as_ref()
+                    .is_none_or(|origin| origin.1 == self.config && origin.0 == self.robot)
+            });
         match (warm, &mut self.world) {
             (
                 Some(WarmStart {
@@ -394,6 +402,7 @@ impl Simulation {
     pub fn external_force(&self) -> Vector3<f64> {
         self.wrenches
             .iter()
+            .filter(|active| active.steps_left > 0)
             .map(|active| {
                 active
                     .wrench
@@ -548,13 +557,15 @@ impl Simulation {
     ) -> Result<&Sensors, SimError> {
         self.start_q = self.sensors.q;
         self.world_wrenches.clear();
-        for active in &mut self.wrenches {
-            active.steps_left -= 1;
-        }
         for k in 0..self.wrenches.len() {
-            let wrench = self.wrenches[k].wrench;
-            let world = wrench.in_world(&self.body_pose(wrench.body));
-            self.world_wrenches.push((wrench.body, world));
+            let ActiveWrench { wrench, steps_left } = self.wrenches[k];
+            if steps_left > 0 {
+                let world = wrench.in_world(&self.body_pose(wrench.body));
+                self.world_wrenches.push((wrench.body, world));
+            }
+        }
+        for active in &mut self.wrenches {
+            active.steps_left = active.steps_left.saturating_sub(1);
         }
         self.wrenches.retain(|active| active.steps_left > 0);
         for j in 0..NUM_JOINTS {

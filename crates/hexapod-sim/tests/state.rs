@@ -404,3 +404,32 @@ fn settings_serialize_with_their_names() {
     assert_eq!(partial.friction, 0.5);
     assert_eq!(partial.time_step, SimConfig::default().time_step);
 }
+
+/// A state carries its engine's warm start only into a simulation of the same robot and
+/// settings: into another robot it starts cold, at its configuration, with that robot.
+#[test]
+fn a_state_restores_warm_only_into_its_own_world() {
+    let robot = Robot::phantomx();
+    let heavy = robot
+        .with_payload(0.5, &Vector3::new(0.02, 0.0, 0.0))
+        .unwrap();
+    for config in worlds() {
+        let mut sim = Simulation::new(&robot, config).unwrap();
+        sim.hold(&robot.standing_pose(), 0.2).unwrap();
+        let state = sim.state();
+        let mut other = Simulation::new(&heavy, config).unwrap();
+        other.set_state(&state).unwrap();
+        assert_eq!(other.robot(), &heavy);
+        let warm = *sim.hold(&robot.standing_pose(), 0.3).unwrap();
+        let cold = *other.hold(&robot.standing_pose(), 0.3).unwrap();
+        // The heavier robot's centre of mass, not the snapshot's.
+        let expected = heavy.total_mass() * 9.81;
+        let weight = cold.total_normal_force();
+        assert!(
+            (weight - expected).abs() < 0.05 * expected,
+            "{}: {weight}",
+            label(&config)
+        );
+        assert!((warm.com - cold.com).norm() > 1e-3, "{}", label(&config));
+    }
+}
