@@ -152,6 +152,8 @@ def test_payload_sweep_and_batch_modes():
     heavy = robot.with_payload(0.5, [0.0, 0.0, 0.01])
     assert heavy.total_mass == pytest.approx(robot.total_mass + 0.5)
     assert "0.5" in heavy.urdf or heavy.urdf != robot.urdf
+    # The payload is in the URDF itself: the robot read back from it is as heavy.
+    assert hexapod.Robot.from_urdf_string(heavy.urdf).total_mass == heavy.total_mass
     configs = [dict(duration=0.2, settle_time=0.1, engine="native", robot=r)
                for r in (robot, heavy)]
     configs.append(dict(duration=0.2, step_time=-1.0))

@@ -1,7 +1,7 @@
 //! The dynamic model (built once from a [`Robot`]) and its workspace.
 
 use hexapod_kin::{LegId, NUM_LEGS, Robot};
-use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 
 use crate::DynError;
 use crate::crba::MassModel;
@@ -132,6 +132,16 @@ impl DynModel {
         q.fixed_rows_mut::<4>(3).copy_from(&rotation.coords);
         q.fixed_rows_mut::<18>(7).copy_from(joints);
         q
+    }
+
+    /// The base's pose (base to world) in `q`, the inverse of [`DynModel::configuration`]:
+    /// position `q[0..3]` (m), the quaternion `q[3..7]` (x y z w) normalized.
+    pub fn base_pose(q: &Configuration) -> Isometry3<f64> {
+        let (x, y, z, w) = (q[3], q[4], q[5], q[6]);
+        Isometry3::from_parts(
+            Translation3::new(q[0], q[1], q[2]),
+            UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z)),
+        )
     }
 
     /// Checks a configuration: finite, with a unit quaternion (to 1e-9).

@@ -150,17 +150,19 @@ impl Controller for GaitController {
                 feedforward: None,
             });
         };
-        let mut request = checks.request(input.sensors);
-        let contacts = request.stance;
+        let contacts = input.sensors.contacts();
         let feet = match self.feet {
             FeedforwardFeet::Down => contacts,
             FeedforwardFeet::DownInStance => std::array::from_fn(|i| {
                 contacts[i] && input.gait.phases[i] == hexapod_kin::LegPhase::Stance
             }),
         };
+        // The walk's cross-check solved the same request (the feet down) when it ran: one
+        // request, one set of leg Jacobians per step.
         let forces = match input.predicted_forces {
             Some(forces) if feet == contacts => Some(*forces),
             _ => {
+                let mut request = checks.request(input.sensors);
                 request.stance = feet;
                 checks.predict(&request)
             }
@@ -238,9 +240,8 @@ impl Checks {
         after: &Sensors,
         dt: f64,
     ) -> Option<JointVector> {
-        let q = model_configuration(before, &before.q);
-        let v = model_velocity(before, &before.dq);
-        let v_next = model_velocity(after, &after.dq);
+        let (q, v) = before.dyn_state();
+        let (_, v_next) = after.dyn_state();
         // Pinocchio's free-flyer acceleration is the rate of the base-frame components.
         let a: Tangent = (v_next - v) / dt;
         // The ground pushes at the contact point, off the foot sphere's centre where the

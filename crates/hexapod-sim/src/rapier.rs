@@ -1,7 +1,7 @@
 //! The Rapier engine: the robot as reduced-coordinate multibodies (one for the whole robot, or
 //! one per leg with impulse hips: [`Articulation`]) built from the URDF, and the ground.
 
-use hexapod_dyn::{Configuration, Tangent};
+use hexapod_dyn::{Configuration, DynModel, Tangent};
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rapier3d_f64::prelude::*;
@@ -87,16 +87,6 @@ fn ground_contact(builder: ColliderBuilder, config: &SimConfig) -> ColliderBuild
         .restitution_combine_rule(CoefficientCombineRule::Min)
 }
 
-/// The base's pose (world frame) in the configuration `q` (hexapod-dyn's layout).
-fn base_pose_of(q: &Configuration) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        nalgebra::Translation3::new(q[0], q[1], q[2]),
-        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-            q[6], q[3], q[4], q[5],
-        )),
-    )
-}
-
 fn to_matrix(m: &Matrix3<f64>) -> Matrix {
     Matrix::from_cols(
         Vector::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
@@ -149,7 +139,7 @@ impl RapierWorld {
                 .colliders
                 .insert_with_parent(ground_collider, ground_body, &mut world.bodies);
 
-        let base_pose = base_pose_of(q);
+        let base_pose = DynModel::base_pose(q);
         let base = world.bodies.insert(
             RigidBodyBuilder::dynamic()
                 .pose(to_pose(&base_pose))
@@ -304,7 +294,7 @@ impl RapierWorld {
     /// Sets every body's velocity, and the multibodies' generalized velocities, to those of
     /// the robot at `q` moving with `v`.
     fn set_velocity(&mut self, robot: &Robot, q: &Configuration, v: &Tangent) {
-        let pose = base_pose_of(q);
+        let pose = DynModel::base_pose(q);
         let rotation = pose.rotation;
         let (base_linear, base_angular) = (
             v.fixed_rows::<3>(0).into_owned(),

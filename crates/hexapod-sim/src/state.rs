@@ -259,13 +259,18 @@ impl SimState {
     }
 
     /// Checks that the state can be simulated: finite numbers, a unit quaternion (within
-    /// 1e-6), and a finite time >= 0.
+    /// 1e-6), a finite time >= 0, and at most [`crate::MAX_WRENCHES`] good wrenches.
     pub fn validate(&self) -> Result<(), SimError> {
         check_configuration(&self.q, &self.v)?;
         if !(self.time.is_finite() && self.time >= 0.0) {
             return Err(SimError::BadDuration {
                 name: "state time",
                 value: self.time,
+            });
+        }
+        if self.wrenches.len() > crate::MAX_WRENCHES {
+            return Err(SimError::TooManyWrenches {
+                max: crate::MAX_WRENCHES,
             });
         }
         self.wrenches

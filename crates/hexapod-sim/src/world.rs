@@ -291,9 +291,6 @@ impl Simulation {
     /// leaves the world as it was.
     pub fn set_state(&mut self, state: &SimState) -> Result<(), SimError> {
         state.validate()?;
-        if state.wrenches.len() > MAX_WRENCHES {
-            return Err(SimError::TooManyWrenches { max: MAX_WRENCHES });
-        }
         let warm = state
             .warm
             .as_ref()
@@ -330,7 +327,7 @@ impl Simulation {
     }
 
     /// The world at `time` (s) in the configuration `q` with the velocity `v`, cold, with
-    /// `wrenches` acting.
+    /// `wrenches` acting (checked by the caller: at most [`MAX_WRENCHES`]).
     fn start_at(
         &mut self,
         time: f64,
@@ -339,9 +336,6 @@ impl Simulation {
         wrenches: &[ActiveWrench],
     ) -> Result<(), SimError> {
         check_configuration(q, v)?;
-        if wrenches.len() > MAX_WRENCHES {
-            return Err(SimError::TooManyWrenches { max: MAX_WRENCHES });
-        }
         let mut q = *q;
         let unit = q.fixed_rows::<4>(3).normalize();
         q.fixed_rows_mut::<4>(3).copy_from(&unit);

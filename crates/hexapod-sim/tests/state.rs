@@ -66,7 +66,7 @@ fn a_state_taken_and_restored_continues_bit_identically() {
 }
 
 #[test]
-fn an_edited_or_serialized_state_starts_cold_from_its_configuration() {
+fn a_serialized_state_resumes_from_its_configuration() {
     let robot = Robot::phantomx();
     for config in worlds() {
         let mut sim = Simulation::new(&robot, config).unwrap();

@@ -23,7 +23,7 @@ use hexapod_dyn::{
     nonlinear_effects, robot_com_of_links,
 };
 use hexapod_kin::{LegId, NUM_JOINTS, NUM_LEGS, Robot};
-use nalgebra::{Isometry3, Matrix3, Matrix3x6, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Matrix3x6, Vector3};
 
 use crate::config::{ContactModel, SimConfig, SimError};
 use crate::geometry::{RobotShapes, from_vec, geometry};
@@ -185,17 +185,8 @@ impl NativeWorld {
         self.base_pose() * self.legs[leg.index()].links[k.min(2)]
     }
 
-    fn base_rotation(&self) -> UnitQuaternion<f64> {
-        UnitQuaternion::new_normalize(nalgebra::Quaternion::new(
-            self.q[6], self.q[3], self.q[4], self.q[5],
-        ))
-    }
-
     fn base_pose(&self) -> Isometry3<f64> {
-        Isometry3::from_parts(
-            Translation3::new(self.q[0], self.q[1], self.q[2]),
-            self.base_rotation(),
-        )
+        DynModel::base_pose(&self.q)
     }
 
     /// Recomputes [`NativeWorld::legs`] at `q`.
@@ -380,6 +371,7 @@ impl NativeWorld {
 mod tests {
     use super::*;
     use hexapod_dyn::{Tangent, centroidal};
+    use nalgebra::UnitQuaternion;
 
     /// The native world of the built-in robot, its servos, and their drives off: the motor
     /// unpowered, its back-EMF damping left (`damped`) or not.
