@@ -5,7 +5,7 @@ constant array (the call alone). And an open-loop sequence of 2000 steps swingin
 joints, run by ``rollout_sequence`` against the same steps of ``Simulation.step`` from
 Python and the engine's own ``Simulation.hold`` loop (standing targets). Medians of
 --repeats runs each, interleaved; prints one line per case, and the overhead in
-microseconds per step.
+microseconds per step (the median of the differences within each round).
 
     .venv/bin/python scripts/bench_python_controller.py [--repeats 15]
 """
@@ -36,9 +36,9 @@ def main():
     times = {name: [] for name in cases}
     for _ in range(args.repeats):
         for name, run in cases.items():
-            start = time.perf_counter()
+            start = time.thread_time()
             run()
-            times[name].append(time.perf_counter() - start)
+            times[name].append(time.thread_time() - start)
     report(times, "no controller", steps)
 
     robot = hexapod.Robot()
@@ -66,18 +66,20 @@ def main():
     times = {name: [] for name in sequences}
     for _ in range(args.repeats):
         for name, run in sequences.items():
-            start = time.perf_counter()
+            start = time.thread_time()
             run()
-            times[name].append(time.perf_counter() - start)
+            times[name].append(time.thread_time() - start)
     report(times, "Simulation.hold (the engine's loop)", steps)
 
 
 def report(times, reference, steps):
-    """One line per case: median time, per step, and over the `reference` case."""
-    base = statistics.median(times[reference])
+    """One line per case: median time, per step, and the median over the runs of its time
+    less the `reference` case's in the same round (paired, so that the machine's drift
+    between rounds cancels)."""
     for name, values in times.items():
         median = statistics.median(values)
-        extra = (median - base) / steps * 1e6
+        extra = statistics.median(
+            v - r for v, r in zip(values, times[reference], strict=True)) / steps * 1e6
         print(f"{name:40s} {median * 1e3:8.2f} ms  {median / steps * 1e6:6.2f} us/step"
               f"  ({extra:+.2f} us/step)")
 

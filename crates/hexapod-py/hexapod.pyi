@@ -1509,7 +1509,7 @@ class Simulation:
     state after the last step. Joint vectors are (18,) leg-major (rad, N.m); the world frame
     is z up. ``state()``, ``set_state(s)`` and ``reset_to(q, v)`` take and put the whole
     state, ``apply_wrench`` pushes a body; ``copy.deepcopy`` continues bit-identically, and
-    so does an unpickled native simulation (a Rapier one from its state, contacts cold). Bad
+    so does an unpickled simulation, on either engine (its warm start pickles with it). Bad
     settings, targets outside the joint limits, NaN and a simulation that diverges raise
     ``ValueError`` with the Rust message (``ConfigError``, ``JointLimitError``,
     ``DivergenceError``), an unknown keyword ``TypeError``. While ``hold`` runs, a call from
@@ -1611,9 +1611,10 @@ class Simulation:
         wrenches acting and the engine's warm start); the world goes on unchanged."""
 
     def set_state(self, state: "SimState") -> None:
-        """Puts the world in ``state``: one from ``state()`` on this engine continues
-        bit-identically; an edited one, an unpickled Rapier one or one from the other engine
-        starts cold from its ``q`` and ``v`` at its time. ``ValueError`` for a bad state."""
+        """Puts the world in ``state``: one from ``state()`` (or unpickled from one) in a
+        simulation of the same robot and settings continues bit-identically; an edited one,
+        or one from another robot, settings or engine, starts cold from its ``q`` and ``v`` at
+        its time. ``ValueError`` for a bad state."""
 
     def reset_to(self, q: _ArrayLike, v: Optional[_ArrayLike] = None) -> None:
         """Starts over at time 0 from ``q`` (25,) moving with ``v`` (24,) (hexapod-dyn's layout;
@@ -1667,8 +1668,17 @@ class SimState:
     def sensors(self) -> _Sensors:
         """What the sensors read in this state."""
 
+    def to_bytes(self) -> bytes:
+        """The state as bytes (MessagePack; exact, the engine's warm start included): what
+        ``pickle`` stores."""
+
+    @staticmethod
+    def from_bytes(data: bytes) -> "SimState":
+        """The state of ``to_bytes``' bytes. ``ValueError`` for bytes that are not one."""
+
     def to_json(self) -> str:
-        """The state as JSON text (floats exact)."""
+        """The state as JSON text (floats exact; the warm start included, Rapier's world as a
+        list of bytes)."""
 
     @staticmethod
     def from_json(text: str) -> "SimState":

@@ -46,17 +46,15 @@ def test_state_round_trip_copy_and_pickle_resume_bit_identically(engine):
     sim.set_state(state)
     same(run(sim, robot, 200, 350), first)
     same(run(twin, robot, 200, 350), first)
-    resumed = run(pickled, robot, 200, 350)
-    if engine == "native":
-        same(resumed, first)
-    else:
-        # Rapier's contact cache does not pickle: the same state, contacts solved cold.
-        gap = max(np.abs(a["base_position"] - b["base_position"]).max()
-                  for a, b in zip(resumed, first))
-        assert gap < 1e-3
-    back = pickle.loads(pickle.dumps(state))
-    assert back.time == state.time
-    assert np.array_equal(back.q, state.q) and np.array_equal(back.v, state.v)
+    # The engine's warm start (Rapier's whole world) pickles with the simulation.
+    same(run(pickled, robot, 200, 350), first)
+    for back in (pickle.loads(pickle.dumps(state)), hexapod.SimState.from_json(state.to_json())):
+        assert back.time == state.time
+        assert np.array_equal(back.q, state.q) and np.array_equal(back.v, state.v)
+        sim.set_state(back)
+        same(run(sim, robot, 200, 350), first)
+    with pytest.raises(hexapod.ConfigError, match="not a simulation state"):
+        hexapod.SimState.from_bytes(state.to_bytes()[:100])
 
 
 @pytest.mark.parametrize("engine", ENGINES)
@@ -297,12 +295,25 @@ def test_misuse_of_sequences_and_controllers_is_refused():
     with pytest.raises(ValueError, match="at least one sequence"):
         hexapod.rollout_sequence(targets=np.zeros((0, 5, 18)), initial_state=[])
 
-    def retype(s):
-        s["gait_targets"].dtype = np.float32
+    walk = dict(duration=0.01, settle_time=0.0, engine="native")
+    # A view's own dtype is the controller's business (it keeps it in the dict): the buffer
+    # behind it is refilled the same, and the walk is the one of a controller that leaves the
+    # arrays alone.
+    def retype_view(s):
+        s["q"].dtype = np.float32
+        return s["gait_targets"].copy()
+
+    polite = hexapod.rollout(controller=lambda s: s["gait_targets"].copy(), **walk)
+    np.testing.assert_array_equal(hexapod.rollout(controller=retype_view, **walk)["q"],
+                                  polite["q"])
+
+    # The buffer behind the views, reached through `base`, is checked before every refill.
+    def retype_buffer(s):
+        s["gait_targets"].base.dtype = np.float32
         return np.zeros(18)
 
     with pytest.raises(ValueError, match="changed an array"):
-        hexapod.rollout(controller=retype, duration=0.01, settle_time=0.0, engine="native")
+        hexapod.rollout(controller=retype_buffer, **walk)
     heavy = hexapod.rollout(config="duration = 0.01\nsettle_time = 0.0\n[robot]\npayload_mass = 0.5\n")
     plain = hexapod.rollout(config="duration = 0.01\nsettle_time = 0.0\n")
     assert heavy["weight"] == pytest.approx(plain["weight"] + 0.5 * 9.81)

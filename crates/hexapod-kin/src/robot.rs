@@ -125,14 +125,32 @@ pub struct Leg {
 }
 
 /// The hexapod model, built from a URDF and validated: the body, six legs of three revolute
-/// joints each, in the order of [`LegId::ALL`].
-#[derive(Debug, Clone, PartialEq)]
+/// joints each, in the order of [`LegId::ALL`]. It serializes as its URDF text (and
+/// deserializes by parsing and validating it again).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(into = "String", try_from = "String")]
 pub struct Robot {
     name: String,
     base: Link,
     legs: [Leg; NUM_LEGS],
     total_mass: f64,
     urdf: String,
+}
+
+impl From<Robot> for String {
+    /// The robot's URDF text.
+    fn from(robot: Robot) -> String {
+        robot.urdf
+    }
+}
+
+impl TryFrom<String> for Robot {
+    type Error = UrdfError;
+
+    /// The robot of a URDF text, as [`Robot::from_urdf_str`].
+    fn try_from(text: String) -> Result<Robot, UrdfError> {
+        Robot::from_urdf_str(&text)
+    }
 }
 
 impl Robot {

@@ -6,9 +6,10 @@ use hexapod_sim::control::{
     Command, ControlInput, Controller, GaitController, Sequence, run_sequence,
 };
 use hexapod_sim::{Sensors, SimError, Simulation as SimSimulation};
-use numpy::{PyArray1, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::npyffi::{NPY_ARRAY_ALIGNED, NPY_ARRAY_C_CONTIGUOUS, NPY_ARRAY_WRITEABLE};
+use numpy::{PyArray1, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PySlice, PyTuple};
 
 use crate::Robot;
 use crate::convert::{Input, dict, sim_error, value_error, wrong_type};
@@ -19,56 +20,95 @@ use crate::sim::{
 use crate::state::SimState;
 
 /// The dict a Python controller gets, made once and refilled in place at every call: its
-/// arrays are the same objects from call to call.
+/// arrays are the same objects from call to call, views of two buffers (one float64, one
+/// bool) that the dict never holds itself, so that one check and one copy per buffer refill
+/// them all.
 pub(crate) struct ControlDict {
     dict: Py<PyDict>,
     /// The call's arguments, `(dict,)`, made once too: no Python container is allocated per
     /// call (which would run the garbage collector now and then).
     args: Py<PyTuple>,
-    /// The float64 arrays of [`SENSOR_FIELDS`] (the scalar `time` excepted: `None`).
-    sensors: Vec<Option<Py<PyArray1<f64>>>>,
-    contact: Py<PyArray1<bool>>,
-    gait_targets: Py<PyArray1<f64>>,
-    gait_feedforward: Py<PyArray1<f64>>,
-    stance: Py<PyArray1<bool>>,
+    /// The float64 fields: those of [`SENSOR_FIELDS`] (the scalar `time` excepted) at
+    /// `offsets`, then `gait_targets` and `gait_feedforward`.
+    floats: Py<PyArray1<f64>>,
+    /// Where each field of [`SENSOR_FIELDS`] starts in `floats` (`time`: unused).
+    offsets: [usize; NS],
+    /// The bool fields: `contact` (6) then `stance` (6).
+    bools: Py<PyArray1<bool>>,
+    /// The addresses of numpy's float64 and bool descriptors: the dtypes of the buffers, and
+    /// float64 that of the answers read directly (a dtype is checked by its address, numpy's
+    /// built-in descriptors being one object each).
+    float64: usize,
+    bool: usize,
+}
+
+/// The length of [`ControlDict::floats`]: the sensors' float64 values and two joint vectors.
+const FLOATS: usize = sensor_floats() + 2 * NUM_JOINTS;
+
+/// The number of float64 values of [`SENSOR_FIELDS`] (`time` excepted).
+const fn sensor_floats() -> usize {
+    let mut total = 0;
+    let mut field = 0;
+    while field < NS {
+        let tail = SENSOR_FIELDS[field].1;
+        if !tail.is_empty() {
+            let mut size = 1;
+            let mut axis = 0;
+            while axis < tail.len() {
+                size *= tail[axis];
+                axis += 1;
+            }
+            total += size;
+        }
+        field += 1;
+    }
+    total
 }
 
 impl ControlDict {
     fn new(py: Python<'_>) -> PyResult<Self> {
         let dict = PyDict::new(py);
-        let mut sensors = Vec::with_capacity(NS);
-        let zeros = |n: usize| PyArray1::<f64>::zeros(py, n, false);
-        let falses = |n: usize| PyArray1::<bool>::from_vec(py, vec![false; n]);
-        let contact = falses(NUM_LEGS);
-        for (name, tail) in SENSOR_FIELDS {
+        let floats = PyArray1::<f64>::zeros(py, FLOATS, false);
+        let bools = PyArray1::<bool>::from_vec(py, vec![false; 2 * NUM_LEGS]);
+        // A view of `buffer[start..start + product(shape)]` in `shape`, under `name`.
+        let view = |name: &str, buffer: &Bound<'_, PyAny>, start: usize, shape: &[usize]| {
+            let end = start + shape.iter().product::<usize>();
+            let slice = PySlice::new(py, start as isize, end as isize, 1);
+            let part = buffer
+                .get_item(slice)?
+                .call_method1("reshape", (shape.to_vec(),))?;
+            dict.set_item(name, part)
+        };
+        let mut offsets = [0; NS];
+        let mut at = 0;
+        for (field, (name, tail)) in SENSOR_FIELDS.iter().enumerate() {
             if tail.is_empty() {
                 dict.set_item(name, 0.0)?;
-                sensors.push(None);
                 continue;
             }
-            // Flat buffers viewed in the field's shape.
-            let flat = zeros(tail.iter().product());
-            let shaped = flat.reshape(tail.to_vec())?;
-            dict.set_item(name, &shaped)?;
-            sensors.push(Some(flat.unbind()));
-            if name == "contact_point" {
-                dict.set_item("contact", &contact)?;
+            offsets[field] = at;
+            view(name, floats.as_any(), at, tail)?;
+            at += tail.iter().product::<usize>();
+            if *name == "contact_point" {
+                view("contact", bools.as_any(), 0, &[NUM_LEGS])?;
             }
         }
-        let gait_targets = zeros(NUM_JOINTS);
-        let gait_feedforward = zeros(NUM_JOINTS);
-        let stance = falses(NUM_LEGS);
-        dict.set_item("gait_targets", &gait_targets)?;
-        dict.set_item("gait_feedforward", &gait_feedforward)?;
-        dict.set_item("stance", &stance)?;
+        view("gait_targets", floats.as_any(), at, &[NUM_JOINTS])?;
+        view(
+            "gait_feedforward",
+            floats.as_any(),
+            at + NUM_JOINTS,
+            &[NUM_JOINTS],
+        )?;
+        view("stance", bools.as_any(), NUM_LEGS, &[NUM_LEGS])?;
         Ok(Self {
             args: PyTuple::new(py, [&dict])?.unbind(),
             dict: dict.unbind(),
-            sensors,
-            contact: contact.unbind(),
-            gait_targets: gait_targets.unbind(),
-            gait_feedforward: gait_feedforward.unbind(),
-            stance: stance.unbind(),
+            floats: floats.unbind(),
+            offsets,
+            bools: bools.unbind(),
+            float64: numpy::dtype::<f64>(py).as_ptr() as usize,
+            bool: numpy::dtype::<bool>(py).as_ptr() as usize,
         })
     }
 
@@ -81,52 +121,81 @@ impl ControlDict {
         targets: &JointVector,
         feedforward: &JointVector,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let dict = self.dict.bind(py);
-        let write = |array: &Py<PyArray1<f64>>, values: &[f64]| -> PyResult<()> {
-            copy_into(array.bind(py), values)
-        };
-        let mut result = Ok(());
-        sensor_values(input.sensors, |field, values| {
-            if result.is_ok()
-                && let Some(array) = &self.sensors[field]
-            {
-                result = write(array, values);
+        fill_buffer(self.floats.bind(py), FLOATS, self.float64, |floats| {
+            sensor_values(input.sensors, |field, values| {
+                if !SENSOR_FIELDS[field].1.is_empty() {
+                    let at = self.offsets[field];
+                    floats[at..at + values.len()].copy_from_slice(values);
+                }
+            });
+            let (gait_targets, gait_feedforward) =
+                floats[FLOATS - 2 * NUM_JOINTS..].split_at_mut(NUM_JOINTS);
+            gait_targets.copy_from_slice(targets.as_slice());
+            gait_feedforward.copy_from_slice(feedforward.as_slice());
+        })?;
+        fill_buffer(self.bools.bind(py), 2 * NUM_LEGS, self.bool, |bools| {
+            let (contact, stance) = bools.split_at_mut(NUM_LEGS);
+            contact.copy_from_slice(&input.sensors.contacts());
+            for (stance, phase) in stance.iter_mut().zip(&input.gait.phases) {
+                *stance = *phase == hexapod_kin::LegPhase::Stance;
             }
-        });
-        result?;
+        })?;
+        let dict = self.dict.bind(py);
         dict.set_item(pyo3::intern!(py, "time"), input.time)?;
-        copy_into(self.contact.bind(py), &input.sensors.contacts())?;
-        write(&self.gait_targets, targets.as_slice())?;
-        write(&self.gait_feedforward, feedforward.as_slice())?;
-        let stance = input
-            .gait
-            .phases
-            .map(|p| p == hexapod_kin::LegPhase::Stance);
-        copy_into(self.stance.bind(py), &stance)?;
         dict.set_item(pyo3::intern!(py, "cycle_phase"), input.gait.cycle_phase)?;
         Ok(self.args.bind(py).clone())
     }
+
+    /// The targets of `answer` if it is a C-contiguous, aligned float64 vector of 18, read
+    /// directly (no borrow tracking, no conversion); `None` for any other answer.
+    fn direct_targets(&self, answer: &Bound<'_, PyAny>) -> Option<JointVector> {
+        let array = answer.cast::<PyUntypedArray>().ok()?;
+        let readable = NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED;
+        // Safety: `array` is a numpy array (checked by the cast) and the GIL is held; its
+        // fields are read as numpy's C API defines them.
+        let raw = unsafe { &(*array.as_array_ptr()).fields };
+        let direct = raw.descr as usize == self.float64
+            && raw.nd == 1
+            // Safety: a 1-d array has one dimension.
+            && unsafe { *raw.dimensions } == NUM_JOINTS as isize
+            && raw.flags & readable == readable;
+        // Safety: an aligned, C-contiguous float64 array of 18 elements (checked just now),
+        // copied out before anything else runs.
+        direct.then(|| {
+            let values = unsafe { std::slice::from_raw_parts(raw.data as *const f64, NUM_JOINTS) };
+            JointVector::from_column_slice(values)
+        })
+    }
 }
 
-/// Copies `values` into `array`, one of the arrays a controller was given, after checking that
-/// it is still what it was made as (the callable may have changed its dtype or shape).
-fn copy_into<T: numpy::Element + Copy>(
-    array: &Bound<'_, PyArray1<T>>,
-    values: &[T],
+/// Calls `write` with the data of `buffer`, one of [`ControlDict`]'s buffers, as a slice of
+/// its `len` elements, after checking that it is still what it was made as, of the dtype
+/// whose descriptor is at `descr` (a callable can reach it through a view's `base` and change
+/// its dtype, shape or flags).
+fn fill_buffer<T: numpy::Element>(
+    buffer: &Bound<'_, PyArray1<T>>,
+    len: usize,
+    descr: usize,
+    write: impl FnOnce(&mut [T]),
 ) -> PyResult<()> {
-    let py = array.py();
-    let intact = array.dtype().is_equiv_to(&numpy::dtype::<T>(py))
-        && array.is_contiguous()
-        && PyUntypedArrayMethods::len(array) == values.len();
+    let writable = NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED | NPY_ARRAY_WRITEABLE;
+    // Safety: `buffer` is a numpy array and the GIL is held; its fields are read as numpy's C
+    // API defines them.
+    let raw = unsafe { &(*buffer.as_array_ptr()).fields };
+    let intact = raw.descr as usize == descr
+        && raw.nd == 1
+        // Safety: a 1-d array has one dimension.
+        && unsafe { *raw.dimensions } == len as isize
+        && raw.flags & writable == writable;
     if !intact {
         return Err(value_error(
-            "the controller changed an array it was given (its dtype or shape): copy the \
-             arrays you change or keep",
+            "the controller changed an array it was given (its dtype, shape or flags): copy \
+             the arrays you change or keep",
         ));
     }
-    // Safety: the array is C-contiguous with `values.len()` elements of `T` (checked just
-    // now), the GIL is held, and no other reference into its data lives across this copy.
-    unsafe { array.as_slice_mut() }?.copy_from_slice(values);
+    // Safety: an aligned, C-contiguous, writeable array of `len` elements of `T` (checked just
+    // now); the GIL is held and no Python code runs while `write` has the slice.
+    write(unsafe { std::slice::from_raw_parts_mut(raw.data.cast::<T>(), len) });
     Ok(())
 }
 
@@ -166,16 +235,11 @@ impl PyController {
 
     /// The command of the callable's answer: an (18,) array of targets, or a dict of
     /// `targets` (and `feedforward`) or of `torques`.
-    fn command(answer: &Bound<'_, PyAny>) -> PyResult<Command> {
-        // The common answer, a float64 vector of 18, read without numpy's borrow tracking.
-        if let Ok(array) = answer.cast::<PyArray1<f64>>()
-            && PyUntypedArrayMethods::len(array) == NUM_JOINTS
-            && array.is_contiguous()
-        {
-            // Safety: the GIL is held, and the data is copied out before anything else runs.
-            let values = unsafe { array.as_slice() }?;
+    fn command(dict: &ControlDict, answer: &Bound<'_, PyAny>) -> PyResult<Command> {
+        // The common answer, a float64 vector of 18, read directly.
+        if let Some(targets) = dict.direct_targets(answer) {
             return Ok(Command::Targets {
-                targets: JointVector::from_column_slice(values),
+                targets,
                 feedforward: None,
             });
         }
@@ -236,7 +300,7 @@ impl Controller for PyController {
             let dict = self.dict.as_ref().expect("made above");
             let args = dict.fill(py, input, &targets, &feedforward)?;
             let answer = self.callable.bind(py).call1(args)?;
-            Self::command(&answer)
+            Self::command(dict, &answer)
         });
         match answer {
             Ok(command) => {

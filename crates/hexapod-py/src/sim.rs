@@ -1171,9 +1171,10 @@ impl Simulation {
         }
     }
 
-    /// Puts the world in ``state`` (a ``SimState``). One taken by ``state()`` on this engine
-    /// continues bit-identically; one edited, unpickled from the Rapier engine or taken on the
-    /// other engine starts cold from its ``q`` and ``v`` (``reset_to``) at its time. Raises
+    /// Puts the world in ``state`` (a ``SimState``). One taken by ``state()`` (or unpickled
+    /// from one) in a simulation of the same robot and settings continues bit-identically; one
+    /// edited, or taken on another robot, settings or engine, starts cold from its ``q`` and
+    /// ``v`` (``reset_to``) at its time. Raises
     /// ``ValueError`` for numbers that are not finite or a quaternion that is not unit, leaving
     /// the world as it was.
     fn set_state(&mut self, state: PyRef<'_, SimState>) -> PyResult<()> {
@@ -1242,9 +1243,9 @@ impl Simulation {
         self.__copy__()
     }
 
-    /// Pickle support: the robot, the settings and the state. An unpickled native simulation
-    /// continues bit-identically; a Rapier one from its state's ``q`` and ``v``, its contact
-    /// cache cold (Rapier's world does not serialize).
+    /// Pickle support: the robot, the settings and the state (the engine's warm start
+    /// included: Rapier's whole world, or the native engine's last velocity change). An
+    /// unpickled simulation continues bit-identically on either engine.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py>> {
         let py = slf.py();
         let this = slf.borrow();

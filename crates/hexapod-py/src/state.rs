@@ -9,7 +9,7 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 
 use crate::convert::{Input, sim_err, value_error};
 use crate::sim::{Array, sensors_dict};
@@ -17,8 +17,9 @@ use crate::sim::{Array, sensors_dict};
 /// Everything a simulation is at one instant (the Rust ``hexapod_sim::SimState``): ``time``
 /// (s), ``q`` (25,) and ``v`` (24,) in hexapod-dyn's layout (see ``Simulation.reset_to``),
 /// ``sensors`` (the dict ``Simulation.sensors()`` gives in this state), and privately the
-/// engine's warm start. ``Simulation.state()`` gives one, ``Simulation.set_state`` takes one;
-/// it pickles (with the native engine's warm start, not Rapier's).
+/// engine's warm start (Rapier's whole world, or the native engine's last velocity change).
+/// ``Simulation.state()`` gives one, ``Simulation.set_state`` takes one; it pickles, warm
+/// start included (``to_bytes``).
 #[pyclass(frozen, module = "hexapod", name = "SimState")]
 pub(crate) struct SimState {
     pub(crate) inner: hexapod_sim::SimState,
@@ -62,7 +63,23 @@ impl SimState {
         sensors_dict(py, &self.inner.sensors)
     }
 
-    /// The state as JSON text (exact: floats round-trip), and back with ``from_json``.
+    /// The state as bytes (MessagePack; exact, the warm start included), and back with
+    /// ``from_bytes``: ``set_state`` of it continues bit-identically in a simulation of the
+    /// same robot and settings.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.to_bytes())
+    }
+
+    /// The state of ``to_bytes``' bytes. Raises ``ValueError`` for bytes that are not one.
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        let inner = hexapod_sim::SimState::from_bytes(data).map_err(sim_err)?;
+        inner.validate().map_err(sim_err)?;
+        Ok(Self { inner })
+    }
+
+    /// The state as JSON text (exact: floats round-trip; the warm start included, Rapier's
+    /// world as a list of bytes), and back with ``from_json``.
     fn to_json(&self) -> PyResult<String> {
         serde_json::to_string(&self.inner).map_err(value_error)
     }
@@ -76,10 +93,12 @@ impl SimState {
         Ok(Self { inner })
     }
 
-    /// Pickle support, through ``to_json``.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let from_json = slf.get_type().getattr("from_json")?;
-        Ok((from_json, (slf.get().to_json()?,)))
+    /// Pickle support, through ``to_bytes``.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let from_bytes = slf.get_type().getattr("from_bytes")?;
+        Ok((from_bytes, (slf.get().to_bytes(slf.py()),)))
     }
 
     fn __repr__(&self) -> String {

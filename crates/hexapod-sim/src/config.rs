@@ -424,6 +424,9 @@ pub enum SimError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// Bytes that are not a simulation state of [`SimState::to_bytes`](crate::SimState::to_bytes).
+    #[error("not a simulation state: {0}")]
+    StateBytes(String),
     /// A duration that is not a finite, non-negative number of seconds.
     #[error("{name} = {value} s is not allowed (finite and >= 0)")]
     BadDuration {

@@ -5,6 +5,7 @@ use hexapod_dyn::{Configuration, DynModel, Tangent};
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rapier3d_f64::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use crate::config::{Articulation, SimConfig, SimError};
 use crate::geometry::{
@@ -24,7 +25,7 @@ const BODY: Group = Group::GROUP_3;
 const REVOLUTE_AXIS: usize = 3;
 
 /// Where a joint lives in the Rapier world.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 enum JointKind {
     /// A multibody joint: its multibody, link id and index in the generalized velocity.
     Reduced {
@@ -37,7 +38,7 @@ enum JointKind {
 }
 
 /// One revolute joint of the robot in the Rapier world.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct SimJoint {
     kind: JointKind,
     parent: RigidBodyHandle,
@@ -67,7 +68,10 @@ impl SimJoint {
     }
 }
 
-/// The Rapier world of one simulation.
+/// The Rapier world of one simulation. It serializes whole (Rapier's `serde-serialize`: its
+/// pipelines, workspaces only, start empty), so that a deserialized world continues as the
+/// original does.
+#[derive(Serialize, Deserialize)]
 pub(crate) struct RapierWorld {
     world: PhysicsWorld,
     base: RigidBodyHandle,

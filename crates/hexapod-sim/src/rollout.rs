@@ -22,8 +22,10 @@ use crate::{Engine, RobotBody, Sensors, SimConfig, SimError, Simulation, Wrench,
 /// 2 kB each. Longer runs step a [`Simulation`] directly.
 pub const MAX_STEPS: u64 = 2_000_000;
 
-/// Which feet the feed-forward plans the ground's forces for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which feet the feed-forward plans the ground's forces for (serialized by its
+/// [`FeedforwardFeet::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum FeedforwardFeet {
     /// The feet that are down at the start of the step. A foot the gait has just lifted keeps
     /// its share of the weight until it leaves the ground.
@@ -110,8 +112,10 @@ impl Push {
     }
 }
 
-/// A walk experiment.
-#[derive(Debug, Clone, PartialEq)]
+/// A walk experiment. Serialized with its field names; a missing field is the paper's
+/// ([`WalkConfig::paper`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct WalkConfig {
     /// The simulated world.
     pub sim: SimConfig,

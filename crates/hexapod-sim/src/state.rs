@@ -201,8 +201,8 @@ pub struct SimState {
     pub wrenches: Vec<ActiveWrench>,
     /// What the sensors read in this state.
     pub sensors: Sensors,
-    /// The engine's own state when it was taken, and the `q` and `v` it goes with (the native
-    /// engine's is kept through serialization, Rapier's is not).
+    /// The engine's own state when it was taken, and the `q` and `v` it goes with (kept
+    /// through serialization, with the robot and settings it belongs to).
     #[serde(default)]
     pub(crate) warm: Option<WarmStart>,
 }
@@ -223,16 +223,90 @@ impl PartialEq for SimState {
 pub(crate) struct WarmStart {
     /// The robot and settings of the simulation it was taken from: only one of the same takes
     /// it (it holds that world).
-    #[serde(skip)]
     pub(crate) origin: Option<std::sync::Arc<(hexapod_kin::Robot, crate::SimConfig)>>,
     pub(crate) q: Configuration,
     pub(crate) v: Tangent,
     /// The native engine's velocity change of the last step.
     pub(crate) native: Option<Tangent>,
     /// The whole Rapier world (bodies, colliders, joints, contact manifolds, islands, broad
-    /// phase), shared between the copies of a state.
-    #[serde(skip)]
+    /// phase), shared between the copies of a state; serialized as MessagePack bytes, so that
+    /// any serde format carries it exactly (it holds infinities, which JSON does not).
+    #[serde(with = "rapier_bytes")]
     pub(crate) rapier: Option<std::sync::Arc<crate::rapier::RapierWorld>>,
+}
+
+/// Rapier's world as MessagePack bytes in any serde format.
+mod rapier_bytes {
+    use std::sync::Arc;
+
+    use serde::de::{Error, SeqAccess, Visitor};
+    use serde::{Deserializer, Serializer};
+
+    use crate::rapier::RapierWorld;
+
+    pub(crate) fn serialize<S: Serializer>(
+        world: &Option<Arc<RapierWorld>>,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        match world {
+            None => serializer.serialize_none(),
+            Some(world) => {
+                let bytes = rmp_serde::to_vec(&**world).map_err(serde::ser::Error::custom)?;
+                serializer.serialize_some(&Bytes(bytes))
+            }
+        }
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Option<Arc<RapierWorld>>, D::Error> {
+        let bytes: Option<Bytes> = serde::Deserialize::deserialize(deserializer)?;
+        bytes
+            .map(|Bytes(bytes)| rmp_serde::from_slice(&bytes).map(Arc::new))
+            .transpose()
+            .map_err(D::Error::custom)
+    }
+
+    /// Bytes, written as bytes (a list of numbers where the format has no bytes, as JSON).
+    struct Bytes(Vec<u8>);
+
+    impl serde::Serialize for Bytes {
+        fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            serializer.serialize_bytes(&self.0)
+        }
+    }
+
+    impl<'de> serde::Deserialize<'de> for Bytes {
+        fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Bytes, D::Error> {
+            deserializer.deserialize_byte_buf(BytesVisitor)
+        }
+    }
+
+    struct BytesVisitor;
+
+    impl<'de> Visitor<'de> for BytesVisitor {
+        type Value = Bytes;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("the bytes of a Rapier world")
+        }
+
+        fn visit_bytes<E: Error>(self, bytes: &[u8]) -> Result<Bytes, E> {
+            Ok(Bytes(bytes.to_vec()))
+        }
+
+        fn visit_byte_buf<E: Error>(self, bytes: Vec<u8>) -> Result<Bytes, E> {
+            Ok(Bytes(bytes))
+        }
+
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Bytes, A::Error> {
+            let mut bytes = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 20));
+            while let Some(byte) = seq.next_element()? {
+                bytes.push(byte);
+            }
+            Ok(Bytes(bytes))
+        }
+    }
 }
 
 impl std::fmt::Debug for WarmStart {
@@ -256,6 +330,20 @@ impl SimState {
             sensors: Sensors::default(),
             warm: None,
         }
+    }
+
+    /// The state as bytes (MessagePack): exact, warm start included, so that
+    /// [`Simulation::set_state`](crate::Simulation::set_state) of
+    /// [`SimState::from_bytes`] of them continues bit-identically in a simulation of the same
+    /// robot and settings.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        rmp_serde::to_vec_named(self).expect("a simulation state serializes")
+    }
+
+    /// The state of bytes from [`SimState::to_bytes`]; anything else is a
+    /// [`SimError::StateBytes`] naming what did not read.
+    pub fn from_bytes(bytes: &[u8]) -> Result<SimState, SimError> {
+        rmp_serde::from_slice(bytes).map_err(|e| SimError::StateBytes(e.to_string()))
     }
 
     /// Checks that the state can be simulated: finite numbers, a unit quaternion (within

@@ -4,7 +4,7 @@
 use hexapod_dyn::{DynData, DynModel, Tangent, centroidal};
 use hexapod_kin::{JointVector, LegId, Robot};
 use hexapod_sim::{
-    Articulation, Engine, RobotBody, SimConfig, SimError, Simulation, Wrench, WrenchFrame,
+    Articulation, Engine, RobotBody, SimConfig, SimError, SimState, Simulation, Wrench, WrenchFrame,
 };
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -66,26 +66,48 @@ fn a_state_taken_and_restored_continues_bit_identically() {
 }
 
 #[test]
-fn a_serialized_state_resumes_from_its_configuration() {
+fn a_serialized_state_resumes_bit_identically_in_a_simulation_of_its_own() {
     let robot = Robot::phantomx();
+    let heavier = robot.with_payload(0.2, &Vector3::zeros()).unwrap();
     for config in worlds() {
         let mut sim = Simulation::new(&robot, config).unwrap();
-        sim.hold(&robot.standing_pose(), 0.3).unwrap();
+        for k in 0..300 {
+            sim.step(&swinging(&robot, k), None).unwrap();
+        }
+        sim.apply_wrench(Wrench::on_base(Vector3::new(0.0, 3.0, 0.0)), 0.05)
+            .unwrap();
         let state = sim.state();
-        let text = serde_json::to_string(&state).unwrap();
-        let back: hexapod_sim::SimState = serde_json::from_str(&text).unwrap();
-        assert_eq!(back, state);
-        let mut copy = Simulation::new(&robot, config).unwrap();
-        copy.set_state(&back).unwrap();
-        assert_eq!(copy.time(), state.time);
-        let (q, v) = copy.sensors().dyn_state();
+        let bytes = SimState::from_bytes(&state.to_bytes()).unwrap();
+        let json: SimState = serde_json::from_str(&serde_json::to_string(&state).unwrap()).unwrap();
+        let run = |sim: &mut Simulation| {
+            (300..500)
+                .map(|k| *sim.step(&swinging(&robot, k), None).unwrap())
+                .collect::<Vec<_>>()
+        };
+        let first = run(&mut sim);
+        // The engine's whole world travels with the state (Rapier's contacts, islands and
+        // broad phase; the native engine's last velocity change), in bytes or in JSON.
+        for back in [bytes, json] {
+            assert_eq!(back, state);
+            let mut copy = Simulation::new(&robot, config).unwrap();
+            copy.set_state(&back).unwrap();
+            assert_eq!(run(&mut copy), first, "{}", label(&config));
+        }
+        let bytes = state.to_bytes();
+        for broken in [&bytes[..bytes.len() / 2], b"not a state".as_slice(), &[]] {
+            assert!(matches!(
+                SimState::from_bytes(broken),
+                Err(SimError::StateBytes(_))
+            ));
+        }
+        let back = SimState::from_bytes(&bytes).unwrap();
+        // A simulation of another robot takes it cold, from its configuration.
+        let mut other = Simulation::new(&heavier, config).unwrap();
+        other.set_state(&back).unwrap();
+        let (q, v) = other.sensors().dyn_state();
         assert!((q - state.q).norm() < 1e-12, "{}", (q - state.q).norm());
         assert!((v - state.v).norm() < 1e-9, "{}", (v - state.v).norm());
-        // Standing still, it stays where it was, warm or cold.
-        let warm = *sim.hold(&robot.standing_pose(), 0.2).unwrap();
-        let cold = *copy.hold(&robot.standing_pose(), 0.2).unwrap();
-        let apart = (warm.base_position - cold.base_position).norm();
-        assert!(apart < 2e-4, "{}: {apart}", label(&config));
+        assert_eq!(other.time(), state.time);
     }
 }
 
@@ -342,6 +364,10 @@ fn every_choice_has_one_name_table() {
         ($($kind:ty),*) => {$(
             for choice in <$kind>::ALL {
                 assert_eq!(<$kind>::from_name(choice.name()), Some(choice));
+                // Serialized by the same name.
+                let json = serde_json::to_value(choice).unwrap();
+                assert_eq!(json, choice.name());
+                assert_eq!(serde_json::from_value::<$kind>(json).unwrap(), choice);
             }
             assert_eq!(<$kind>::from_name("nonsense"), None);
         )*};
@@ -403,6 +429,51 @@ fn settings_serialize_with_their_names() {
     let partial: SimConfig = serde_json::from_str(r#"{"friction": 0.5}"#).unwrap();
     assert_eq!(partial.friction, 0.5);
     assert_eq!(partial.time_step, SimConfig::default().time_step);
+}
+
+/// A walk's whole configuration serializes (JSON here) and reads back the same; a missing
+/// field is the paper's; gaits read from a kind or a custom pattern's numbers, checked.
+#[test]
+fn walk_configs_serialize_and_read_back_checked() {
+    use hexapod_kin::{Gait, GaitKind, WalkCommand};
+    use hexapod_sim::rollout::{Push, WalkConfig};
+    let mut config = WalkConfig::paper();
+    config.gait.gait = Gait::new(0.75, [0.0, 0.25, 0.5, 0.75, 0.5, 0.25]).unwrap();
+    config.command = Some(WalkCommand::new(0.01, 0.005, 0.1));
+    config.pushes = vec![Push::on_base(1.0, 0.1, Vector3::new(0.0, 20.0, 0.0))];
+    config.sim.engine = Engine::Native;
+    let json = serde_json::to_string(&config).unwrap();
+    let back: WalkConfig = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, config);
+    for kind in GaitKind::ALL {
+        let paper = WalkConfig {
+            gait: hexapod_kin::GaitParams {
+                gait: Gait::of_kind(kind).unwrap(),
+                ..hexapod_kin::GaitParams::paper()
+            },
+            ..WalkConfig::paper()
+        };
+        let text = serde_json::to_string(&paper).unwrap();
+        assert_eq!(serde_json::from_str::<WalkConfig>(&text).unwrap(), paper);
+    }
+    let partial: WalkConfig =
+        serde_json::from_str(r#"{"duration": 2.0, "gait": {"gait": {"kind": "wave"}}}"#).unwrap();
+    assert_eq!(partial.duration, 2.0);
+    assert_eq!(partial.gait.gait, Gait::wave());
+    assert_eq!(partial.gait.step_time, WalkConfig::paper().gait.step_time);
+    let refused = |text: &str| {
+        serde_json::from_str::<WalkConfig>(text)
+            .unwrap_err()
+            .to_string()
+    };
+    // Fewer than three legs in stance.
+    let thin =
+        refused(r#"{"gait": {"gait": {"duty_factor": 0.3, "phase_offsets": [0,0,0,0,0,0]}}}"#);
+    assert!(thin.contains("legs in stance"), "{thin}");
+    let mixed = refused(r#"{"gait": {"gait": {"kind": "tripod", "duty_factor": 0.9}}}"#);
+    assert!(mixed.contains("its own duty_factor"), "{mixed}");
+    assert!(refused(r#"{"gait": {"gait": {}}}"#).contains("tripod, ripple, wave, tetrapod"));
+    assert!(refused(r#"{"durtion": 2.0}"#).contains("unknown field"));
 }
 
 /// A state carries its engine's warm start only into a simulation of the same robot and

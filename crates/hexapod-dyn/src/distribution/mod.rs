@@ -120,8 +120,10 @@ const ACTIVE_SET_SLACK: f64 = 1e-9;
 /// that rounding never rejects a feasible request.
 const CHECK_MARGIN: f64 = 1e-12;
 
-/// How friction is modelled; fixed when the distributor is built.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How friction is modelled; fixed when the distributor is built (serialized by its
+/// [`FrictionModel::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum FrictionModel {
     /// The exact cone `|(f_x, f_y)| <= mu f_z`, as a Clarabel second-order cone (3 rows per
     /// foot). The default.
@@ -154,8 +156,9 @@ impl FrictionModel {
 
 /// Construction-time settings of a [`ForceDistributor`]: which rows the problem has (its
 /// structure never changes afterwards) and how Clarabel is tuned. Each field documents its
-/// default ([`DistributorSettings::default`]).
-#[derive(Debug, Clone, PartialEq)]
+/// default ([`DistributorSettings::default`]), which a missing field takes when deserialized.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct DistributorSettings {
     /// Friction model. Default: [`FrictionModel::Cone`].
     pub friction: FrictionModel,
@@ -218,8 +221,10 @@ impl Default for DistributorSettings {
     }
 }
 
-/// What the distributor minimizes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What the distributor minimizes (serialized tagged by `kind`: `force-norm` or
+/// `joint-torque`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Objective {
     /// `sum_i w_i |f_i|^2` (N^2) over the stance feet, with a positive weight per leg (in
     /// [`LegId`] order): the paper's minimum-norm distribution when all weights are 1.

@@ -12,8 +12,9 @@ pub const PHASE_TOLERANCE: f64 = 1e-12;
 /// Least number of legs in stance at every instant of a statically stable gait.
 pub const MIN_LEGS_IN_STANCE: usize = 3;
 
-/// Which of the built-in patterns a [`Gait`] is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// Which of the built-in patterns a [`Gait`] is (serialized by its [`GaitKind::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum GaitKind {
     /// Two tripods {1, 3, 5} and {2, 4, 6} alternate; duty factor 1/2 (the paper's gait).
     Tripod,
@@ -79,11 +80,58 @@ pub enum LegPhase {
 /// `1 - beta`, and in stance for the rest of the cycle: it lifts off at `phi = offset_i` and
 /// touches down at `offset_i + 1 - beta`. A validated `Gait` keeps at least
 /// [`MIN_LEGS_IN_STANCE`] legs in stance at every instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// It serializes as `{kind, duty_factor, phase_offsets}`; it deserializes from a built-in
+/// `kind` alone, or from `duty_factor` and `phase_offsets` (a custom gait, checked as by
+/// [`Gait::new`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "GaitSpec")]
 pub struct Gait {
     kind: GaitKind,
     duty_factor: f64,
     phase_offsets: [f64; NUM_LEGS],
+}
+
+/// The serialized form of a [`Gait`]: a built-in kind, or a custom pattern's numbers.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GaitSpec {
+    kind: Option<GaitKind>,
+    duty_factor: Option<f64>,
+    phase_offsets: Option<[f64; NUM_LEGS]>,
+}
+
+impl TryFrom<GaitSpec> for Gait {
+    type Error = String;
+
+    fn try_from(spec: GaitSpec) -> Result<Gait, String> {
+        match spec {
+            GaitSpec {
+                kind: None | Some(GaitKind::Custom),
+                duty_factor: Some(duty_factor),
+                phase_offsets: Some(phase_offsets),
+            } => Gait::new(duty_factor, phase_offsets).map_err(|e| e.to_string()),
+            GaitSpec {
+                kind: Some(kind), ..
+            } if kind != GaitKind::Custom => {
+                let gait = Gait::of_kind(kind).expect("a built-in kind");
+                let agrees = spec.duty_factor.is_none_or(|d| d == gait.duty_factor)
+                    && spec.phase_offsets.is_none_or(|o| o == gait.phase_offsets);
+                if agrees {
+                    Ok(gait)
+                } else {
+                    Err(format!(
+                        "the {kind} gait has its own duty_factor and phase_offsets: give the \
+                         kind alone, or the numbers of a custom gait"
+                    ))
+                }
+            }
+            _ => Err(format!(
+                "a gait is a kind (one of: {}) or a custom duty_factor with phase_offsets",
+                GaitKind::ALL.map(GaitKind::name).join(", ")
+            )),
+        }
+    }
 }
 
 impl Gait {

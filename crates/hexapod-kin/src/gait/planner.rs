@@ -8,8 +8,9 @@ use super::{Gait, GaitError, Interval};
 use crate::jacobian::SINGULARITY_TOLERANCE;
 use crate::{Frame, KinError, LegId, LegLengths, NUM_LEGS, Robot};
 
-/// How a stance foot moves relative to the body.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// How a stance foot moves relative to the body (serialized by its [`SupportMode::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum SupportMode {
     /// As in the paper (its Fig. 12): in stance only the coxa turns, femur and tibia are held at
     /// their neutral angles, so the foot follows an arc about the coxa axis at the neutral
@@ -42,8 +43,9 @@ impl SupportMode {
 
 /// The parameters of a walk, as the paper's Fig. 6 has them (step length, step height, step
 /// time, samples) plus the gait, the support mode and how fast commands change. Checked by
-/// [`GaitPlanner::new`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// [`GaitPlanner::new`]. Serialized with its field names; a missing field is the paper's.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct GaitParams {
     /// The gait pattern.
     pub gait: Gait,
@@ -98,8 +100,9 @@ impl Default for GaitParams {
 
 /// A walking command: the body's velocity in its own frame (planar; the body stays level at
 /// its standing height). Turning about a point is a yaw rate with the matching velocity
-/// ([`WalkCommand::turning_about`]).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// ([`WalkCommand::turning_about`]). Serialized with its field names; a missing one is zero.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct WalkCommand {
     /// Forward speed, along body x (m/s).
     pub forward: f64,
