@@ -1,9 +1,13 @@
 """What a Python controller costs per step over the native walk: the paper's walk on the native
 engine (2 s, no settling) without a controller, and with a Python callable called at every
-step (1 kHz) that returns the gait's targets (the dict lookup a real controller does) or a
-constant array (the call alone). And an open-loop sequence of 2000 steps swinging the
+step (1 kHz) that reproduces it (the gait's targets and feed-forward, in a dict: the same
+walk, step for step), that returns None (the walk's own command: the same walk, the call
+alone), or that returns the gait's targets alone (a walk without the feed-forward). And an open-loop sequence of 2000 steps swinging the
 joints, run by ``rollout_sequence`` against the same steps of ``Simulation.step`` from
-Python and the engine's own ``Simulation.hold`` loop (standing targets). Medians of
+Python and the engine's own ``Simulation.hold`` loop (standing targets). The walks' times
+are the CPU time of the calling thread (``time.thread_time``: what the machine's other
+tenants take is not counted), the sequences' wall time (``rollout_sequence`` runs on its
+own threads); medians of
 --repeats runs each, interleaved; prints one line per case, and the overhead in
 microseconds per step (the median of the differences within each round).
 
@@ -25,13 +29,15 @@ def main():
     args = parser.parse_args()
     walk = dict(duration=2.0, settle_time=0.0, engine="native")
     steps = 2000
-    constant = hexapod.Robot().standing_pose()
     cases = {
         "no controller": lambda: hexapod.rollout(**walk),
+        "controller reproducing the walk": lambda: hexapod.rollout(
+            controller=lambda s: {"targets": s["gait_targets"],
+                                  "feedforward": s["gait_feedforward"]}, **walk),
+        "controller returning None (the call alone)": lambda: hexapod.rollout(
+            controller=lambda s: None, **walk),
         "controller returning s['gait_targets']": lambda: hexapod.rollout(
             controller=lambda s: s["gait_targets"], **walk),
-        "controller returning a constant": lambda: hexapod.rollout(
-            controller=lambda s: constant, **walk),
     }
     times = {name: [] for name in cases}
     for _ in range(args.repeats):
@@ -66,9 +72,9 @@ def main():
     times = {name: [] for name in sequences}
     for _ in range(args.repeats):
         for name, run in sequences.items():
-            start = time.thread_time()
+            start = time.perf_counter()
             run()
-            times[name].append(time.thread_time() - start)
+            times[name].append(time.perf_counter() - start)
     report(times, "Simulation.hold (the engine's loop)", steps)
 
 

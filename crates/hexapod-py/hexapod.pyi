@@ -1755,8 +1755,9 @@ def rollout(
     called every ``1 / control_rate`` s (default every step) with the GIL taken for the call
     only; it gets the sensors dict with ``time`` (walk time), ``gait_targets``,
     ``gait_feedforward`` (the walk's own command), ``stance`` and ``cycle_phase`` (reused
-    from call to call: copy what you keep), and returns (18,) targets, or a dict of
-    ``targets`` (and ``feedforward``) or of ``torques``.
+    from call to call: copy what you keep), and returns (18,) targets, a dict of
+    ``targets`` (and ``feedforward``) or of ``torques``, or ``None`` for the walk's own
+    command.
 
     ``config``: instead of those keywords, the settings of a walk as ``walk --config FILE``
     reads them, the TOML text of the file (``walk --print-config`` prints every key; the keys

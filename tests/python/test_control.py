@@ -116,8 +116,11 @@ def test_a_python_controller_reproduces_the_walk_and_commands_torques():
 
     mine = hexapod.rollout(controller=follow, **walk)
     assert len(calls) == 600
+    # A callable that only watches (None: the walk's own command) changes nothing either.
+    watched = hexapod.rollout(controller=lambda s: None, **walk)
     for key in ("q", "torque", "normal_force", "base_position", "feedforward"):
         assert np.array_equal(mine[key], own[key]), key
+        assert np.array_equal(watched[key], own[key]), key
     slow = []
     hexapod.rollout(controller=lambda s: slow.append(1) or s["gait_targets"],
                     control_rate=100.0, **walk)
@@ -130,8 +133,16 @@ def test_a_python_controller_reproduces_the_walk_and_commands_torques():
 
     with pytest.raises(KeyError, match="mine"):
         hexapod.rollout(controller=broken, **walk)
-    with pytest.raises(ValueError, match="targets"):
+    with pytest.raises(ValueError, match="unknown key 'target'"):
         hexapod.rollout(controller=lambda s: {"target": 1}, **walk)
+    with pytest.raises(ValueError, match="or None"):
+        hexapod.rollout(controller=lambda s: {"feedforward": np.zeros(18)}, **walk)
+    # A vector that is not float64 or not contiguous is converted, not read directly.
+    follow_slice = hexapod.rollout(
+        controller=lambda s: np.repeat(s["gait_targets"], 2)[::2], **walk)
+    as_float32 = hexapod.rollout(
+        controller=lambda s: s["gait_targets"].astype(np.float32), **walk)
+    assert follow_slice["target"].shape == as_float32["target"].shape == own["target"].shape
 
 
 def test_pushes_in_a_walk_are_in_its_arrays_and_summary():

@@ -146,9 +146,9 @@ impl ControlDict {
         Ok(self.args.bind(py).clone())
     }
 
-    /// The targets of `answer` if it is a C-contiguous, aligned float64 vector of 18, read
-    /// directly (no borrow tracking, no conversion); `None` for any other answer.
-    fn direct_targets(&self, answer: &Bound<'_, PyAny>) -> Option<JointVector> {
+    /// The joint vector `answer` if it is a C-contiguous, aligned float64 array of 18, read
+    /// directly (no borrow tracking, no conversion); `None` for anything else.
+    fn direct_vector(&self, answer: &Bound<'_, PyAny>) -> Option<JointVector> {
         let array = answer.cast::<PyUntypedArray>().ok()?;
         let readable = NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED;
         // Safety: `array` is a numpy array (checked by the cast) and the GIL is held; its
@@ -233,46 +233,62 @@ impl PyController {
         self.error.take()
     }
 
-    /// The command of the callable's answer: an (18,) array of targets, or a dict of
-    /// `targets` (and `feedforward`) or of `torques`.
-    fn command(dict: &ControlDict, answer: &Bound<'_, PyAny>) -> PyResult<Command> {
-        // The common answer, a float64 vector of 18, read directly.
-        if let Some(targets) = dict.direct_targets(answer) {
-            return Ok(Command::Targets {
-                targets,
-                feedforward: None,
-            });
+    /// The command of the callable's answer: an (18,) array of targets, a dict of `targets`
+    /// (and `feedforward`) or of `torques`, or `None` for the `reference` command (the walk's
+    /// own).
+    fn command(
+        dict: &ControlDict,
+        answer: &Bound<'_, PyAny>,
+        reference: Command,
+    ) -> PyResult<Command> {
+        if answer.is_none() {
+            return Ok(reference);
         }
+        let vector = |value: &Bound<'_, PyAny>, name: &str| match dict.direct_vector(value) {
+            Some(vector) => Ok(vector),
+            None => joint_vector(value, name),
+        };
         let Ok(fields) = answer.cast::<PyDict>() else {
             return Ok(Command::Targets {
-                targets: joint_vector(answer, "the controller's targets")?,
+                targets: vector(answer, "the controller's targets")?,
                 feedforward: None,
             });
         };
-        for key in fields.keys() {
-            let key = key.to_string();
-            if !["targets", "feedforward", "torques"].contains(&key.as_str()) {
-                return Err(value_error(format!(
-                    "the controller's dict has the unknown key '{key}': allowed are targets, \
-                     feedforward (with targets) or torques"
-                )));
-            }
+        let py = answer.py();
+        let targets = fields.get_item(pyo3::intern!(py, "targets"))?;
+        let feedforward = fields.get_item(pyo3::intern!(py, "feedforward"))?;
+        let torques = fields.get_item(pyo3::intern!(py, "torques"))?;
+        let known = [&targets, &feedforward, &torques]
+            .iter()
+            .filter(|value| value.is_some())
+            .count();
+        if fields.len() != known {
+            let allowed = ["targets", "feedforward", "torques"];
+            let unknown = fields
+                .keys()
+                .iter()
+                .map(|key| key.to_string())
+                .find(|key| !allowed.contains(&key.as_str()))
+                .unwrap_or_default();
+            return Err(value_error(format!(
+                "the controller's dict has the unknown key '{unknown}': allowed are targets, \
+                 feedforward (with targets) or torques"
+            )));
         }
-        let get = |key: &str| fields.get_item(key);
-        match (get("targets")?, get("feedforward")?, get("torques")?) {
+        match (targets, feedforward, torques) {
             (Some(targets), feedforward, None) => Ok(Command::Targets {
-                targets: joint_vector(&targets, "the controller's targets")?,
+                targets: vector(&targets, "the controller's targets")?,
                 feedforward: feedforward
-                    .map(|f| joint_vector(&f, "the controller's feedforward"))
+                    .map(|f| vector(&f, "the controller's feedforward"))
                     .transpose()?,
             }),
-            (None, None, Some(torques)) => Ok(Command::Torques(joint_vector(
+            (None, None, Some(torques)) => Ok(Command::Torques(vector(
                 &torques,
                 "the controller's torques",
             )?)),
             _ => Err(value_error(
-                "the controller must return (18,) targets, or a dict of targets (and \
-                 feedforward), or of torques",
+                "the controller must return (18,) targets, a dict of targets (and \
+                 feedforward) or of torques, or None (the walk's own command)",
             )),
         }
     }
@@ -300,7 +316,7 @@ impl Controller for PyController {
             let dict = self.dict.as_ref().expect("made above");
             let args = dict.fill(py, input, &targets, &feedforward)?;
             let answer = self.callable.bind(py).call1(args)?;
-            Self::command(dict, &answer)
+            Self::command(dict, &answer, reference)
         });
         match answer {
             Ok(command) => {

@@ -20,8 +20,8 @@ use hexapod_sim::rollout::{
 };
 use hexapod_sim::run::{RobotSection, RunConfig};
 use hexapod_sim::{
-    Articulation, ContactModel, Engine, FootContact, RobotBody, Sensors, ServoModel, SimConfig,
-    SimError, Simulation as SimSimulation, Terrain, Wrench, WrenchFrame,
+    Articulation, ContactModel, Engine, RobotBody, Sensors, ServoModel, SimConfig, SimError,
+    Simulation as SimSimulation, Terrain, Wrench, WrenchFrame,
 };
 use nalgebra::Vector3;
 use numpy::ndarray::{Array1, ArrayD, IxDyn};
@@ -666,7 +666,20 @@ pub(crate) fn sensor_values(s: &Sensors, mut write: impl FnMut(usize, &[f64])) {
         base_angular_velocity,
         com,
     } = s;
-    let of_feet = |field: fn(&FootContact) -> Vector3<f64>| flatten(&feet.map(|f| field(&f)));
+    // The feet's normal force, friction force, position and contact point, six 3-vectors each,
+    // row by row.
+    let mut of_feet = [[0.0; 3 * NUM_LEGS]; 4];
+    for (i, foot) in feet.iter().enumerate() {
+        let vectors = [
+            &foot.normal_force,
+            &foot.friction_force,
+            &foot.position,
+            &foot.contact_point,
+        ];
+        for (field, vector) in of_feet.iter_mut().zip(vectors) {
+            field[3 * i..3 * i + 3].copy_from_slice(vector.as_slice());
+        }
+    }
     // nalgebra keeps a quaternion as (i, j, k, w): x, y, z, w.
     let orientation = base_orientation.coords;
     let values: [&[f64]; NS] = [
@@ -674,10 +687,10 @@ pub(crate) fn sensor_values(s: &Sensors, mut write: impl FnMut(usize, &[f64])) {
         q.as_slice(),
         dq.as_slice(),
         torque.as_slice(),
-        &of_feet(|f| f.normal_force),
-        &of_feet(|f| f.friction_force),
-        &of_feet(|f| f.position),
-        &of_feet(|f| f.contact_point),
+        &of_feet[0],
+        &of_feet[1],
+        &of_feet[2],
+        &of_feet[3],
         base_position.as_slice(),
         orientation.as_slice(),
         base_linear_velocity.as_slice(),
@@ -1395,8 +1408,9 @@ fn parse_body(name: &str) -> PyResult<RobotBody> {
 /// with ``time`` the walk time, plus ``gait_targets`` and ``gait_feedforward`` (18,) (the walk's
 /// own command: returning both reproduces its walk exactly), ``stance`` (6,) and
 /// ``cycle_phase``; the dict and its arrays are reused from call to call (copy what you keep).
-/// It returns (18,) targets (rad), or a dict of ``targets`` (and ``feedforward``, N.m) or of
-/// ``torques`` (N.m). Its exception is raised as it is.
+/// It returns (18,) targets (rad), a dict of ``targets`` (and ``feedforward``, N.m) or of
+/// ``torques`` (N.m), or ``None`` for the walk's own command (a callable that only watches,
+/// or steps in now and then). Its exception is raised as it is.
 ///
 /// ``config``: instead of those keywords, the settings of a walk as ``walk --config FILE``
 /// reads them, the TOML text of the file (``walk --print-config`` prints every key; the keys
