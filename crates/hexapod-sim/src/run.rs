@@ -50,12 +50,32 @@ impl Default for GaitSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct CommandSection {
-    /// Forward speed (m/s); absent: the largest the step length allows.
+    /// Forward speed (m/s); absent: the largest the step length allows when `sideways` and
+    /// `yaw_rate` are zero too, else zero (a sideways walk or a turn on the spot).
     pub forward: Option<f64>,
     /// Sideways speed (m/s, left positive).
     pub sideways: f64,
     /// Yaw rate (rad/s, counter-clockwise positive).
     pub yaw_rate: f64,
+}
+
+impl CommandSection {
+    /// The walk's command: `None` (straight ahead at the largest speed) when nothing is set,
+    /// else the velocity given, an absent `forward` being zero.
+    pub fn walk_command(&self) -> Option<WalkCommand> {
+        match *self {
+            CommandSection {
+                forward: None,
+                sideways: 0.0,
+                yaw_rate: 0.0,
+            } => None,
+            CommandSection {
+                forward,
+                sideways,
+                yaw_rate,
+            } => Some(WalkCommand::new(forward.unwrap_or(0.0), sideways, yaw_rate)),
+        }
+    }
 }
 
 /// The world section of a run.
@@ -318,9 +338,7 @@ impl RunConfig {
                 ramp_time: self.gait.ramp_time.unwrap_or(self.gait.step_time),
                 ..paper.gait
             },
-            command: self.command.forward.map(|forward| {
-                WalkCommand::new(forward, self.command.sideways, self.command.yaw_rate)
-            }),
+            command: self.command.walk_command(),
             duration: self.duration,
             settle_time: self.settle_time,
             feedforward: self.feedforward,
@@ -478,6 +496,30 @@ mod tests {
         assert_eq!(config.walk_config().unwrap().gait.ramp_time, 1.0);
         let config = RunConfig::from_toml("[gait]\nstep_time = 1.0\nramp_time = 3.0\n").unwrap();
         assert_eq!(config.walk_config().unwrap().gait.ramp_time, 3.0);
+    }
+
+    #[test]
+    fn sideways_and_yaw_are_walked_without_forward() {
+        let command = |text: &str| {
+            RunConfig::from_toml(text)
+                .unwrap()
+                .walk_config()
+                .unwrap()
+                .command
+        };
+        assert_eq!(command(""), None);
+        assert_eq!(
+            command("[command]\nsideways = 0.01\n"),
+            Some(WalkCommand::new(0.0, 0.01, 0.0))
+        );
+        assert_eq!(
+            command("[command]\nyaw_rate = 0.1\n"),
+            Some(WalkCommand::new(0.0, 0.0, 0.1))
+        );
+        assert_eq!(
+            command("[command]\nforward = 0.01\nyaw_rate = 0.1\n"),
+            Some(WalkCommand::new(0.01, 0.0, 0.1))
+        );
     }
 
     #[test]

@@ -32,6 +32,34 @@ fn assert_refused(args: &[&str], needle: &str) {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `walk ... | head -1`: a stdout closed before the walk prints stops nothing and panics
+/// nowhere; the log and report are still written.
+#[test]
+fn a_closed_stdout_is_no_failure() {
+    for (name, args) in [
+        ("walk", &["--duration", "0.05", "--engine", "native"][..]),
+        ("print-config", &["--print-config"][..]),
+    ] {
+        let dir = scratch(&format!("closed-stdout-{name}"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_walk"))
+            .args(args)
+            .current_dir(&dir)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        if name == "walk" {
+            assert!(dir.join("walk.mcap").is_file(), "{name}: no log");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
 #[test]
 fn bad_flags_and_configs_are_refused_before_anything_is_written() {
     assert_refused(

@@ -185,6 +185,21 @@ fn parse_push(text: &str) -> Result<Push, String> {
     ))
 }
 
+/// Prints a line of the walk's output on stdout. A closed stdout (`walk | head -1`) stops
+/// nothing: the walk, its log and its report go on, and the lines are dropped.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
+/// Writes `text` to stdout as it is, dropping it if stdout is closed.
+fn print_text(text: &str) {
+    use std::io::Write as _;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
 fn fail(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("walk: {message}");
     ExitCode::from(BAD_INPUT)
@@ -212,7 +227,7 @@ fn main() -> ExitCode {
         Err(e) => return fail(e),
     };
     if args.print_config {
-        print!("{}", config.to_toml());
+        print_text(&config.to_toml());
         return ExitCode::SUCCESS;
     }
     // Everything is checked before anything is written.
@@ -221,7 +236,7 @@ fn main() -> ExitCode {
         Err(e) => return fail(e),
     };
     if args.statics {
-        print!("{}", hexapod_sim::standing_report(&robot));
+        print_text(&hexapod_sim::standing_report(&robot));
         return ExitCode::SUCCESS;
     }
     let walk = match config.walk_config() {
@@ -304,21 +319,21 @@ fn main() -> ExitCode {
         (None, false) => 0,
     };
     match log.finish(&outcome.to_json()) {
-        Ok(path) => println!("log: {}", path.display()),
+        Ok(path) => say!("log: {}", path.display()),
         Err(e) => {
             eprintln!("walk: {e}");
             status = FAILED;
         }
     }
     match outcome.write(&config.output.report) {
-        Ok([json, md]) => println!("report: {} and {}", json.display(), md.display()),
+        Ok([json, md]) => say!("report: {} and {}", json.display(), md.display()),
         Err(e) => {
             eprintln!("walk: report {}: {e}", config.output.report.display());
             status = FAILED;
         }
     }
     match hexapod_sim::plots::write_figures(&series, &config.output.plots) {
-        Ok(figures) => println!(
+        Ok(figures) => say!(
             "figures: {} in {}",
             figures.len(),
             config.output.plots.display()
@@ -328,8 +343,8 @@ fn main() -> ExitCode {
             status = FAILED;
         }
     }
-    println!("\n{}", outcome.summary.table());
-    println!(
+    say!("\n{}", outcome.summary.table());
+    say!(
         "wall time {wall_time:.2} s for {:.2} s walked ({:.1}x real time)",
         outcome.summary.duration,
         outcome.real_time_factor()
