@@ -33,6 +33,8 @@ pub(crate) struct ControlDict {
     floats: Py<PyArray1<f64>>,
     /// Where each field of [`SENSOR_FIELDS`] starts in `floats` (`time`: unused).
     offsets: [usize; NS],
+    /// Where `gait_targets` starts in `floats` (`gait_feedforward` follows; the end).
+    gait_at: usize,
     /// The bool fields: `contact` (6) then `stance` (6).
     bools: Py<PyArray1<bool>>,
     /// The addresses of numpy's float64 and bool descriptors: the dtypes of the buffers, and
@@ -42,33 +44,21 @@ pub(crate) struct ControlDict {
     bool: usize,
 }
 
-/// The length of [`ControlDict::floats`]: the sensors' float64 values and two joint vectors.
-const FLOATS: usize = sensor_floats() + 2 * NUM_JOINTS;
-
-/// The number of float64 values of [`SENSOR_FIELDS`] (`time` excepted).
-const fn sensor_floats() -> usize {
-    let mut total = 0;
-    let mut field = 0;
-    while field < NS {
-        let tail = SENSOR_FIELDS[field].1;
-        if !tail.is_empty() {
-            let mut size = 1;
-            let mut axis = 0;
-            while axis < tail.len() {
-                size *= tail[axis];
-                axis += 1;
-            }
-            total += size;
-        }
-        field += 1;
-    }
-    total
-}
-
 impl ControlDict {
     fn new(py: Python<'_>) -> PyResult<Self> {
         let dict = PyDict::new(py);
-        let floats = PyArray1::<f64>::zeros(py, FLOATS, false);
+        let floats_len: usize = SENSOR_FIELDS
+            .iter()
+            .map(|(_, tail)| {
+                if tail.is_empty() {
+                    0
+                } else {
+                    tail.iter().product()
+                }
+            })
+            .sum::<usize>()
+            + 2 * NUM_JOINTS;
+        let floats = PyArray1::<f64>::zeros(py, floats_len, false);
         let bools = PyArray1::<bool>::from_vec(py, vec![false; 2 * NUM_LEGS]);
         // A view of `buffer[start..start + product(shape)]` in `shape`, under `name`.
         let view = |name: &str, buffer: &Bound<'_, PyAny>, start: usize, shape: &[usize]| {
@@ -106,6 +96,7 @@ impl ControlDict {
             dict: dict.unbind(),
             floats: floats.unbind(),
             offsets,
+            gait_at: at,
             bools: bools.unbind(),
             float64: numpy::dtype::<f64>(py).as_ptr() as usize,
             bool: numpy::dtype::<bool>(py).as_ptr() as usize,
@@ -121,15 +112,15 @@ impl ControlDict {
         targets: &JointVector,
         feedforward: &JointVector,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        fill_buffer(self.floats.bind(py), FLOATS, self.float64, |floats| {
+        let floats_len = self.gait_at + 2 * NUM_JOINTS;
+        fill_buffer(self.floats.bind(py), floats_len, self.float64, |floats| {
             sensor_values(input.sensors, |field, values| {
                 if !SENSOR_FIELDS[field].1.is_empty() {
                     let at = self.offsets[field];
                     floats[at..at + values.len()].copy_from_slice(values);
                 }
             });
-            let (gait_targets, gait_feedforward) =
-                floats[FLOATS - 2 * NUM_JOINTS..].split_at_mut(NUM_JOINTS);
+            let (gait_targets, gait_feedforward) = floats[self.gait_at..].split_at_mut(NUM_JOINTS);
             gait_targets.copy_from_slice(targets.as_slice());
             gait_feedforward.copy_from_slice(feedforward.as_slice());
         })?;
