@@ -514,8 +514,9 @@ def test_gil_released_trajectories_in_threads(paper):
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        ({"step_time": 0.0}, r"^step_time = 0 is outside its allowed range \(0, inf\)$"),
-        ({"step_time": -2.0}, r"^step_time = -2 is outside its allowed range \(0, inf\)$"),
+        ({"step_time": 0.0}, r"^step_time = 0 is outside its allowed range \(0, 3600\]$"),
+        ({"step_time": -2.0}, r"^step_time = -2 is outside its allowed range \(0, 3600\]$"),
+        ({"step_time": 1e308}, r"^step_time = 1e308 is outside its allowed range \(0, 3600\]$"),
         ({"step_time": math.nan}, r"^step_time = NaN is outside its allowed range"),
         ({"step_length": 0.0}, r"^step_length = 0 is outside its allowed range \(0, inf\)$"),
         ({"step_height": -0.01}, r"^step_height = -0.01 is outside"),

@@ -289,12 +289,14 @@ def test_rollout_without_checks_has_nan_rows():
     assert np.isnan(out["predicted_force"]).all()
     np.testing.assert_array_equal(out["feedforward"], 0.0)
     assert math.isnan(out["summary"]["newton_euler_rms"])
-    # No walk at all: no rows.
-    empty = hexapod.rollout(duration=0.0, settle_time=0.0)
-    check_fields(empty, WALK_SHAPES, rows=0)
-    assert empty["summary"]["steps"] == 0
-    # No walk after a settling: no time walked either.
-    assert hexapod.rollout(duration=0.0, settle_time=0.3)["summary"]["duration"] == 0.0
+    # The shortest walk is one step; no walk at all is refused, as a walk with no figures.
+    one = hexapod.rollout(duration=0.001, settle_time=0.0)
+    check_fields(one, WALK_SHAPES, rows=1)
+    for duration in (0.0, -0.0, 1e-9):
+        with pytest.raises(
+            ValueError, match=r"^duration = .* s is not allowed: the allowed range is \[0.001, 2000\] s$"
+        ):
+            hexapod.rollout(duration=duration, settle_time=0.3)
 
 
 def test_feedforward_for_the_stance_feet_unloads_the_swing_feet():
@@ -305,7 +307,7 @@ def test_feedforward_for_the_stance_feet_unloads_the_swing_feet():
     with pytest.raises(
         ValueError, match=r"^feedforward_feet must be 'down' or 'down-in-stance', got 'swing'$"
     ):
-        hexapod.rollout(duration=0.0, feedforward_feet="swing")
+        hexapod.rollout(duration=0.001, feedforward_feet="swing")
 
 
 def test_walk_summary(walk, robot):
@@ -371,7 +373,7 @@ def test_step_errors(robot):
         sim.step(q, ff)
     with pytest.raises(ValueError, match=r"^feedforward must have shape \(18,\)"):
         sim.step(q, np.zeros(6))
-    with pytest.raises(ValueError, match=r"^duration = -1 s is not allowed \(finite and >= 0\)$"):
+    with pytest.raises(ValueError, match=r"^duration = -1 s is not allowed: the allowed range is \[0, 2000\] s$"):
         sim.hold(q, -1.0)
     with pytest.raises(ValueError, match=r"^duration = NaN s is not allowed"):
         sim.hold(q, math.nan)
@@ -505,15 +507,19 @@ def test_setting_errors(kwargs, error, message):
     with pytest.raises(error, match=message):
         hexapod.Simulation(**kwargs)
     with pytest.raises(error, match=message):
-        hexapod.rollout(duration=0.0, **kwargs)
+        hexapod.rollout(duration=0.001, **kwargs)
     with pytest.raises(error, match=in_config(1, message)):
-        hexapod.rollout_batch([{"duration": 0.0}, dict(duration=0.0, **kwargs)])
+        hexapod.rollout_batch([{"duration": 0.001}, dict(duration=0.001, **kwargs)])
 
 
 @pytest.mark.parametrize(
     "kwargs, error, message",
     [
-        ({"duration": -1.0}, ValueError, r"^duration = -1 s is not allowed \(finite and >= 0\)$"),
+        (
+            {"duration": -1.0},
+            ValueError,
+            r"^duration = -1 s is not allowed: the allowed range is \[0.001, 2000\] s$",
+        ),
         ({"settle_time": math.inf}, ValueError, r"^settle_time = inf s is not allowed"),
         (
             {"duration": 1e4},
@@ -538,6 +544,12 @@ def test_setting_errors(kwargs, error, message):
             r"^gait: samples = -5 is too few: the allowed range is \[2, inf\)",
         ),
         ({"step_time": 0.0}, ValueError, r"^gait: step_time = 0 is outside its allowed range"),
+        ({"step_time": 1e308}, ValueError, r"^gait: step_time = 1e308 is outside .* \(0, 3600\]$"),
+        (
+            {"step_time": 1e-6},
+            ValueError,
+            r"^gait: command .* with step time 1e-6 s turns the \w+ joint of leg \d \(\w+\) at",
+        ),
         (
             {"gait": "gallop"},
             ValueError,
@@ -550,7 +562,7 @@ def test_setting_errors(kwargs, error, message):
     ],
 )
 def test_walk_errors(kwargs, error, message):
-    kwargs = {"duration": 0.0, **kwargs}
+    kwargs = {"duration": 0.001, **kwargs}
     if "robot" in kwargs:  # a batch's per-walk robot; rollout's own is its argument
         with pytest.raises(error, match=message):
             hexapod.rollout_batch([kwargs])
@@ -558,7 +570,7 @@ def test_walk_errors(kwargs, error, message):
     with pytest.raises(error, match=message):
         hexapod.rollout(**kwargs)
     with pytest.raises(error, match=in_config(0, message)):
-        hexapod.rollout_batch([kwargs, {"duration": 0.0}])
+        hexapod.rollout_batch([kwargs, {"duration": 0.001}])
 
 
 def test_batch_errors():

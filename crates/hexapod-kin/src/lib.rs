@@ -43,7 +43,8 @@ mod robot;
 pub use error::{KinError, UrdfError};
 pub use gait::{
     Gait, GaitError, GaitKind, GaitParams, GaitPlanner, GaitSample, GaitState, GaitTable, Interval,
-    LegPhase, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE, StabilityMargin, SupportMode, WalkCommand,
+    LegPhase, MAX_STEP_TIME, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE, Quoted, StabilityMargin,
+    SupportMode, WalkCommand,
 };
 pub use jacobian::SINGULARITY_TOLERANCE;
 pub use leg::{JointVector, LegId, LegJoint, NUM_JOINTS, NUM_LEGS, joint_index};

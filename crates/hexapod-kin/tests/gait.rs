@@ -10,7 +10,8 @@ use std::cell::Cell;
 
 use hexapod_kin::{
     Frame, Gait, GaitError, GaitKind, GaitParams, GaitPlanner, GaitSample, GaitState, JointVector,
-    KinError, LegId, LegPhase, NUM_JOINTS, NUM_LEGS, Robot, SupportMode, WalkCommand,
+    KinError, LegId, LegPhase, MAX_STEP_TIME, NUM_JOINTS, NUM_LEGS, Quoted, Robot, SupportMode,
+    WalkCommand,
 };
 use nalgebra::{Vector2, Vector3};
 use proptest::prelude::*;
@@ -325,7 +326,15 @@ fn expect_range(result: Result<GaitPlanner, GaitError>, name: &str, allowed: &st
 fn bad_parameters_give_typed_errors_before_anything_runs() {
     let robot = Robot::phantomx();
     let p = GaitParams::paper();
-    for bad in [0.0, -2.0, f64::NAN, f64::INFINITY] {
+    // Over an hour a step plans a robot that does not move; 1e308 once hung the event loop.
+    for bad in [
+        0.0,
+        -2.0,
+        f64::NAN,
+        f64::INFINITY,
+        MAX_STEP_TIME * 1.001,
+        1e308,
+    ] {
         let message = expect_range(
             GaitPlanner::new(
                 &robot,
@@ -335,13 +344,23 @@ fn bad_parameters_give_typed_errors_before_anything_runs() {
                 },
             ),
             "step_time",
-            "(0, inf)",
+            "(0, 3600]",
         );
         assert!(
-            message.starts_with(&format!("step_time = {bad}")),
+            message.starts_with(&format!("step_time = {}", Quoted(bad))),
             "{message}"
         );
     }
+    assert!(
+        GaitPlanner::new(
+            &robot,
+            GaitParams {
+                step_time: MAX_STEP_TIME,
+                ..p
+            }
+        )
+        .is_ok()
+    );
     for (name, change) in [
         (
             "step_length",
@@ -514,6 +533,54 @@ fn bad_parameters_give_typed_errors_before_anything_runs() {
         ),
         "{e:?}"
     );
+}
+
+/// The paper's gait at its full speed with the step time `step_time` (s).
+fn full_speed_rates(step_time: f64) -> Result<(), GaitError> {
+    let robot = Robot::phantomx();
+    let planner = GaitPlanner::new(
+        &robot,
+        GaitParams {
+            step_time,
+            ..GaitParams::paper()
+        },
+    )
+    .unwrap();
+    planner.check_joint_rates(&WalkCommand::forward(planner.max_forward_speed()))
+}
+
+#[test]
+fn a_plan_faster_than_the_servos_is_refused_with_the_step_time_that_works() {
+    // The paper's walk turns its joints far below the AX-12's 6.18 rad/s.
+    full_speed_rates(2.0).unwrap();
+    // A step of 1 us once planned 80 000 m/s and ran.
+    let e = full_speed_rates(1e-6).unwrap_err();
+    let GaitError::TooFast {
+        rate,
+        limit,
+        min_step_time,
+        ..
+    } = e
+    else {
+        panic!("{e:?}")
+    };
+    assert!(rate > 1e6 && (limit - 6.178465).abs() < 1e-12, "{e}");
+    let message = e.to_string();
+    assert!(message.contains("step time 1e-6 s"), "{message}");
+    assert!(message.contains("its limit is 6.178465 rad/s"), "{message}");
+    // The rates scale with the inverse of the step time: the step time it names is the edge.
+    assert!((0.3..0.7).contains(&min_step_time), "{min_step_time}");
+    assert!(matches!(
+        full_speed_rates(0.98 * min_step_time),
+        Err(GaitError::TooFast { .. })
+    ));
+    full_speed_rates(1.02 * min_step_time).unwrap();
+    // Commands the stroke cannot take are refused first, as by check_command.
+    let planner = paper();
+    assert!(matches!(
+        planner.check_joint_rates(&WalkCommand::forward(1.0)),
+        Err(GaitError::CommandTooLarge { .. })
+    ));
 }
 
 #[test]

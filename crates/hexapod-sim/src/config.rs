@@ -1,5 +1,6 @@
 //! What a simulation is built from, and its errors.
 
+use hexapod_kin::{Interval, Quoted};
 use thiserror::Error;
 
 use crate::ServoModel;
@@ -427,14 +428,35 @@ pub enum SimError {
     /// Bytes that are not a simulation state of [`SimState::to_bytes`](crate::SimState::to_bytes).
     #[error("not a simulation state: {0}")]
     StateBytes(String),
-    /// A duration that is not a finite, non-negative number of seconds.
-    #[error("{name} = {value} s is not allowed (finite and >= 0)")]
+    /// A duration out of its range: a walk of at least one time step, a settling of at least
+    /// zero, both at most [`crate::rollout::MAX_STEPS`] time steps.
+    #[error("{name} = {} s is not allowed: the allowed range is {allowed} s", Quoted(*.value))]
     BadDuration {
         /// The duration's name.
         name: &'static str,
-        /// Its value.
+        /// Its value (s).
         value: f64,
+        /// The allowed range (s).
+        allowed: Interval,
     },
+}
+
+/// Checks a duration (s): `Ok` when it lies in `allowed`, else [`SimError::BadDuration`] (NaN
+/// never does).
+pub(crate) fn check_duration(
+    name: &'static str,
+    value: f64,
+    allowed: Interval,
+) -> Result<(), SimError> {
+    if allowed.contains(value) {
+        Ok(())
+    } else {
+        Err(SimError::BadDuration {
+            name,
+            value,
+            allowed,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -572,12 +572,12 @@ mod tests {
     #[test]
     fn an_unwritable_directory_is_an_error() {
         let config = WalkConfig {
-            duration: 0.0,
+            duration: 0.001,
             settle_time: 0.0,
             ..WalkConfig::paper()
         };
         let series = rollout(&Robot::phantomx(), &config, |_| ControlFlow::Continue(()))
-            .expect("the empty walk runs");
+            .expect("a walk of one step runs");
         let file = temp_dir("file");
         std::fs::write(&file, b"not a directory").expect("a temporary file");
         let error = write_figures(&series, &file.join("figures")).expect_err("not a directory");

@@ -11,10 +11,12 @@ use std::ops::ControlFlow;
 
 use hexapod_dyn::joint_effort_limits;
 use hexapod_kin::{
-    GaitParams, GaitPlanner, GaitSample, JointVector, LegPhase, NUM_LEGS, Robot, WalkCommand,
+    GaitParams, GaitPlanner, GaitSample, Interval, JointVector, LegPhase, NUM_LEGS, Robot,
+    WalkCommand,
 };
 use nalgebra::Vector3;
 
+use crate::config::check_duration;
 use crate::control::{Checks, Command, ControlInput, Controller, GaitController};
 use crate::{Engine, RobotBody, Sensors, SimConfig, SimError, Simulation, Wrench, WrenchFrame};
 
@@ -104,9 +106,7 @@ impl Push {
     /// Checks the time, the duration and the force.
     pub fn validate(&self) -> Result<(), SimError> {
         for (name, value) in [("push time", self.time), ("push duration", self.duration)] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(SimError::BadDuration { name, value });
-            }
+            check_duration(name, value, Interval::NON_NEGATIVE)?;
         }
         self.wrench().validate()
     }
@@ -240,15 +240,15 @@ fn planner_and_command(
     robot: &Robot,
     config: &WalkConfig,
 ) -> Result<(GaitPlanner, WalkCommand), SimError> {
-    for (name, value) in [
-        ("duration", config.duration),
-        ("settle_time", config.settle_time),
-    ] {
-        if !(value.is_finite() && value >= 0.0) {
-            return Err(SimError::BadDuration { name, value });
-        }
-    }
     config.sim.validate()?;
+    let longest = MAX_STEPS as f64 * config.sim.time_step;
+    let walk_range = Interval::closed(config.sim.time_step, longest);
+    check_duration("duration", config.duration, walk_range)?;
+    check_duration(
+        "settle_time",
+        config.settle_time,
+        Interval::closed(0.0, longest),
+    )?;
     for push in &config.pushes {
         push.validate()?;
     }
@@ -268,7 +268,7 @@ fn planner_and_command(
     let command = config
         .command
         .unwrap_or_else(|| WalkCommand::forward(planner.max_forward_speed()));
-    planner.check_command(&command)?;
+    planner.check_joint_rates(&command)?;
     Ok((planner, command))
 }
 

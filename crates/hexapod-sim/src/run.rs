@@ -230,10 +230,28 @@ fn unknown(name: &'static str, value: &str, allowed: &str) -> SimError {
     }
 }
 
+/// A TOML error as one line: `line L, column C: message` (the message's own lines joined).
+fn one_line_toml_error(text: &str, error: &toml::de::Error) -> String {
+    let message = error
+        .message()
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    let Some(span) = error.span() else {
+        return message;
+    };
+    let before = text.get(..span.start).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
+    format!("line {line}, column {column}: {message}")
+}
+
 impl RunConfig {
-    /// Reads a TOML file; unknown keys are errors.
+    /// Reads a TOML file; unknown keys are errors. An error is one line: where (line and
+    /// column, 1-based) and what, for example `line 2, column 13: invalid type: string "a",
+    /// expected f64`.
     pub fn from_toml(text: &str) -> Result<RunConfig, SimError> {
-        toml::from_str(text).map_err(|e| SimError::Config(e.to_string()))
+        toml::from_str(text).map_err(|e| SimError::Config(one_line_toml_error(text, &e)))
     }
 
     /// This configuration as TOML.
@@ -533,7 +551,24 @@ mod tests {
             "gait.gait = \"gallop\" is not one of: tripod, ripple, wave, tetrapod"
         );
         let error = RunConfig::from_toml("speed = 3\n").unwrap_err().to_string();
-        assert!(error.contains("unknown field `speed`"), "{error}");
+        assert!(
+            error.starts_with("line 1, column 1: unknown field `speed`"),
+            "{error}"
+        );
+        let error = RunConfig::from_toml("[gait]\nstep_time = \"a\"\n")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            error,
+            "line 2, column 13: invalid type: string \"a\", expected f64"
+        );
+        let error = RunConfig::from_toml("[gait]\nstep_time = \n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            !error.contains('\n') && error.starts_with("line 2, column"),
+            "{error}"
+        );
         let error = RunConfig::from_toml("feedforward_feet = \"swing\"\n")
             .unwrap()
             .walk_config()

@@ -2,11 +2,11 @@
 //! and the external wrenches a user applies to the robot's bodies ([`Wrench`]).
 
 use hexapod_dyn::{Configuration, Tangent};
-use hexapod_kin::LegId;
+use hexapod_kin::{Interval, LegId};
 use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::config::SimError;
+use crate::config::{SimError, check_duration};
 use crate::world::Sensors;
 
 /// One rigid body of the robot, named as in the URDF: `base_link`, or `legN_coxa`,
@@ -350,12 +350,7 @@ impl SimState {
     /// 1e-6), a finite time >= 0, and at most [`crate::MAX_WRENCHES`] good wrenches.
     pub fn validate(&self) -> Result<(), SimError> {
         check_configuration(&self.q, &self.v)?;
-        if !(self.time.is_finite() && self.time >= 0.0) {
-            return Err(SimError::BadDuration {
-                name: "state time",
-                value: self.time,
-            });
-        }
+        check_duration("state time", self.time, Interval::NON_NEGATIVE)?;
         if self.wrenches.len() > crate::MAX_WRENCHES {
             return Err(SimError::TooManyWrenches {
                 max: crate::MAX_WRENCHES,

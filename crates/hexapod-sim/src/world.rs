@@ -2,11 +2,11 @@
 //! after each step.
 
 use hexapod_dyn::{Configuration, DynModel, Tangent};
-use hexapod_kin::{JointVector, LegId, NUM_JOINTS, NUM_LEGS, Robot};
+use hexapod_kin::{Interval, JointVector, LegId, NUM_JOINTS, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
-use crate::config::{Engine, SimConfig, SimError};
+use crate::config::{Engine, SimConfig, SimError, check_duration};
 use crate::geometry::{RobotShapes, geometry, ground_shape};
 use crate::native::NativeWorld;
 use crate::rapier::RapierWorld;
@@ -368,12 +368,7 @@ impl Simulation {
     /// so the impulse is `force x steps x time_step`. At most [`MAX_WRENCHES`] act at once.
     pub fn apply_wrench(&mut self, wrench: Wrench, duration: f64) -> Result<(), SimError> {
         wrench.validate()?;
-        if !(duration.is_finite() && duration >= 0.0) {
-            return Err(SimError::BadDuration {
-                name: "wrench duration",
-                value: duration,
-            });
-        }
+        check_duration("wrench duration", duration, Interval::NON_NEGATIVE)?;
         if self.wrenches.len() >= MAX_WRENCHES {
             return Err(SimError::TooManyWrenches { max: MAX_WRENCHES });
         }
@@ -597,12 +592,8 @@ impl Simulation {
 
     /// Runs `duration` s (rounded to whole steps) holding `targets`.
     pub fn hold(&mut self, targets: &JointVector, duration: f64) -> Result<&Sensors, SimError> {
-        if !(duration.is_finite() && duration >= 0.0) {
-            return Err(SimError::BadDuration {
-                name: "duration",
-                value: duration,
-            });
-        }
+        let longest = crate::rollout::MAX_STEPS as f64 * self.config.time_step;
+        check_duration("duration", duration, Interval::closed(0.0, longest))?;
         let steps = (duration / self.config.time_step).round() as u64;
         for _ in 0..steps {
             self.step(targets, None)?;

@@ -27,6 +27,7 @@ fn assert_refused(args: &[&str], needle: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
     assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
     let entries: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
     assert!(entries.is_empty(), "{args:?} left {entries:?}");
     std::fs::remove_dir_all(&dir).unwrap();
@@ -84,6 +85,47 @@ fn bad_flags_and_configs_are_refused_before_anything_is_written() {
         &["--config", "/no/such/config.toml"],
         "/no/such/config.toml",
     );
+}
+
+/// Values that would make a walk meaningless, hang it or plan what no servo can do.
+#[test]
+fn meaningless_walks_are_refused_naming_the_allowed_range() {
+    // Once a hang in the gait's event loop that Ctrl-C did not stop.
+    assert_refused(
+        &["--duration", "0.3", "--step-time", "1e308"],
+        "gait: step_time = 1e308 is outside its allowed range (0, 3600]",
+    );
+    // Once 80 000 m/s planned and walked with exit 0.
+    assert_refused(
+        &["--duration", "0.3", "--step-time", "1e-6"],
+        "its limit is 6.178465 rad/s (allowed: a plan within every joint's velocity limit, here \
+         a step time of at least about 0.451 s",
+    );
+    // Once NaN and inf in the report.
+    for (duration, quoted) in [("0", "0"), ("-0", "-0"), ("1e-9", "1e-9")] {
+        assert_refused(
+            &["--duration", duration],
+            &format!("duration = {quoted} s is not allowed: the allowed range is [0.001, 2000] s"),
+        );
+    }
+}
+
+#[test]
+fn a_toml_error_is_one_line_with_its_place() {
+    let dir = scratch("toml-one-line");
+    let config = dir.join("bad.toml");
+    std::fs::write(&config, "[sim]\ntime_step = \"a\"\n").unwrap();
+    let out = walk(&dir, &["--config", config.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(
+        stderr.trim_end(),
+        format!(
+            "walk: config {}: line 2, column 13: invalid type: string \"a\", expected f64",
+            config.display()
+        )
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -178,7 +178,7 @@ fn bad_inputs_are_typed_errors() {
     let error = rollout(&robot, &walk, |_| ControlFlow::Continue(())).unwrap_err();
     assert_eq!(
         error.to_string(),
-        "duration = -1 s is not allowed (finite and >= 0)"
+        "duration = -1 s is not allowed: the allowed range is [0.001, 2000] s"
     );
 }
 

@@ -5,7 +5,7 @@ use std::fmt;
 
 use thiserror::Error;
 
-use crate::{KinError, LegId, NUM_LEGS};
+use crate::{KinError, LegId, LegJoint, NUM_LEGS};
 
 /// A range of allowed values, open or closed at each end, as quoted by
 /// [`GaitError::OutOfRange`]. Displays in the usual notation: `(0, 1)`, `[0, 1)`, `(0, inf)`.
@@ -29,6 +29,16 @@ impl Interval {
             upper,
             lower_closed: false,
             upper_closed: false,
+        }
+    }
+
+    /// The closed interval `[lower, upper]`.
+    pub const fn closed(lower: f64, upper: f64) -> Self {
+        Self {
+            lower,
+            upper,
+            lower_closed: true,
+            upper_closed: true,
         }
     }
 
@@ -91,6 +101,23 @@ impl Interval {
     }
 }
 
+/// A number as an error message quotes it: the shortest digits that read back exactly, in
+/// exponent form beyond 1e16 and below 1e-5 (`1e308`, not 309 digits), `inf` and `NaN` as such.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quoted(pub f64);
+
+impl fmt::Display for Quoted {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let size = v.abs();
+        if v.is_finite() && v != 0.0 && !(1e-5..1e16).contains(&size) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
 impl fmt::Display for Interval {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let end = |v: f64| {
@@ -99,7 +126,7 @@ impl fmt::Display for Interval {
             } else if v == f64::NEG_INFINITY {
                 "-inf".to_owned()
             } else {
-                format!("{v}")
+                Quoted(v).to_string()
             }
         };
         write!(
@@ -120,7 +147,7 @@ impl fmt::Display for Interval {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum GaitError {
     /// A number is outside its allowed range (or NaN).
-    #[error("{parameter} = {value} is outside its allowed range {allowed}")]
+    #[error("{parameter} = {} is outside its allowed range {allowed}", Quoted(*.value))]
     OutOfRange {
         /// The parameter, as named in the API (for example `"step_time"`,
         /// `"phase_offsets[3]"`, `"command.forward"`).
@@ -225,6 +252,39 @@ pub enum GaitError {
         stance_time: f64,
         /// The largest forward speed alone (m/s).
         max_forward_speed: f64,
+    },
+    /// The steady walk under a command turns a joint faster than its velocity limit (the
+    /// URDF's `limit velocity`): the servo cannot follow the plan.
+    #[error(
+        "command (forward {} m/s, sideways {} m/s, yaw rate {} rad/s) with step time {} s \
+         turns the {joint} joint of {leg} at {rate:.4} rad/s; its limit is {limit} rad/s \
+         (allowed: a plan within every joint's velocity limit, here a step time of at least \
+         about {min_step_time:.3} s, or a shorter or lower step)",
+        Quoted(*.forward),
+        Quoted(*.sideways),
+        Quoted(*.yaw_rate),
+        Quoted(*.step_time)
+    )]
+    TooFast {
+        /// Forward speed asked for (m/s).
+        forward: f64,
+        /// Sideways speed asked for (m/s).
+        sideways: f64,
+        /// Yaw rate asked for (rad/s).
+        yaw_rate: f64,
+        /// The step time (s).
+        step_time: f64,
+        /// The leg with the fastest joint, relative to its limit.
+        leg: LegId,
+        /// That joint.
+        joint: LegJoint,
+        /// Its largest planned rate (rad/s, absolute).
+        rate: f64,
+        /// Its velocity limit (rad/s).
+        limit: f64,
+        /// The step time at which the same strokes and lift keep it within the limit (s): the
+        /// rates scale with the inverse of the step time.
+        min_step_time: f64,
     },
     /// The kinematics failed while the walk ran (a target left the workspace during a command
     /// change). Parameters that pass [`crate::GaitPlanner::new`] and commands within the step

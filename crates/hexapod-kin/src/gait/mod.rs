@@ -13,9 +13,9 @@ mod stability;
 mod table;
 mod walk;
 
-pub use error::{GaitError, Interval};
+pub use error::{GaitError, Interval, Quoted};
 pub use pattern::{Gait, GaitKind, LegPhase, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE};
-pub use planner::{GaitParams, GaitPlanner, SupportMode, WalkCommand};
+pub use planner::{GaitParams, GaitPlanner, MAX_STEP_TIME, SupportMode, WalkCommand};
 pub use sample::GaitSample;
 pub use stability::StabilityMargin;
 pub use table::GaitTable;

@@ -4,9 +4,9 @@
 use nalgebra::{Vector2, Vector3};
 
 use super::motion::smoothstep5;
-use super::{Gait, GaitError, Interval};
+use super::{Gait, GaitError, GaitSample, Interval};
 use crate::jacobian::SINGULARITY_TOLERANCE;
-use crate::{Frame, KinError, LegId, LegLengths, NUM_LEGS, Robot};
+use crate::{Frame, KinError, LegId, LegJoint, LegLengths, NUM_LEGS, Robot, joint_index};
 
 /// How a stance foot moves relative to the body (serialized by its [`SupportMode::name`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -57,7 +57,8 @@ pub struct GaitParams {
     /// Step height (m): the apex of the swing foot above the ground. Allowed: `(0, max]`.
     pub step_height: f64,
     /// Step time (s): the duration of one gait cycle, in which every leg swings once (the
-    /// paper's 2 s). Allowed: `(0, inf)`.
+    /// paper's 2 s). Allowed: `(0, 3600]` ([`MAX_STEP_TIME`]), and short enough steps must
+    /// still keep the joints within their velocity limits ([`GaitPlanner::check_joint_rates`]).
     pub step_time: f64,
     /// Samples per step time of the tables ([`GaitPlanner::cycle_table`]): `samples` instants
     /// from 0 to `step_time`, both included (the paper's 41: every 50 ms). Allowed: `[2, inf)`.
@@ -261,12 +262,16 @@ const ENVELOPE_ANGLES: usize = 48;
 const ENVELOPE_LEVELS: usize = 6;
 /// Bisection steps for the largest allowed step length or height (to below 1e-9 m).
 const BISECTION_STEPS: usize = 48;
+/// The longest step time allowed (s): one hour. Longer ones plan a robot that does not move.
+pub const MAX_STEP_TIME: f64 = 3600.0;
+/// Instants per step time at which [`GaitPlanner::check_joint_rates`] evaluates the walk.
+const RATE_SAMPLES: usize = 400;
 
 impl GaitPlanner {
     /// Checks `params` for `robot` and builds the planner.
     ///
-    /// Errors, in this order: [`GaitError::OutOfRange`] for `step_time`, `step_length`,
-    /// `step_height`, `ramp_time` not in `(0, inf)`; [`GaitError::TooFewSamples`] for
+    /// Errors, in this order: [`GaitError::OutOfRange`] for `step_time` not in `(0, 3600]`,
+    /// `step_length`, `step_height`, `ramp_time` not in `(0, inf)`; [`GaitError::TooFewSamples`] for
     /// `samples < 2`; [`GaitError::NeutralNotLevel`] or [`GaitError::NeutralFoot`] for
     /// neutral feet off one level plane below the hips, unreachable, past a joint limit or
     /// singular; [`GaitError::OutOfWorkspace`] when the walking envelope of a foot (every point
@@ -274,7 +279,7 @@ impl GaitPlanner {
     /// [`GaitPlanner::envelope_radius`]) leaves the workspace, naming `step_length` if it fails
     /// on the ground and `step_height` if only above it, with the largest value that works.
     pub fn new(robot: &Robot, params: GaitParams) -> Result<GaitPlanner, GaitError> {
-        Interval::POSITIVE.check("step_time", params.step_time)?;
+        Interval::open_closed(0.0, MAX_STEP_TIME).check("step_time", params.step_time)?;
         if params.samples < 2 {
             return Err(GaitError::TooFewSamples {
                 value: params.samples,
@@ -437,6 +442,47 @@ impl GaitPlanner {
             });
         }
         Ok(())
+    }
+
+    /// Checks that the steady walk under `command` keeps every joint within its velocity limit
+    /// (the URDF's `limit velocity`), sampled at 400 instants a step time: as
+    /// [`GaitPlanner::check_command`], then [`GaitError::TooFast`] naming the fastest joint
+    /// relative to its limit.
+    pub fn check_joint_rates(&self, command: &WalkCommand) -> Result<(), GaitError> {
+        self.check_command(command)?;
+        let mut sample = GaitSample::default();
+        // (rate / limit, leg, joint, rate, limit) of the fastest joint.
+        let mut fastest = (0.0, LegId::LeftFront, LegJoint::Coxa, 0.0, 0.0);
+        for k in 0..RATE_SAMPLES {
+            let time = k as f64 * self.params.step_time / RATE_SAMPLES as f64;
+            self.evaluate_steady(*command, time, &mut sample)?;
+            for leg in LegId::ALL {
+                for joint in LegJoint::ALL {
+                    let rate = sample.dq[joint_index(leg, joint)].abs();
+                    let limit = self.robot.legs()[leg.index()].joints[joint.index()]
+                        .limits
+                        .velocity;
+                    if rate / limit > fastest.0 {
+                        fastest = (rate / limit, leg, joint, rate, limit);
+                    }
+                }
+            }
+        }
+        let (ratio, leg, joint, rate, limit) = fastest;
+        if ratio <= 1.0 {
+            return Ok(());
+        }
+        Err(GaitError::TooFast {
+            forward: command.forward,
+            sideways: command.sideways,
+            yaw_rate: command.yaw_rate,
+            step_time: self.params.step_time,
+            leg,
+            joint,
+            rate,
+            limit,
+            min_step_time: self.params.step_time * ratio,
+        })
     }
 
     /// Checks the walking envelope at the parameters' step length and height, and on failure
