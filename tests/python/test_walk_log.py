@@ -561,6 +561,14 @@ def test_rollout_config_errors(tmp_path):
         hexapod.rollout(config="speed = 3\n")
     with pytest.raises(ValueError, match='^config: gait.gait = "gallop" is not one of'):
         hexapod.rollout(config='[gait]\ngait = "gallop"\n')
+    # Once accepted, though no log could be written at that rate.
+    with pytest.raises(ValueError, match=r"^config: output.log_rate = NaN Hz is not allowed"):
+        hexapod.rollout(config="[output]\nlog_rate = nan\n")
+    # A TOML error is one line, with its place.
+    with pytest.raises(
+        ValueError, match=r'^config: line 2, column 13: invalid type: string "a", expected f64$'
+    ):
+        hexapod.rollout(config='[sim]\ntime_step = "a"\n')
     with pytest.raises(ValueError, match="^config: .*missing.urdf"):
         hexapod.rollout(config=f'urdf = "{tmp_path / "missing.urdf"}"\n')
     urdf = tmp_path / "robot.urdf"

@@ -428,6 +428,24 @@ pub enum SimError {
     /// Bytes that are not a simulation state of [`SimState::to_bytes`](crate::SimState::to_bytes).
     #[error("not a simulation state: {0}")]
     StateBytes(String),
+    /// A log rate that is not a finite number of hertz above zero.
+    #[error("{name} = {} Hz is not allowed: a rate is a finite number > 0", Quoted(*.value))]
+    BadRate {
+        /// The setting (`output.log_rate`, `output.scene_rate`).
+        name: &'static str,
+        /// Its value (Hz).
+        value: f64,
+    },
+    /// An output path that cannot be written as the setting needs (checked before a walk).
+    #[error("{setting} = {path:?} {reason}")]
+    BadOutput {
+        /// The setting (`output.log`, `output.report`, `output.plots`).
+        setting: &'static str,
+        /// The path given.
+        path: std::path::PathBuf,
+        /// What is wrong with it, and what is allowed.
+        reason: String,
+    },
     /// A duration out of its range: a walk of at least one time step, a settling of at least
     /// zero, both at most [`crate::rollout::MAX_STEPS`] time steps.
     #[error("{name} = {} s is not allowed: the allowed range is {allowed} s", Quoted(*.value))]

@@ -28,7 +28,7 @@
 //! whose complete chunks any MCAP reader recovers.
 
 use std::collections::BTreeMap;
-use std::fs::File;
+use std::fs::{File, OpenOptions, TryLockError};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
@@ -39,6 +39,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 use thiserror::Error;
 
+use crate::SimError;
 use crate::rollout::WalkSample;
 
 /// The log's topic names (readers use these rather than their own copies).
@@ -78,14 +79,31 @@ pub enum LogError {
         /// The cause.
         source: std::io::Error,
     },
-    /// The MCAP writer refused a record.
-    #[error("log {path}: {source}")]
+    /// The MCAP writer refused a record, or the file under it failed (the OS error named).
+    #[error("log {path}: {}", mcap_reason(source))]
     Mcap {
         /// The file.
         path: PathBuf,
         /// The cause.
         source: mcap::McapError,
     },
+    /// Another walk is writing the same log now (it holds the lock on `<path>.partial`).
+    #[error(
+        "log {path}: being written by another walk now (wait for it, or give another --output)"
+    )]
+    Busy {
+        /// The `.partial` file that is locked.
+        path: PathBuf,
+    },
+}
+
+/// What an MCAP error says, with the OS error under an I/O failure (`File too large (os error
+/// 27)`), which the writer's own message leaves out.
+fn mcap_reason(error: &mcap::McapError) -> String {
+    match error {
+        mcap::McapError::Io(io) => format!("write failed: {io}"),
+        other => other.to_string(),
+    }
 }
 
 /// A time stamp in Foxglove's `{sec, nsec}` form.
@@ -456,12 +474,12 @@ pub struct LogRates {
 impl LogRates {
     /// The rates closest to `data_hz` and `scene_hz` (Hz, > 0) at a time step of
     /// `time_step` s; at most one record a step.
-    pub fn from_hz(time_step: f64, data_hz: f64, scene_hz: f64) -> Result<LogRates, String> {
-        let every = |name: &str, hz: f64| {
-            if hz.is_finite() && hz > 0.0 {
-                Ok(((1.0 / hz) / time_step).round().max(1.0) as usize)
+    pub fn from_hz(time_step: f64, data_hz: f64, scene_hz: f64) -> Result<LogRates, SimError> {
+        let every = |name: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(((1.0 / value) / time_step).round().max(1.0) as usize)
             } else {
-                Err(format!("{name} = {hz} Hz is not allowed (> 0)"))
+                Err(SimError::BadRate { name, value })
             }
         };
         Ok(LogRates {
@@ -482,6 +500,8 @@ pub struct WalkLog {
     writer: mcap::Writer<BufWriter<File>>,
     path: PathBuf,
     partial: PathBuf,
+    /// A handle on the `.partial` file holding its exclusive lock until after the rename.
+    lock: File,
     channels: Channels,
     sequence: u32,
     rates: LogRates,
@@ -522,7 +542,21 @@ impl WalkLog {
             path: partial.clone(),
             source,
         };
-        let file = File::create(&partial).map_err(io)?;
+        // Opened without truncating, so that a walk writing this log now keeps its file: the
+        // lock tells the two apart, and is held until the log is renamed into place.
+        let file = OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&partial)
+            .map_err(io)?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => return Err(LogError::Busy { path: partial }),
+            Err(TryLockError::Error(e)) => return Err(io(e)),
+        }
+        file.set_len(0).map_err(io)?;
+        let lock = file.try_clone().map_err(io)?;
         let mcap_error = |source| LogError::Mcap {
             path: partial.clone(),
             source,
@@ -576,6 +610,7 @@ impl WalkLog {
             writer,
             path: path.to_path_buf(),
             partial,
+            lock,
             channels,
             sequence: 0,
             rates,
@@ -872,6 +907,7 @@ impl WalkLog {
             path: self.path.clone(),
             source,
         })?;
+        drop(self.lock);
         Ok(self.path)
     }
 }

@@ -8,6 +8,7 @@ use hexapod_kin::{Gait, GaitKind, GaitParams, LegId, Robot, SupportMode, WalkCom
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use crate::log::LogRates;
 use crate::rollout::{FeedforwardFeet, Push, WalkConfig, WalkSummary};
 use crate::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};
 
@@ -230,6 +231,27 @@ fn unknown(name: &'static str, value: &str, allowed: &str) -> SimError {
     }
 }
 
+/// `Ok` if a file can be made in the directory `dir` (tried with a probe file, removed at
+/// once: permission bits do not tell, for root or on read-only mounts), else the OS's reason.
+fn writable(dir: &Path) -> Result<(), String> {
+    let probe = dir.join(format!(".walk-probe-{}", std::process::id()));
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(file) => {
+            drop(file);
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(format!(
+            "cannot be written: {} refuses new files ({e})",
+            dir.display()
+        )),
+    }
+}
+
 /// A TOML error as one line: `line L, column C: message` (the message's own lines joined).
 fn one_line_toml_error(text: &str, error: &toml::de::Error) -> String {
     let message = error
@@ -279,9 +301,91 @@ impl RunConfig {
             .map_err(SimError::Robot)
     }
 
+    /// The log's rates ([`LogRates::from_hz`] of `[output] log_rate` and `scene_rate` at the
+    /// time step).
+    pub fn log_rates(&self) -> Result<LogRates, SimError> {
+        LogRates::from_hz(
+            self.sim.time_step,
+            self.output.log_rate,
+            self.output.scene_rate,
+        )
+    }
+
+    /// Checks, before a walk runs and without writing anything that stays, that its outputs
+    /// can be written: `[output] log` a file (not empty, not a directory, nor the report's or
+    /// figures' directory) in an existing writable directory; `report` and `plots`
+    /// directories, existing or to be made inside a writable one.
+    pub fn check_outputs(&self) -> Result<(), SimError> {
+        let out = &self.output;
+        let bad = |setting, path: &Path, reason: &str| SimError::BadOutput {
+            setting,
+            path: path.to_path_buf(),
+            reason: reason.to_string(),
+        };
+        let paths = [
+            ("output.log", &out.log),
+            ("output.report", &out.report),
+            ("output.plots", &out.plots),
+        ];
+        for (setting, path) in paths {
+            if path.as_os_str().is_empty() {
+                return Err(bad(setting, path, "is empty: a path is needed"));
+            }
+        }
+        let log = &out.log;
+        if log.is_dir() || log.file_name().is_none() {
+            return Err(bad("output.log", log, "is a directory: the log is a file"));
+        }
+        let log_dir = match log.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => dir,
+            _ => Path::new("."),
+        };
+        if !log_dir.is_dir() {
+            return Err(bad(
+                "output.log",
+                log,
+                "is in no existing directory: the log's directory must exist",
+            ));
+        }
+        writable(log_dir).map_err(|e| bad("output.log", log, &e))?;
+        let same = |a: &Path, b: &Path| match (std::path::absolute(a), std::path::absolute(b)) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => a == b,
+        };
+        for (setting, dir) in &paths[1..] {
+            if same(dir, log) {
+                return Err(bad(
+                    setting,
+                    dir,
+                    "is the log's path too: give each its own",
+                ));
+            }
+            if dir.exists() && !dir.is_dir() {
+                return Err(bad(setting, dir, "is a file: it must be a directory"));
+            }
+            // The directory itself if it exists, else the nearest one above it to make it in.
+            let absolute =
+                std::path::absolute(dir).map_err(|e| bad(setting, dir, &e.to_string()))?;
+            let existing = absolute
+                .ancestors()
+                .find(|p| p.exists())
+                .unwrap_or(Path::new("/"));
+            if !existing.is_dir() {
+                return Err(bad(
+                    setting,
+                    dir,
+                    &format!("cannot be made: {} is a file", existing.display()),
+                ));
+            }
+            writable(existing).map_err(|e| bad(setting, dir, &e))?;
+        }
+        Ok(())
+    }
+
     /// The walk this configures; the names and ranges of every setting are checked (the
-    /// values' physical ranges again by [`crate::rollout::check`]).
+    /// values' physical ranges again by [`crate::rollout::check`]), the log's rates too.
     pub fn walk_config(&self) -> Result<WalkConfig, SimError> {
+        self.log_rates()?;
         let gait = GaitKind::from_name(&self.gait.gait)
             .and_then(Gait::of_kind)
             .ok_or_else(|| {
@@ -490,10 +594,18 @@ impl RunOutcome {
         let json_path = dir.join("report.json");
         let md_path = dir.join("report.md");
         let json = serde_json::to_string_pretty(&self.to_json()).expect("a report serializes");
-        std::fs::write(&json_path, json + "\n")?;
-        std::fs::write(&md_path, self.to_markdown())?;
+        write_whole(&json_path, (json + "\n").as_bytes())?;
+        write_whole(&md_path, self.to_markdown().as_bytes())?;
         Ok([json_path, md_path])
     }
+}
+
+/// Writes `bytes` to `path` whole or not at all: to `<path>.partial`, renamed into place, so
+/// that a reader (or a second walk writing the same report) never sees half a file.
+fn write_whole(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let partial = crate::log::partial_path(path);
+    std::fs::write(&partial, bytes)?;
+    std::fs::rename(&partial, path)
 }
 
 #[cfg(test)]

@@ -287,3 +287,169 @@ fn pushes_and_a_payload_from_the_command_line_reach_the_report() {
     assert!((weight - plain - 0.3 * 9.81).abs() < 1e-9, "{weight}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A config file with `text`, in a directory of its own (not the one the walk runs in).
+fn config_file(name: &str, text: &str) -> PathBuf {
+    let path = scratch(&format!("config-{name}")).join("walk.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Output paths are checked before the walk: once each of these exited 1 after writing part
+/// of the output.
+#[test]
+fn output_paths_that_cannot_be_written_are_refused_before_the_walk() {
+    let a_file = env!("CARGO_BIN_EXE_walk");
+    let temp = std::env::temp_dir();
+    let temp = temp.to_str().unwrap();
+    for (flag, path, needle) in [
+        ("--report", a_file, "is a file: it must be a directory"),
+        ("--plots", a_file, "is a file: it must be a directory"),
+        // /proc refuses new files even to root, which permission bits would not tell.
+        (
+            "--plots",
+            "/proc/self/walk-plots",
+            "output.plots = \"/proc/self/walk-plots\" cannot be written",
+        ),
+        ("--output", temp, "is a directory: the log is a file"),
+        (
+            "--output",
+            "walk-report",
+            "output.report = \"walk-report\" is the log's path too",
+        ),
+    ] {
+        assert_refused(&["--duration", "0.05", flag, path], needle);
+    }
+    for (name, text, needle) in [
+        (
+            "empty-log",
+            "[output]\nlog = \"\"\n",
+            "output.log = \"\" is empty",
+        ),
+        (
+            "nan-rate",
+            "[output]\nlog_rate = nan\n",
+            "output.log_rate = NaN Hz is not allowed: a rate is a finite number > 0",
+        ),
+    ] {
+        let config = config_file(name, text);
+        assert_refused(
+            &["--duration", "0.05", "--config", config.to_str().unwrap()],
+            needle,
+        );
+        std::fs::remove_dir_all(config.parent().unwrap()).unwrap();
+    }
+}
+
+#[test]
+fn print_config_prints_only_a_configuration_that_runs() {
+    assert_refused(
+        &["--print-config", "--time-step", "-1"],
+        "time_step = -1 is outside the allowed range",
+    );
+    assert_refused(
+        &["--print-config", "--duration", "nan"],
+        "duration = NaN s is not allowed",
+    );
+}
+
+/// Spawns `walk args` in `dir` and waits until its log's `.partial` file exists.
+fn spawn_walking(dir: &Path, args: &[&str]) -> std::process::Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_walk"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let partial = dir.join("walk.mcap.partial");
+    let started = std::time::Instant::now();
+    while !partial.exists() {
+        assert!(started.elapsed().as_secs() < 60, "no log started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child
+}
+
+/// Sends SIGTERM to `child` (with the system's `kill`, as a service manager would).
+fn terminate(child: &std::process::Child) {
+    let status = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+/// The log at `path` is a finished MCAP file.
+fn assert_finished_log(path: &Path) {
+    let log = std::fs::read(path).unwrap();
+    assert!(log.starts_with(b"\x89MCAP0\r\n"), "not an MCAP file");
+    assert!(log.ends_with(b"\x89MCAP0\r\n"), "the log is not finished");
+}
+
+/// SIGTERM (a service manager, `timeout`, a cluster's scheduler) stops a walk as Ctrl-C
+/// does: once it killed the walk with no report and an unfinished log.
+#[test]
+fn sigterm_finishes_the_log_and_report() {
+    let dir = scratch("sigterm");
+    let child = spawn_walking(&dir, &["--duration", "60"]);
+    terminate(&child);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("stopped by a signal"), "{stderr}");
+    assert_finished_log(&dir.join("walk.mcap"));
+    let report = std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap();
+    assert!(report.contains("\"interrupted\": true"), "{report}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A second walk on the same output is refused while the first writes it: once the two
+/// corrupted the log and one failed with "No such file or directory".
+#[test]
+fn a_log_being_written_by_another_walk_is_refused() {
+    let dir = scratch("concurrent");
+    let first = spawn_walking(&dir, &["--duration", "60"]);
+    let second = walk(&dir, &["--duration", "0.05"]);
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("log walk.mcap.partial: being written by another walk now"),
+        "{stderr}"
+    );
+    terminate(&first);
+    let out = first.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    assert_finished_log(&dir.join("walk.mcap"));
+    // Once the first has finished, the output is free again.
+    let third = walk(&dir, &["--duration", "0.05", "--engine", "native"]);
+    assert_eq!(third.status.code(), Some(0));
+    assert_finished_log(&dir.join("walk.mcap"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A full disk names the OS error (once only "the log stopped on a write error (below)").
+#[test]
+fn a_full_disk_names_the_os_error() {
+    let dir = scratch("full-disk");
+    // At most 300 blocks of 1 KiB a file; SIGXFSZ ignored, as a Python parent has it.
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 300 && trap '' XFSZ && exec {} --duration 3 --engine native",
+            env!("CARGO_BIN_EXE_walk")
+        ))
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(
+        stderr.trim_end(),
+        "walk: the log stopped the walk: log walk.mcap.partial: write failed: File too large \
+         (os error 27)"
+    );
+    let report = std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap();
+    assert!(report.contains("File too large (os error 27)"), "{report}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::Parser;
-use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
+use hexapod_sim::log::{BackgroundLog, WalkLog};
 use hexapod_sim::rollout::{self, Push, rollout_keeping_partial};
 use hexapod_sim::run::{RunConfig, RunOutcome};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -20,7 +20,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 const BAD_INPUT: u8 = 2;
 /// Exit code for a simulation that failed (diverged); its log and report are written.
 const FAILED: u8 = 1;
-/// Exit code for a run stopped by Ctrl-C; its log and report are written.
+/// Exit code for a run stopped by Ctrl-C, SIGTERM or SIGHUP; its log and report are written.
 const INTERRUPTED: u8 = 130;
 
 /// Simulate a hexapod walk on Rapier and write its log, report and figures.
@@ -30,16 +30,16 @@ const INTERRUPTED: u8 = 130;
 /// Foxglove with assets/foxglove-layout.json), walk-report/report.{json,md} and the figures
 /// in walk-plots/. Settings come from the defaults, then --config FILE (TOML; see
 /// --print-config for every key), then the flags. Exit codes: 0 done, 1 the simulation
-/// failed (its log and report are still written), 2 bad input, 130 stopped by Ctrl-C (log and
-/// report written).
+/// failed (its log and report are still written), 2 bad input (nothing written), 130 stopped
+/// by Ctrl-C or SIGTERM (log and report written).
 #[derive(Debug, Parser)]
 #[command(name = "walk", version, allow_negative_numbers = true)]
 struct Args {
     /// TOML file with the settings (flags override it).
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
-    /// Print the effective configuration as TOML and exit.
-    #[arg(long)]
+    /// Check the configuration, print it as TOML and exit.
+    #[arg(long, conflicts_with = "statics")]
     print_config: bool,
     /// Walking time (s) [default: 10].
     #[arg(long)]
@@ -226,11 +226,7 @@ fn main() -> ExitCode {
         Ok(config) => config,
         Err(e) => return fail(e),
     };
-    if args.print_config {
-        print_text(&config.to_toml());
-        return ExitCode::SUCCESS;
-    }
-    // Everything is checked before anything is written.
+    // Everything is checked before anything is printed or written.
     let robot = match config.robot() {
         Ok(robot) => robot,
         Err(e) => return fail(e),
@@ -247,25 +243,26 @@ fn main() -> ExitCode {
         Ok(command) => command,
         Err(e) => return fail(e),
     };
-    let rates = match LogRates::from_hz(
-        walk.sim.time_step,
-        config.output.log_rate,
-        config.output.scene_rate,
-    ) {
+    if args.print_config {
+        print_text(&config.to_toml());
+        return ExitCode::SUCCESS;
+    }
+    let rates = match config.check_outputs().and_then(|()| config.log_rates()) {
         Ok(rates) => rates,
         Err(e) => return fail(e),
     };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // Without a handler Ctrl-C (or SIGTERM, SIGHUP) would kill the run and leave only the
+        // partial log; it is set before the log exists.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
     let mut log = match WalkLog::create(&config.output.log, &robot, &config.to_json(), rates) {
         Ok(log) => BackgroundLog::spawn(log),
         Err(e) => return fail(e),
     };
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // Without a handler Ctrl-C would kill the run and leave only the partial log.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::new((walk.duration / walk.sim.time_step).round() as u64)
     } else {
@@ -303,23 +300,25 @@ fn main() -> ExitCode {
         Ok(result) => result,
         Err(e) => return fail(e),
     };
-    let error = error
-        .map(|e| e.to_string())
-        .or_else(|| log_failed.then(|| "the log stopped on a write error (below)".to_string()));
-    let outcome = RunOutcome {
+    let mut outcome = RunOutcome {
         summary: series.summary(),
         command,
         wall_time,
         interrupted: series.interrupted && !log_failed,
-        error: error.clone(),
+        error: error.map(|e| e.to_string()),
     };
-    let mut status = match (&error, outcome.interrupted) {
+    let mut status = match (&outcome.error, outcome.interrupted) {
         (Some(_), _) => FAILED,
         (None, true) => INTERRUPTED,
         (None, false) => 0,
     };
     match log.finish(&outcome.to_json()) {
         Ok(path) => say!("log: {}", path.display()),
+        // The walk stopped for the log: its error is the run's, in the report too.
+        Err(e) if log_failed => {
+            outcome.error = Some(format!("the log stopped the walk: {e}"));
+            status = FAILED;
+        }
         Err(e) => {
             eprintln!("walk: {e}");
             status = FAILED;
@@ -349,11 +348,13 @@ fn main() -> ExitCode {
         outcome.summary.duration,
         outcome.real_time_factor()
     );
-    if let Some(error) = &error {
+    if let Some(error) = &outcome.error {
         eprintln!("walk: {error}");
     }
     if outcome.interrupted {
-        eprintln!("walk: stopped by Ctrl-C; the log and report hold the walk so far");
+        eprintln!(
+            "walk: stopped by a signal (Ctrl-C or SIGTERM); the log and report hold the walk so far"
+        );
     }
     ExitCode::from(status)
 }
