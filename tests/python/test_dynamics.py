@@ -528,6 +528,27 @@ def test_bad_input_raises_value_error(dyn):
         hexapod.Dynamics(gravity=[0, 0, np.nan])
 
 
+def test_finite_inputs_that_overflow_raise_value_error(dyn):
+    """Once these returned inf or NaN arrays without a word."""
+    q, zero = dyn.neutral(), np.zeros(24)
+    overflow = r"the result overflowed: its entry \d+ is (NaN|-?inf) \(the inputs are finite"
+    with pytest.raises(ValueError, match="^" + overflow):
+        dyn.rnea(q, np.full(24, 1e200), zero)
+    with pytest.raises(ValueError, match="^" + overflow):
+        dyn.forward_dynamics(q, zero, np.full(24, 1e308))
+    with pytest.raises(ValueError, match="^" + overflow):
+        dyn.integrate(q, np.ones(24), 1e308)
+    with pytest.raises(ValueError, match="^row 1: " + overflow):
+        dyn.rnea(np.stack([q, q]), np.stack([zero, np.full(24, 1e200)]), np.zeros((2, 24)))
+    for gravity in ([0, 0, -1e308], [1e3, 1e3, 0]):
+        with pytest.raises(ValueError, match=r"^gravity has magnitude .* at most 1000 m/s\^2"):
+            hexapod.Dynamics(gravity=gravity)
+    # The largest allowed still gives finite results, and ordinary large inputs work.
+    strong = hexapod.Dynamics(gravity=[0, 0, -1000])
+    assert np.isfinite(strong.rnea(q, zero, zero)).all()
+    assert np.isfinite(dyn.rnea(q, np.full(24, 1e3), zero)).all()
+
+
 def test_bad_shapes_legs_and_forms_raise_value_error(dyn):
     q, zero = dyn.neutral(), np.zeros(24)
     q3, zero3 = np.tile(q, (3, 1)), [0, 0, 0]

@@ -23,6 +23,17 @@ pub enum DynError {
         /// Its norm.
         norm: f64,
     },
+    /// A result overflowed f64 (inputs finite but too large, such as a velocity of 1e200).
+    #[error(
+        "the result overflowed: its entry {index} is {value} (the inputs are finite but too \
+         large for f64)"
+    )]
+    Overflow {
+        /// Index of the first bad entry of the result.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
     /// The mass matrix could not be factored (never for a valid model; reported, not a panic).
     #[error("the mass matrix is not positive definite")]
     SingularMassMatrix,

@@ -3,7 +3,7 @@
 
 use thiserror::Error;
 
-use crate::{LegId, LegJoint};
+use crate::{LegId, LegJoint, Quoted};
 
 /// Why a URDF could not be made into a [`crate::Robot`]. Every variant names the element
 /// that is wrong and says what is allowed.
@@ -146,9 +146,10 @@ pub enum UrdfError {
         /// What is allowed.
         allowed: &'static str,
     },
-    /// A link that must carry mass has none, or a negative one.
-    #[error("URDF link '{link}' has mass {mass} kg: it must be positive")]
-    NonPositiveMass {
+    /// A link that must carry mass has none, a negative one, or more than
+    /// [`crate::MAX_LINK_MASS`].
+    #[error("URDF link '{link}' has mass {} kg: allowed is (0, 1e4] kg", Quoted(*.mass))]
+    MassOutOfRange {
         /// Link name.
         link: String,
         /// Mass read (kg).
@@ -173,6 +174,17 @@ pub enum UrdfError {
         /// Link name.
         link: String,
         /// Principal moments (kg.m^2).
+        principal: [f64; 3],
+    },
+    /// A principal moment of inertia above [`crate::MAX_LINK_INERTIA`].
+    #[error(
+        "URDF link '{link}' has principal moments {principal:?} kg.m^2: allowed are moments up \
+         to 1e4 kg.m^2"
+    )]
+    InertiaTooLarge {
+        /// Link name.
+        link: String,
+        /// Principal moments (kg.m^2), ascending.
         principal: [f64; 3],
     },
     /// An inertia tensor breaks the triangle inequality (no rigid body has it).

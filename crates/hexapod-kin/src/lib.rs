@@ -49,4 +49,7 @@ pub use gait::{
 pub use jacobian::SINGULARITY_TOLERANCE;
 pub use leg::{JointVector, LegId, LegJoint, NUM_JOINTS, NUM_LEGS, joint_index};
 pub use pose::{BodyPose, Frame};
-pub use robot::{Inertial, Joint, JointLimits, Leg, LegLengths, Link, Robot, STANDING_LEG_ANGLES};
+pub use robot::{
+    Inertial, Joint, JointLimits, Leg, LegLengths, Link, MAX_LINK_INERTIA, MAX_LINK_MASS, Robot,
+    STANDING_LEG_ANGLES,
+};

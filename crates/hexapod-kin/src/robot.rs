@@ -21,6 +21,12 @@ const BASE_LINK: &str = "base_link";
 /// Tolerance (rad, and m for offsets that must vanish) for the DH structure of the URDF.
 const DH_TOLERANCE: f64 = 1e-9;
 
+/// The heaviest link (kg) a robot may have: 10 t, far above any walking machine's part; more
+/// is a typo or a unit error, and the simulation's sums overflow near 1e308.
+pub const MAX_LINK_MASS: f64 = 1e4;
+/// The largest principal moment of inertia (kg.m^2) a link may have (a 10 t mass at 1 m).
+pub const MAX_LINK_INERTIA: f64 = 1e4;
+
 /// Limits of one revolute joint, from its URDF `<limit>`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits {
@@ -243,7 +249,13 @@ impl Robot {
     /// and inertia about the new centre, by the parallel-axis theorem). The URDF of the result
     /// says so ([`Robot::urdf`]), so that every engine and tool sees the same robot.
     pub fn with_payload(&self, mass: f64, com: &Vector3<f64>) -> Result<Robot, UrdfError> {
-        check_parameter("payload mass (kg)", mass, "a finite number > 0")?;
+        if !(mass > 0.0 && mass <= MAX_LINK_MASS) {
+            return Err(UrdfError::BadParameter {
+                what: "payload mass (kg)".to_owned(),
+                value: mass,
+                allowed: "a number in (0, 1e4] (MAX_LINK_MASS)",
+            });
+        }
         for (axis, value) in ["x", "y", "z"].iter().zip(com.iter()) {
             if !value.is_finite() || value.abs() > 10.0 {
                 return Err(UrdfError::BadParameter {
@@ -503,8 +515,8 @@ fn read_link(link: &urdf_rs::Link) -> Result<Link, UrdfError> {
         &[i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz],
     )?;
     let mass = inertial.mass.value;
-    if mass <= 0.0 {
-        return Err(UrdfError::NonPositiveMass {
+    if !(mass > 0.0 && mass <= MAX_LINK_MASS) {
+        return Err(UrdfError::MassOutOfRange {
             link: link.name.clone(),
             mass,
         });
@@ -521,6 +533,12 @@ fn read_link(link: &urdf_rs::Link) -> Result<Link, UrdfError> {
     principal.sort_by(f64::total_cmp);
     if principal[0] <= 0.0 {
         return Err(UrdfError::InertiaNotPositiveDefinite {
+            link: link.name.clone(),
+            principal,
+        });
+    }
+    if principal[2] > MAX_LINK_INERTIA {
+        return Err(UrdfError::InertiaTooLarge {
             link: link.name.clone(),
             principal,
         });

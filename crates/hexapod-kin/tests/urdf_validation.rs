@@ -144,18 +144,57 @@ fn wrong_joint_type_is_named() {
     );
 }
 
+/// Masses out of (0, 1e4] kg are refused: 1e308 once loaded and gave an infinite weight.
 #[test]
-fn non_positive_mass_is_named() {
-    for mass in ["0", "-0.1"] {
-        let text = edit_after(
-            r#"<link name="leg4_femur">"#,
-            r#"<mass value="0.120017"/>"#,
-            &format!(r#"<mass value="{mass}"/>"#),
-        );
-        assert!(
-            matches!(load_err(&text), UrdfError::NonPositiveMass { ref link, .. } if link == "leg4_femur")
-        );
+fn masses_out_of_physical_range_are_named() {
+    for (link, from) in [
+        ("leg4_femur", r#"<mass value="0.120017"/>"#),
+        ("base_link", r#"<mass value="1.356202"/>"#),
+    ] {
+        for mass in ["0", "-0.1", "1e308", "10001"] {
+            let text = edit_after(
+                &format!(r#"<link name="{link}">"#),
+                from,
+                &format!(r#"<mass value="{mass}"/>"#),
+            );
+            let e = load_err(&text);
+            assert!(
+                matches!(e, UrdfError::MassOutOfRange { link: ref l, .. } if l == link),
+                "{e:?}"
+            );
+            assert!(e.to_string().ends_with("kg: allowed is (0, 1e4] kg"), "{e}");
+        }
     }
+    // The heaviest allowed loads.
+    let text = edit_after(
+        r#"<link name="base_link">"#,
+        r#"<mass value="1.356202"/>"#,
+        r#"<mass value="10000"/>"#,
+    );
+    Robot::from_urdf_str(&text).unwrap();
+    let robot = Robot::phantomx();
+    assert!(robot.with_payload(1e308, &Default::default()).is_err());
+    assert!(robot.with_mass_scale(1e300).is_err());
+}
+
+/// Principal moments over 1e4 kg.m^2 are refused: 1e300 once loaded and gave inf torques.
+#[test]
+fn inertia_out_of_physical_range_is_named() {
+    let text = edit_after(
+        r#"<link name="base_link">"#,
+        r#"<inertia ixx="0.00470150027" ixy="0" ixz="0" iyy="0.00669059653" iyz="0" izz="0.0110304429"/>"#,
+        r#"<inertia ixx="1e300" ixy="0" ixz="0" iyy="1e300" iyz="0" izz="1e300"/>"#,
+    );
+    let e = load_err(&text);
+    assert!(
+        matches!(e, UrdfError::InertiaTooLarge { ref link, principal } if link == "base_link" && principal[2] == 1e300),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .contains("allowed are moments up to 1e4 kg.m^2"),
+        "{e}"
+    );
 }
 
 #[test]

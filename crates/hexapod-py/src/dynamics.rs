@@ -19,6 +19,10 @@ use pyo3::types::PyDict;
 use crate::Robot;
 use crate::convert::{Input, dict, outputs, parse_leg, six_vectors, value_error, write_row_major};
 
+/// The largest gravity magnitude (m/s^2) a model takes: about 100 g, beyond any planet a
+/// robot walks on; larger ones overflow the dynamics of ordinary states.
+const MAX_GRAVITY: f64 = 1000.0;
+
 /// The return type of the single-array methods.
 type Out<'py> = PyResult<Bound<'py, PyArrayDyn<f64>>>;
 
@@ -115,8 +119,8 @@ fn data_of<'a>(input: &'a Option<Input<'_>>) -> PyResult<Option<&'a [f64]>> {
 /// Every method accepts one state or a batch with a leading axis of length N (every array
 /// argument then has that axis, with the same N); a batch runs in Rust without the GIL.
 /// Legs are numbered 1..6 as in the paper. Errors (NaN or infinity, a quaternion whose
-/// norm is not 1 to 1e-9, wrong shapes, legs out of 1..6) raise ``ValueError``; batch errors
-/// start with ``"row r: "``.
+/// norm is not 1 to 1e-9, wrong shapes, legs out of 1..6, finite inputs so large that the
+/// result overflows) raise ``ValueError``; batch errors start with ``"row r: "``.
 #[pyclass(frozen, module = "hexapod", name = "Dynamics")]
 pub(crate) struct Dynamics {
     model: DynModel,
@@ -148,10 +152,18 @@ impl Dynamics {
                     k += 1;
                     &mut out[size * r..size * (r + 1)]
                 });
-                one(r, data, chunks).map_err(|error| RowError {
+                let row_error = |error| RowError {
                     row: rows.map(|_| r),
                     error,
-                })?;
+                };
+                one(r, data, chunks).map_err(row_error)?;
+                for (out, size) in outs.iter().zip(sizes) {
+                    let values = &out[size * r..size * (r + 1)];
+                    if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+                        let value = values[index];
+                        return Err(row_error(DynError::Overflow { index, value }));
+                    }
+                }
             }
             Ok(())
         };
@@ -184,7 +196,8 @@ impl Dynamics {
     /// ``gravity`` (3,), m/s^2, world frame (default ``(0, 0, -9.81)``, also for ``None``; zeros
     /// turn it off).
     ///
-    /// Raises ``ValueError`` if gravity is not 3 finite numbers.
+    /// Raises ``ValueError`` if gravity is not 3 finite numbers of magnitude at most 1000
+    /// m/s^2.
     #[new]
     #[pyo3(
         signature = (robot = None, gravity = None),
@@ -197,6 +210,13 @@ impl Dynamics {
                 let (g, _) = Input::with_shape(g, "gravity", &[&[Some(3)]])?;
                 let g = g.data()?;
                 finite("gravity", g).map_err(value_error)?;
+                let norm = g.iter().fold(0.0_f64, |norm, v| norm.hypot(*v));
+                if norm > MAX_GRAVITY {
+                    return Err(value_error(format!(
+                        "gravity has magnitude {norm} m/s^2: allowed is at most {MAX_GRAVITY} \
+                         m/s^2 (about 100 g)"
+                    )));
+                }
                 Vector3::from_column_slice(g)
             }
         };
