@@ -9,6 +9,7 @@ one killed outright (its `.partial` file read up to its last complete chunk); an
 import json
 import math
 import signal
+import struct
 import subprocess
 import time
 from pathlib import Path
@@ -424,6 +425,21 @@ def test_read_log_errors(run, tmp_path):
     damaged.write_bytes(bytes(data))
     with pytest.raises(ValueError, match="damaged.mcap: "):
         hexapod.read_log(damaged)
+
+
+def test_lengths_read_from_a_file_allocate_no_more_than_the_file(tmp_path):
+    """A 98-byte file whose chunk says 2^40 bytes once aborted the interpreter ("memory
+    allocation of 1099511627810 bytes failed"); now it reads as a file cut off in that chunk."""
+    magic = b"\x89MCAP0\r\n"
+    header = b"\x01" + struct.pack("<Q", 8) + struct.pack("<II", 0, 0)
+    chunk = b"\x06" + struct.pack("<Q", 1 << 40) + bytes(64)
+    cut = magic + header + chunk
+    for name, data in [("cut.mcap", cut), ("ended.mcap", cut + magic)]:
+        path = tmp_path / name
+        path.write_bytes(data)
+        with pytest.raises(ValueError, match=f"{name}"):
+            hexapod.read_log(path)
+    assert len(cut) == 98
 
 
 # --- interrupted runs ------------------------------------------------------------------------

@@ -318,12 +318,25 @@ fn ends_with_magic(file: &mut File) -> bool {
         && end[..] == mcap::MAGIC[..]
 }
 
+/// How many times its file's size a record or a chunk's decompressed content may be: far
+/// above what zstd makes of a walk's JSON (about 10x), far below what would exhaust memory.
+const MAX_INFLATION: u64 = 1024;
+
 /// Reads the log at `path`, records in file order, up to the end of a cut-off file.
 fn read(path: &Path) -> Result<Log, String> {
     let name = path.display();
     let mut file = File::open(path).map_err(|e| format!("cannot open {name}: {e}"))?;
+    // No record is longer than the file, nor a chunk's content more than MAX_INFLATION times
+    // it: lengths read from a damaged or hostile file allocate no more than that.
+    let file_len = file
+        .metadata()
+        .map_err(|e| format!("cannot read {name}: {e}"))?
+        .len();
+    let limit = usize::try_from(file_len.saturating_mul(MAX_INFLATION)).unwrap_or(usize::MAX);
     // Chunk by chunk, each checked whole: a `.partial` file ends inside its last chunk.
-    let options = LinearReaderOptions::default().with_prevalidate_chunk_crcs(true);
+    let options = LinearReaderOptions::default()
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(limit);
     let mut reader = LinearReader::new_with_options(options);
     let mut log = Log::default();
     let mut started = false;
@@ -353,9 +366,14 @@ fn read(path: &Path) -> Result<Log, String> {
             }
             Some(Err(e)) if !started => return Err(format!("{name} is not an MCAP file ({e})")),
             // A file cut off (a killed run's): its last chunk has the writer's placeholder
-            // header (lengths of 2^64 - 1) or ends early; the records before it are whole.
-            Some(Err(McapError::UnexpectedEof | McapError::UnexpectedEoc))
-                if !ends_with_magic(&mut file) =>
+            // header (lengths of 2^64 - 1, beyond the limit) or ends early; the records before
+            // it are whole.
+            Some(Err(
+                McapError::UnexpectedEof
+                | McapError::UnexpectedEoc
+                | McapError::ChunkTooLarge(_)
+                | McapError::RecordTooLarge { .. },
+            )) if !ends_with_magic(&mut file) =>
             {
                 break;
             }
