@@ -4,6 +4,7 @@ paper's walk (figures of merit, determinism), batches against single walks, the 
 keywords, errors, and the GIL released while the simulation runs."""
 
 import math
+import subprocess
 import sys
 import threading
 
@@ -665,3 +666,24 @@ def test_native_engine_walks_as_rapier_does(robot):
     assert sim.config["engine"] == "native"
     sim.hold(robot.standing_pose(), 0.5)
     assert abs(sim.sensors()["normal_force"][:, 2].sum() - robot.total_mass * 9.81) < 0.05
+
+
+def test_a_walk_beyond_a_memory_limit_raises_memory_error():
+    """Under `ulimit -v 1 GB` a 999 s rollout once aborted the interpreter."""
+    script = (
+        "import resource, hexapod\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))\n"
+        "try:\n"
+        "    hexapod.rollout(duration=999.0)\n"
+        "except MemoryError as e:\n"
+        "    print(e)\n"
+        "print(hexapod.rollout(duration=0.01)['q'].shape)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr
+    refused, after = out.stdout.splitlines()
+    assert refused.startswith("the walk's 999000 samples need "), refused
+    assert "MB of memory, which the system refused" in refused
+    assert after == "(10, 18)"

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice, PyTuple};
 
 use crate::Robot;
-use crate::convert::{Input, dict, sim_error, value_error, wrong_type};
+use crate::convert::{Input, dict, sim_err, sim_error, value_error, wrong_type};
 use crate::sim::{
     Columns, MAX_STEPS, NS, Options, SENSOR_FIELDS, SIM_KEYWORDS, joint_vector, robot_or_default,
     sensor_values, sim_config,
@@ -501,7 +501,7 @@ pub(crate) fn rollout_sequence<'py>(
             .map(|r| r.expect("every sequence was run"))
             .collect()
     });
-    let mut columns = Columns::new(batch * steps, false);
+    let mut columns = Columns::new(batch * steps, false).map_err(sim_err)?;
     for (b, result) in results.into_iter().enumerate() {
         let steps =
             result.map_err(|(k, e)| sim_error(&e, format!("sequence {b}, step {k}: {e}")))?;

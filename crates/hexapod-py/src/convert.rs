@@ -136,6 +136,7 @@ pub(crate) fn sim_error(error: &hexapod_sim::SimError, message: impl Display) ->
             hexapod_error(ErrorKind::JointLimit, message)
         }
         SimError::Controller(_) => value_error(message),
+        SimError::OutOfMemory { .. } => PyMemoryError::new_err(message.to_string()),
         _ => hexapod_error(ErrorKind::Config, message),
     }
 }

@@ -707,6 +707,14 @@ fn flatten(v: &[Vector3<f64>; NUM_LEGS]) -> [f64; 3 * NUM_LEGS] {
     std::array::from_fn(|j| v[j / 3][j % 3])
 }
 
+/// Reserves room for `len` more items in `buffer`, adding their size to `bytes`; false if the
+/// system refuses the memory.
+fn reserve<T>(buffer: &mut Vec<T>, len: usize, bytes: &mut u64) -> bool {
+    let size = std::mem::size_of::<T>() as u64;
+    *bytes = bytes.saturating_add((len as u64).saturating_mul(size));
+    buffer.try_reserve_exact(len).is_ok()
+}
+
 /// Sensor readings, and walk samples, copied row by row into one buffer per field, to
 /// become numpy arrays (without a copy).
 pub(crate) struct Columns {
@@ -720,19 +728,43 @@ pub(crate) struct Columns {
 }
 
 impl Columns {
-    /// Empty buffers for `rows` rows of sensor readings, or with `walk` of walk samples.
-    pub(crate) fn new(rows: usize, walk: bool) -> Self {
-        let buffer =
-            |(_, tail): (&str, &[usize])| Vec::with_capacity(rows * tail.iter().product::<usize>());
+    /// Empty buffers for `rows` rows of sensor readings, or with `walk` of walk samples;
+    /// [`SimError::OutOfMemory`] if the system refuses their memory.
+    pub(crate) fn new(rows: usize, walk: bool) -> Result<Self, SimError> {
         let n = if walk { rows } else { 0 };
-        Self {
+        let mut columns = Self {
             rows: 0,
-            sensors: SENSOR_FIELDS.map(buffer),
-            contact: Vec::with_capacity(rows * NUM_LEGS),
+            sensors: std::array::from_fn(|_| Vec::new()),
+            contact: Vec::new(),
             walk,
-            walk_fields: WALK_FIELDS
-                .map(|(_, tail)| Vec::with_capacity(n * tail.iter().product::<usize>())),
-            stance: Vec::with_capacity(n * NUM_LEGS),
+            walk_fields: std::array::from_fn(|_| Vec::new()),
+            stance: Vec::new(),
+        };
+        let mut bytes = 0_u64;
+        let mut all = true;
+        for (buffer, (_, tail)) in columns.sensors.iter_mut().zip(SENSOR_FIELDS) {
+            all &= reserve(
+                buffer,
+                rows.saturating_mul(tail.iter().product()),
+                &mut bytes,
+            );
+        }
+        for (buffer, (_, tail)) in columns.walk_fields.iter_mut().zip(WALK_FIELDS) {
+            all &= reserve(buffer, n.saturating_mul(tail.iter().product()), &mut bytes);
+        }
+        all &= reserve(
+            &mut columns.contact,
+            rows.saturating_mul(NUM_LEGS),
+            &mut bytes,
+        );
+        all &= reserve(&mut columns.stance, n.saturating_mul(NUM_LEGS), &mut bytes);
+        if all {
+            Ok(columns)
+        } else {
+            Err(SimError::OutOfMemory {
+                what: format!("the arrays of {rows} rows"),
+                bytes,
+            })
         }
     }
 
@@ -844,7 +876,7 @@ pub(crate) fn sensors_dict<'py>(
     py: Python<'py>,
     sensors: &Sensors,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut columns = Columns::new(1, false);
+    let mut columns = Columns::new(1, false).map_err(sim_err)?;
     columns.push_sensors(sensors);
     dict(py, &columns.into_items(py, true)?)
 }
@@ -948,21 +980,21 @@ struct Recorded {
 
 impl Recorded {
     /// The walk's time series, figures of merit and start, copied out of `series`.
-    fn new(series: WalkSeries) -> Self {
+    fn new(series: WalkSeries) -> Result<Self, SimError> {
         let summary = series.summary();
-        let mut steps = Columns::new(series.samples.len(), true);
+        let mut steps = Columns::new(series.samples.len(), true)?;
         for sample in &series.samples {
             steps.push_walk(sample);
         }
-        let mut start = Columns::new(1, false);
+        let mut start = Columns::new(1, false)?;
         start.push_sensors(&series.start);
-        Self {
+        Ok(Self {
             steps,
             summary,
             weight: series.weight,
             command: series.command,
             start,
-        }
+        })
     }
 
     /// The dict of the walk (see `rollout`).
@@ -1507,7 +1539,7 @@ pub(crate) fn rollout<'py>(
         return py
             .detach(|| {
                 hexapod_sim::rollout::rollout(&robot, &config, |_| ControlFlow::Continue(()))
-                    .map(Recorded::new)
+                    .and_then(Recorded::new)
             })
             .map_err(|error| sim_error(&error, walk.message(&error)))?
             .into_dict(py);
@@ -1547,7 +1579,7 @@ pub(crate) fn rollout<'py>(
         return Err(error);
     }
     match result {
-        Ok((series, None)) => Recorded::new(series).into_dict(py),
+        Ok((series, None)) => Recorded::new(series).map_err(sim_err)?.into_dict(py),
         Ok((_, Some(error))) | Err(error) => Err(sim_error(&error, walk.message(&error))),
     }
 }
@@ -1656,12 +1688,12 @@ pub(crate) fn rollout_batch<'py>(
     let mut results = py
         .detach(|| {
             hexapod_sim::rollout::rollout_batch_map(&runnable, |result| {
-                result.map(|series| {
-                    if summary_only {
+                result.and_then(|series| {
+                    Ok(if summary_only {
                         Kept::Summary(Box::new(series.summary()))
                     } else {
-                        Kept::All(Box::new(Recorded::new(series)))
-                    }
+                        Kept::All(Box::new(Recorded::new(series)?))
+                    })
                 })
             })
         })

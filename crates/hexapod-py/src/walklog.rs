@@ -373,8 +373,7 @@ fn read(path: &Path) -> Result<Log, String> {
                 | McapError::UnexpectedEoc
                 | McapError::ChunkTooLarge(_)
                 | McapError::RecordTooLarge { .. },
-            )) if !ends_with_magic(&mut file) =>
-            {
+            )) if !ends_with_magic(&mut file) => {
                 break;
             }
             Some(Err(e)) => return Err(format!("{name}: {e}")),

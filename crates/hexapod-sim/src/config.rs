@@ -428,6 +428,18 @@ pub enum SimError {
     /// Bytes that are not a simulation state of [`SimState::to_bytes`](crate::SimState::to_bytes).
     #[error("not a simulation state: {0}")]
     StateBytes(String),
+    /// Memory for a walk's record that the system refused (a memory limit, `ulimit -v`).
+    #[error(
+        "{what} need {} MB of memory, which the system refused (allowed: a walk whose record \
+         fits in memory: walk less, or at a longer time step)",
+        bytes.div_ceil(1_000_000)
+    )]
+    OutOfMemory {
+        /// What the memory was for (`the walk's 2000000 samples`).
+        what: String,
+        /// Bytes asked for.
+        bytes: u64,
+    },
     /// A log rate that is not a finite number of hertz above zero.
     #[error("{name} = {} Hz is not allowed: a rate is a finite number > 0", Quoted(*.value))]
     BadRate {

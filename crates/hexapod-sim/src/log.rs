@@ -1025,6 +1025,15 @@ impl BackgroundLog {
         self.batch.len() < BATCH || self.send_batch()
     }
 
+    /// Stops the log and removes its `.partial` file, for a walk that never started: nothing
+    /// of it stays. The file goes while its lock is still held.
+    pub fn abandon(mut self) {
+        drop(self.sender.take());
+        let log = self.worker.take().map(std::thread::JoinHandle::join);
+        let _ = std::fs::remove_file(&self.partial);
+        drop(log);
+    }
+
     /// Waits for every queued step to be written, then ends the log as
     /// [`WalkLog::finish`] does.
     pub fn finish(mut self, outcome: &Value) -> Result<PathBuf, LogError> {

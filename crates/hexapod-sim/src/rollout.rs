@@ -321,6 +321,18 @@ pub fn rollout_controlled(
         None
     };
 
+    let dt = config.sim.time_step;
+    let walk_steps = (config.duration / dt).round() as usize;
+    let mut samples = Vec::new();
+    // Refused memory is an error before anything runs, not an abort (a 2000 s walk keeps
+    // 3.6 GB).
+    samples
+        .try_reserve_exact(walk_steps)
+        .map_err(|_| SimError::OutOfMemory {
+            what: format!("the walk's {walk_steps} samples"),
+            bytes: (walk_steps as u64).saturating_mul(std::mem::size_of::<WalkSample>() as u64),
+        })?;
+
     let mut state = planner.standing();
     let mut plan = GaitSample::default();
     planner.evaluate(&state, &mut plan)?;
@@ -330,18 +342,12 @@ pub fn rollout_controlled(
     let settle_steps = sim.steps();
     planner.set_command(&mut state, command)?;
 
-    let dt = config.sim.time_step;
-    let steps = if failure.is_some() {
-        0
-    } else {
-        (config.duration / dt).round() as usize
-    };
+    let steps = if failure.is_some() { 0 } else { walk_steps };
     let push_steps: Vec<usize> = config
         .pushes
         .iter()
         .map(|push| (push.time / dt).round() as usize)
         .collect();
-    let mut samples = Vec::with_capacity(steps);
     let mut interrupted = false;
     for step in 1..=steps {
         let mut advance = || -> Result<WalkSample, SimError> {

@@ -428,20 +428,29 @@ fn a_log_being_written_by_another_walk_is_refused() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `walk args` in `dir` from a shell that ran `limits` first (`ulimit ...`).
+fn walk_limited(dir: &Path, limits: &str, args: &str) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "{limits} && exec {} {args}",
+            env!("CARGO_BIN_EXE_walk")
+        ))
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
 /// A full disk names the OS error (once only "the log stopped on a write error (below)").
 #[test]
 fn a_full_disk_names_the_os_error() {
     let dir = scratch("full-disk");
     // At most 300 blocks of 1 KiB a file; SIGXFSZ ignored, as a Python parent has it.
-    let out = Command::new("sh")
-        .arg("-c")
-        .arg(format!(
-            "ulimit -f 300 && trap '' XFSZ && exec {} --duration 3 --engine native",
-            env!("CARGO_BIN_EXE_walk")
-        ))
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let out = walk_limited(
+        &dir,
+        "ulimit -f 300 && trap '' XFSZ",
+        "--duration 3 --engine native",
+    );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert_eq!(
@@ -451,5 +460,26 @@ fn a_full_disk_names_the_os_error() {
     );
     let report = std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap();
     assert!(report.contains("File too large (os error 27)"), "{report}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Under a memory limit a walk too long to record is refused before it starts: once the
+/// up-front reservation of its samples aborted the program.
+#[test]
+fn a_walk_that_does_not_fit_in_memory_is_refused() {
+    let dir = scratch("memory-limit");
+    let out = walk_limited(&dir, "ulimit -v 2097152", "--duration 1999");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("walk: the walk's 1999000 samples need "),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("MB of memory, which the system refused"),
+        "{stderr}"
+    );
+    let entries: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert!(entries.is_empty(), "left {entries:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -298,7 +298,11 @@ fn main() -> ExitCode {
     let wall_time = started.elapsed().as_secs_f64();
     let (series, error) = match result {
         Ok(result) => result,
-        Err(e) => return fail(e),
+        // Refused before its first step (its memory): nothing is written.
+        Err(e) => {
+            log.abandon();
+            return fail(e);
+        }
     };
     let mut outcome = RunOutcome {
         summary: series.summary(),
