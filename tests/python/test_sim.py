@@ -4,9 +4,11 @@ paper's walk (figures of merit, determinism), batches against single walks, the 
 keywords, errors, and the GIL released while the simulation runs."""
 
 import math
+import signal
 import subprocess
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -687,3 +689,34 @@ def test_a_walk_beyond_a_memory_limit_raises_memory_error():
     assert refused.startswith("the walk's 999000 samples need "), refused
     assert "MB of memory, which the system refused" in refused
     assert after == "(10, 18)"
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        "hexapod.rollout(duration=120.0)",
+        "hexapod.rollout(duration=0.01); hexapod.rollout(duration=120.0)",
+        "hexapod.rollout_batch([dict(duration=60.0)] * 4)",
+    ],
+)
+def test_ctrl_c_stops_a_long_walk_at_once(call):
+    """Ctrl-C during a long walk raises KeyboardInterrupt within a fraction of a second; once
+    it waited for the whole walk, or (in the first call) panicked on numpy's API capsule."""
+    script = f"import sys, hexapod\nprint('ready', flush=True)\n{call}\n"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        assert proc.stdout.readline() == "ready\n"
+        time.sleep(1.0)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+        waited = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert stderr.strip().splitlines()[-1] == "KeyboardInterrupt", stderr
+    assert "PanicException" not in stderr, stderr
+    assert waited < 5.0, waited

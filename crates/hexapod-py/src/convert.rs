@@ -3,6 +3,8 @@
 
 use std::ffi::c_int;
 use std::fmt::Display;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
 
 use hexapod_kin::{BodyPose, Frame, KinError, LegId, LegJoint, NUM_LEGS};
 use nalgebra::{SMatrix, Vector3};
@@ -100,6 +102,47 @@ pub(crate) fn hexapod_error(kind: ErrorKind, message: impl Display) -> PyErr {
             Err(error) => error,
         }
     })
+}
+
+/// How often [`interruptible`] checks for a signal.
+const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(50);
+
+/// Runs `work` without the GIL on a thread of its own while this thread checks for signals
+/// every 50 ms (Python runs its handlers only on the main thread, between bytecodes, so a
+/// long native call would otherwise keep Ctrl-C waiting until it ends). On a signal whose
+/// handler raises (Ctrl-C's `KeyboardInterrupt`), sets the flag `work` is given, which it
+/// polls to stop early, waits for it, and raises that exception instead of its result.
+pub(crate) fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> T + Send,
+) -> PyResult<T> {
+    let cancel = AtomicBool::new(false);
+    let (result, signal) = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (done, finished) = std::sync::mpsc::channel::<()>();
+            let cancel = &cancel;
+            let worker = scope.spawn(move || {
+                let result = work(cancel);
+                let _ = done.send(());
+                result
+            });
+            let mut signal = None;
+            while let Err(RecvTimeoutError::Timeout) = finished.recv_timeout(SIGNAL_POLL) {
+                if signal.is_none()
+                    && let Err(error) = Python::attach(|py| py.check_signals())
+                {
+                    cancel.store(true, Ordering::Relaxed);
+                    signal = Some(error);
+                }
+            }
+            (worker.join(), signal)
+        })
+    });
+    match (result, signal) {
+        (_, Some(error)) => Err(error),
+        (Ok(result), None) => Ok(result),
+        (Err(panic), None) => std::panic::resume_unwind(panic),
+    }
 }
 
 /// An error of the Rust crates as the Python exception that says what it is.

@@ -609,6 +609,11 @@ impl Robot {
 /// hexapod-dyn and hexapod-sim), with numpy arrays.
 #[pymodule]
 fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // numpy and its C API are loaded here, with the import (an error is the import's), not on
+    // the first array made: loaded lazily they could meet a pending Ctrl-C inside a call and
+    // fail as a panic.
+    m.py().import("numpy")?;
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     convert::register_errors(m)?;
     m.add_class::<Robot>()?;
     m.add_class::<dynamics::Dynamics>()?;

@@ -16,7 +16,7 @@ use std::ops::ControlFlow;
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
 use hexapod_sim::control::GaitController;
 use hexapod_sim::rollout::{
-    FeedforwardFeet, Push, WalkConfig, WalkSample, WalkSeries, WalkSummary,
+    FeedforwardFeet, Push, WalkConfig, WalkSample, WalkSeries, WalkSummary, until,
 };
 use hexapod_sim::run::{RobotSection, RunConfig};
 use hexapod_sim::{
@@ -33,7 +33,9 @@ use pyo3::types::{PyDict, PyInt, PyList, PyString};
 
 use crate::Robot;
 use crate::control::PyController;
-use crate::convert::{Input, dict, repr, sim_err, sim_error, value_error, wrong_type};
+use crate::convert::{
+    Input, dict, interruptible, repr, sim_err, sim_error, value_error, wrong_type,
+};
 use crate::gait::GaitArgs;
 use crate::state::{SimState, configuration_and_velocity};
 
@@ -1536,13 +1538,12 @@ pub(crate) fn rollout<'py>(
                 "rollout(): control_rate is the rate of a controller; give controller too",
             ));
         }
-        return py
-            .detach(|| {
-                hexapod_sim::rollout::rollout(&robot, &config, |_| ControlFlow::Continue(()))
-                    .and_then(Recorded::new)
-            })
-            .map_err(|error| sim_error(&error, walk.message(&error)))?
-            .into_dict(py);
+        return interruptible(py, |cancel| {
+            hexapod_sim::rollout::rollout(&robot, &config, |_| until(cancel))
+                .and_then(Recorded::new)
+        })?
+        .map_err(|error| sim_error(&error, walk.message(&error)))?
+        .into_dict(py);
     };
     if !callable.is_callable() {
         return Err(wrong_type(
@@ -1685,19 +1686,18 @@ pub(crate) fn rollout_batch<'py>(
         All(Box<Recorded>),
         Summary(Box<WalkSummary>),
     }
-    let mut results = py
-        .detach(|| {
-            hexapod_sim::rollout::rollout_batch_map(&runnable, |result| {
-                result.and_then(|series| {
-                    Ok(if summary_only {
-                        Kept::Summary(Box::new(series.summary()))
-                    } else {
-                        Kept::All(Box::new(Recorded::new(series)?))
-                    })
+    let mut results = interruptible(py, |cancel| {
+        hexapod_sim::rollout::rollout_batch_map(&runnable, cancel, |result| {
+            result.and_then(|series| {
+                Ok(if summary_only {
+                    Kept::Summary(Box::new(series.summary()))
+                } else {
+                    Kept::All(Box::new(Recorded::new(series)?))
                 })
             })
         })
-        .into_iter();
+    })?
+    .into_iter();
     let mut out = Vec::with_capacity(items.len());
     for (i, item) in items.into_iter().enumerate() {
         let result = match item {

@@ -8,6 +8,7 @@
 //!   the applied ones.
 
 use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use hexapod_dyn::joint_effort_limits;
 use hexapod_kin::{
@@ -444,15 +445,26 @@ pub fn rollout_controlled(
 /// in turn): results in the order of `configs`.
 pub fn rollout_batch(robot: &Robot, configs: &[WalkConfig]) -> Vec<Result<WalkSeries, SimError>> {
     let walks: Vec<(&Robot, &WalkConfig)> = configs.iter().map(|c| (robot, c)).collect();
-    rollout_batch_map(&walks, |result| result)
+    rollout_batch_map(&walks, &AtomicBool::new(false), |result| result)
+}
+
+/// An observer of [`rollout`] that stops the walk once `cancel` is set.
+pub fn until(cancel: &AtomicBool) -> ControlFlow<()> {
+    if cancel.load(Ordering::Relaxed) {
+        ControlFlow::Break(())
+    } else {
+        ControlFlow::Continue(())
+    }
 }
 
 /// Runs the walks `walks` (a robot and a walk each) on the available cores, as
 /// [`rollout_batch`], turning each result into what `keep` makes of it on the thread that ran
 /// it (a summary, say, so that the walk's samples are freed at once): results in the order
-/// of `walks`.
+/// of `walks`. Once `cancel` is set (by a signal handler, say), the walks running stop as an
+/// observer's break stops them (interrupted) and those not started stop at their first step.
 pub fn rollout_batch_map<T: Send>(
     walks: &[(&Robot, &WalkConfig)],
+    cancel: &AtomicBool,
     keep: impl Fn(Result<WalkSeries, SimError>) -> T + Sync,
 ) -> Vec<T> {
     let threads = std::thread::available_parallelism()
@@ -469,7 +481,7 @@ pub fn rollout_batch_map<T: Send>(
                     let Some((robot, config)) = walks.get(i) else {
                         break;
                     };
-                    let result = keep(rollout(robot, config, |_| ControlFlow::Continue(())));
+                    let result = keep(rollout(robot, config, |_| until(cancel)));
                     slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(result);
                 }
             });
