@@ -17,6 +17,7 @@ mod config;
 pub mod control;
 mod geometry;
 pub mod log;
+pub mod log_reader;
 mod native;
 pub mod plots;
 mod rapier;

@@ -1,0 +1,401 @@
+//! Reading back the MCAP log of `walk` ([`crate::log`]): its per-step topics as columns in
+//! the layout of a rollout's (Python's `read_log` makes them numpy arrays), its metadata
+//! records and its URDF.
+//!
+//! The file is read from start to end by the `mcap` crate's streaming reader
+//! ([`mcap::sans_io::LinearReader`]), never through the summary section at the end, so the
+//! `.partial` file of a killed run reads too: up to its last complete chunk (each chunk's CRC
+//! is checked before any of its records is used; the chunk being written has the writer's
+//! placeholder header, so a file without the end magic ends there). Lengths read from the file
+//! allocate at most [`MAX_INFLATION`] times its size, so a damaged or hostile file is an error,
+//! never an abort.
+
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::{ErrorKind, Read, Seek, SeekFrom};
+use std::path::Path;
+
+use hexapod_kin::{NUM_JOINTS, NUM_LEGS};
+use mcap::McapError;
+use mcap::records::Record;
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use serde_json::Value;
+
+use crate::log::topics;
+
+/// How a message of a topic becomes a row: its fields of [`FIELDS`], in their order there,
+/// appended as numbers (bools as 0 and 1).
+type Parse = fn(&Value, &mut Vec<f64>) -> Result<(), String>;
+
+/// The per-step topics read, with whether every logged step has one (`/newton_euler` is
+/// missing at the steps without the check).
+const TOPICS: [(&str, bool, Parse); 7] = [
+    (topics::JOINT_STATES, true, joint_state),
+    (topics::FOOT_FORCES, true, foot_forces),
+    (topics::BASE, true, base_pose),
+    (topics::BASE_TWIST, true, base_twist),
+    (topics::NEWTON_EULER, false, joint_torques),
+    (topics::DISTRIBUTOR, true, predicted_forces),
+    (topics::GAIT, true, gait_phase),
+];
+
+/// The columns of a [`LogSeries`] after `time`, in the order of a rollout's fields: the name,
+/// the index of the topic in `TOPICS`, the shape of a row and whether it is bool (read as 0
+/// and 1).
+pub const FIELDS: [(&str, usize, &[usize], bool); 17] = [
+    ("q", 0, &[NUM_JOINTS], false),
+    ("dq", 0, &[NUM_JOINTS], false),
+    ("torque", 0, &[NUM_JOINTS], false),
+    ("normal_force", 1, &[NUM_LEGS, 3], false),
+    ("friction_force", 1, &[NUM_LEGS, 3], false),
+    ("contact", 1, &[NUM_LEGS], true),
+    ("base_position", 2, &[3], false),
+    ("base_orientation", 2, &[4], false),
+    ("base_linear_velocity", 3, &[3], false),
+    ("base_angular_velocity", 3, &[3], false),
+    ("target", 0, &[NUM_JOINTS], false),
+    ("feedforward", 0, &[NUM_JOINTS], false),
+    ("newton_euler_torque", 4, &[NUM_JOINTS], false),
+    ("predicted_force", 5, &[NUM_LEGS, 3], false),
+    ("stance", 6, &[NUM_LEGS], true),
+    ("cycle_phase", 6, &[], false),
+    ("planned_position", 6, &[3], false),
+];
+
+/// The metadata records read, each a JSON document under the key `json`.
+pub const METADATA: [&str; 3] = ["config", "robot", "summary"];
+
+/// The number of values in a row of `shape`.
+fn size(shape: &[usize]) -> usize {
+    shape.iter().product()
+}
+
+// ------------------------------------------------------------------------------- messages
+
+/// `key` of the JSON object `value`.
+fn get<'a>(value: &'a Value, key: &str) -> Result<&'a Value, String> {
+    value.get(key).ok_or_else(|| format!("no field `{key}`"))
+}
+
+/// A number as the log writes it: a float32 (exactly, in a float64), `null` for NaN.
+fn number(value: &Value, name: &str) -> Result<f64, String> {
+    number_named(value, || name.to_owned())
+}
+
+/// [`number`] with the field's name built only for the error message.
+fn number_named(value: &Value, name: impl FnOnce() -> String) -> Result<f64, String> {
+    match value {
+        Value::Null => Ok(f64::NAN),
+        Value::Number(n) => n
+            .as_f64()
+            .map(|x| f64::from(x as f32))
+            .ok_or_else(|| format!("`{}` is not a number", name())),
+        _ => Err(format!("`{}` is not a number: {value}", name())),
+    }
+}
+
+/// A JSON bool as 0 or 1.
+fn flag(value: &Value, name: &str) -> Result<f64, String> {
+    value
+        .as_bool()
+        .map(f64::from)
+        .ok_or_else(|| format!("`{name}` is not a bool: {value}"))
+}
+
+/// The `n` items of the array `key`.
+fn items<'a>(value: &'a Value, key: &str, n: usize) -> Result<&'a [Value], String> {
+    match get(value, key)? {
+        Value::Array(items) if items.len() == n => Ok(items),
+        other => Err(format!("`{key}` is not an array of {n}: {other}")),
+    }
+}
+
+/// The array of `n` numbers `key`.
+fn numbers(value: &Value, key: &str, n: usize, out: &mut Vec<f64>) -> Result<(), String> {
+    for item in items(value, key, n)? {
+        out.push(number(item, key)?);
+    }
+    Ok(())
+}
+
+/// The fields of a `foxglove.Vector3`.
+const XYZ: &[&str] = &["x", "y", "z"];
+
+/// The fields of a `foxglove.Quaternion`.
+const XYZW: &[&str] = &["x", "y", "z", "w"];
+
+/// The numbers `axes` of the object `key`.
+fn vector(value: &Value, key: &str, axes: &[&str], out: &mut Vec<f64>) -> Result<(), String> {
+    let object = get(value, key)?;
+    for axis in axes {
+        out.push(number_named(get(object, axis)?, || {
+            format!("{key}.{axis}")
+        })?);
+    }
+    Ok(())
+}
+
+/// `hexapod.JointState`: position, velocity, effort (the torque), target, feedforward.
+fn joint_state(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
+    for key in ["position", "velocity", "effort", "target", "feedforward"] {
+        numbers(message, key, NUM_JOINTS, out)?;
+    }
+    Ok(())
+}
+
+/// `hexapod.JointTorques`: the Newton-Euler torques.
+fn joint_torques(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
+    numbers(message, "effort", NUM_JOINTS, out)
+}
+
+/// `hexapod.FootForces`: the normal forces, the friction forces, the contacts.
+fn foot_forces(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
+    let feet = items(message, "feet", NUM_LEGS)?;
+    for key in ["normal", "friction"] {
+        for foot in feet {
+            vector(foot, key, XYZ, out)?;
+        }
+    }
+    for foot in feet {
+        out.push(flag(get(foot, "contact")?, "contact")?);
+    }
+    Ok(())
+}
+
+/// `foxglove.PoseInFrame`: the base position and orientation (x, y, z, w).
+fn base_pose(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
+    let pose = get(message, "pose")?;
+    vector(pose, "position", XYZ, out)?;
+    vector(pose, "orientation", XYZW, out)
+}
+
+/// `hexapod.Twist`: the base velocity and angular velocity.
+fn base_twist(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
+    vector(message, "linear", XYZ, out)?;
+    vector(message, "angular", XYZ, out)
+}
+
+/// `hexapod.PredictedForces`: the predicted forces, NaN when not `available`.
+fn predicted_forces(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
+    let start = out.len();
+    for force in items(message, "forces", NUM_LEGS)? {
+        for axis in XYZ {
+            out.push(number_named(get(force, axis)?, || {
+                format!("forces.{axis}")
+            })?);
+        }
+    }
+    if flag(get(message, "available")?, "available")? == 0.0 {
+        out[start..].fill(f64::NAN);
+    }
+    Ok(())
+}
+
+/// `hexapod.GaitPhase`: the stance legs, the cycle phase, the planned position.
+fn gait_phase(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
+    for leg in items(message, "stance", NUM_LEGS)? {
+        out.push(flag(leg, "stance")?);
+    }
+    out.push(number(get(message, "cycle_phase")?, "cycle_phase")?);
+    vector(message, "planned_position", XYZ, out)
+}
+
+// ------------------------------------------------------------------------------- reading
+
+/// What a log holds ([`read_log`]).
+#[derive(Debug, Default)]
+pub struct LogContents {
+    /// The channels read: topic and message encoding by id.
+    channels: HashMap<u16, (String, String)>,
+    /// The rows of each topic of `TOPICS`, by log time (ns).
+    rows: [BTreeMap<u64, Vec<f64>>; TOPICS.len()],
+    /// The JSON text of the metadata records of [`METADATA`] found, by name.
+    pub metadata: BTreeMap<String, String>,
+    /// The URDF attachment.
+    pub urdf: Option<String>,
+    /// Whether the file ends as a finished MCAP file does (with its footer and magic).
+    pub complete: bool,
+}
+
+/// The time series of a log: one row per step at which every topic that each step has holds
+/// a message.
+#[derive(Debug)]
+pub struct LogSeries {
+    /// The log time of each row (s from the start of the walk).
+    pub time: Vec<f64>,
+    /// The columns of [`FIELDS`], in its order, each row-major with rows of its shape.
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl LogContents {
+    /// Takes in one record.
+    fn add(&mut self, record: Record<'_>) -> Result<(), String> {
+        match record {
+            Record::Channel(channel) => {
+                self.channels
+                    .insert(channel.id, (channel.topic, channel.message_encoding));
+            }
+            Record::Message { header, data } => {
+                let (topic, encoding) = self.channels.get(&header.channel_id).ok_or_else(|| {
+                    format!("a message on channel {}, not defined", header.channel_id)
+                })?;
+                let Some(k) = TOPICS.iter().position(|(name, ..)| name == topic) else {
+                    return Ok(());
+                };
+                let t = header.log_time;
+                let at = || format!("{topic} at {} s", t as f64 / 1e9);
+                if encoding != "json" {
+                    return Err(format!(
+                        "{}: message encoding '{encoding}', not 'json'",
+                        at()
+                    ));
+                }
+                let message: Value = serde_json::from_slice(&data)
+                    .map_err(|e| format!("{}: not JSON ({e})", at()))?;
+                let mut row = Vec::new();
+                (TOPICS[k].2)(&message, &mut row).map_err(|e| format!("{}: {e}", at()))?;
+                self.rows[k].insert(t, row);
+            }
+            Record::Metadata(record) if METADATA.contains(&record.name.as_str()) => {
+                let json = record.metadata.get("json").ok_or_else(|| {
+                    format!("the metadata record '{}' has no key 'json'", record.name)
+                })?;
+                self.metadata.insert(record.name.clone(), json.clone());
+            }
+            Record::Attachment { header, data, .. }
+                if self.urdf.is_none() && header.name.ends_with(".urdf") =>
+            {
+                let text = String::from_utf8(data.into_owned())
+                    .map_err(|_| format!("the attachment '{}' is not UTF-8", header.name))?;
+                self.urdf = Some(text);
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// The steps as columns.
+    pub fn series(&self) -> LogSeries {
+        let times: Vec<u64> = self.rows[0]
+            .keys()
+            .copied()
+            .filter(|t| {
+                TOPICS
+                    .iter()
+                    .zip(&self.rows)
+                    .all(|((_, every_step, _), rows)| !every_step || rows.contains_key(t))
+            })
+            .collect();
+        // Where each field starts in its topic's rows.
+        let mut offsets = [0; TOPICS.len()];
+        let columns = FIELDS
+            .iter()
+            .map(|&(_, topic, shape, _)| {
+                let (start, n) = (offsets[topic], size(shape));
+                offsets[topic] += n;
+                let mut column = Vec::with_capacity(times.len() * n);
+                for t in &times {
+                    match self.rows[topic].get(t) {
+                        Some(row) => column.extend_from_slice(&row[start..start + n]),
+                        None => column.extend(std::iter::repeat_n(f64::NAN, n)),
+                    }
+                }
+                column
+            })
+            .collect();
+        LogSeries {
+            time: times.iter().map(|&t| t as f64 / 1e9).collect(),
+            columns,
+        }
+    }
+}
+
+/// Whether `file` ends with the MCAP magic, as a finished file does.
+fn ends_with_magic(file: &mut (impl Read + Seek)) -> bool {
+    let mut end = [0; 8];
+    file.seek(SeekFrom::End(-(end.len() as i64))).is_ok()
+        && file.read_exact(&mut end).is_ok()
+        && end[..] == mcap::MAGIC[..]
+}
+
+/// How many times its file's size a record or a chunk's decompressed content may be: far
+/// above what zstd makes of a walk's JSON (about 10x), far below what would exhaust memory.
+pub const MAX_INFLATION: u64 = 1024;
+
+/// Reads the log at `path` ([`read_log_from`] of the file). Errors name the file.
+pub fn read_log(path: &Path) -> Result<LogContents, String> {
+    let name = path.display().to_string();
+    let mut file = File::open(path).map_err(|e| format!("cannot open {name}: {e}"))?;
+    let file_len = file
+        .metadata()
+        .map_err(|e| format!("cannot read {name}: {e}"))?
+        .len();
+    read_log_from(&mut file, file_len, &name)
+}
+
+/// Reads a log of `file_len` bytes from `file`, records in file order, up to the end of a
+/// cut-off file. Errors (one line, starting with `name`): not an MCAP file, a record or
+/// message that does not parse (a chunk whose CRC does not match, a message that is not JSON
+/// or lacks a field), no `/joint_states` topic.
+pub fn read_log_from(
+    file: &mut (impl Read + Seek),
+    file_len: u64,
+    name: &str,
+) -> Result<LogContents, String> {
+    // No record is longer than the file, nor a chunk's content more than MAX_INFLATION times
+    // it: lengths read from a damaged or hostile file allocate no more than that.
+    let limit = usize::try_from(file_len.saturating_mul(MAX_INFLATION)).unwrap_or(usize::MAX);
+    // Chunk by chunk, each checked whole: a `.partial` file ends inside its last chunk.
+    let options = LinearReaderOptions::default()
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(limit);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut log = LogContents::default();
+    let mut started = false;
+    loop {
+        match reader.next_event() {
+            None => {
+                log.complete = true;
+                break;
+            }
+            Some(Ok(LinearReadEvent::ReadRequest(need))) => {
+                let read = loop {
+                    match file.read(reader.insert(need)) {
+                        Err(e) if e.kind() == ErrorKind::Interrupted => continue,
+                        other => break other,
+                    }
+                };
+                reader.notify_read(read.map_err(|e| format!("cannot read {name}: {e}"))?);
+            }
+            Some(Ok(LinearReadEvent::Record { opcode, data })) => {
+                let record =
+                    mcap::parse_record(opcode, data).map_err(|e| format!("{name}: {e}"))?;
+                started = true;
+                log.add(record).map_err(|e| format!("{name}: {e}"))?;
+            }
+            Some(Err(McapError::UnexpectedEof)) if !started => {
+                return Err(format!("{name} is not an MCAP file (too short)"));
+            }
+            Some(Err(e)) if !started => return Err(format!("{name} is not an MCAP file ({e})")),
+            // A file cut off (a killed run's): its last chunk has the writer's placeholder
+            // header (lengths of 2^64 - 1, beyond the limit) or ends early; the records before
+            // it are whole.
+            Some(Err(
+                McapError::UnexpectedEof
+                | McapError::UnexpectedEoc
+                | McapError::ChunkTooLarge(_)
+                | McapError::RecordTooLarge { .. },
+            )) if !ends_with_magic(file) => {
+                break;
+            }
+            Some(Err(e)) => return Err(format!("{name}: {e}")),
+        }
+    }
+    if !log.channels.values().any(|(topic, _)| topic == TOPICS[0].0) {
+        return Err(format!(
+            "{name} has no {} topic: not a log of `walk`",
+            TOPICS[0].0
+        ));
+    }
+    Ok(log)
+}
