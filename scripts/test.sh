@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Builds everything from nothing and runs every test: the Rust workspace (release profile,
 # see README "Building") and the Python package, installed with pip (maturin backend) into a
-# fresh virtual environment, under pytest.
+# fresh virtual environment, under pytest; and the fuzz harnesses for a bounded time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 echo "== cargo test (release)"
 cargo test --workspace --release --locked
+
+echo "== fuzzing: each harness of fuzz/ for a few seconds (scripts/fuzz.sh)"
+bash scripts/fuzz.sh 5
 
 echo "== walk (the main job) on the built-in robot, into target/walk"
 mkdir -p target/walk

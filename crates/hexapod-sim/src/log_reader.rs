@@ -318,6 +318,85 @@ fn ends_with_magic(file: &mut (impl Read + Seek)) -> bool {
         && end[..] == mcap::MAGIC[..]
 }
 
+/// The records a log's reading uses: channel, message, attachment and metadata.
+const USED_OPCODES: [u8; 4] = [
+    mcap::records::op::CHANNEL,
+    mcap::records::op::MESSAGE,
+    mcap::records::op::ATTACHMENT,
+    mcap::records::op::METADATA,
+];
+
+/// The fields of a record's bytes, read in order to check their length prefixes.
+struct Fields<'a> {
+    data: &'a [u8],
+    at: usize,
+}
+
+impl Fields<'_> {
+    /// Skips `n` bytes; false past the end.
+    fn skip(&mut self, n: u64) -> bool {
+        match usize::try_from(n).ok().and_then(|n| self.at.checked_add(n)) {
+            Some(end) if end <= self.data.len() => {
+                self.at = end;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// A little-endian length prefix of `N` bytes (4 or 8).
+    fn prefix<const N: usize>(&mut self) -> Option<u64> {
+        let bytes: [u8; N] = self.data.get(self.at..self.at + N)?.try_into().ok()?;
+        self.at += N;
+        let mut wide = [0; 8];
+        wide[..N].copy_from_slice(&bytes);
+        Some(u64::from_le_bytes(wide))
+    }
+
+    /// A string: a u32 length and that many bytes.
+    fn string(&mut self) -> bool {
+        self.prefix::<4>().is_some_and(|n| self.skip(n))
+    }
+
+    /// A map of strings to strings: a u32 length in bytes and the pairs within it.
+    fn map(&mut self) -> bool {
+        let Some(len) = self.prefix::<4>() else {
+            return false;
+        };
+        let Some(end) = usize::try_from(len)
+            .ok()
+            .and_then(|n| self.at.checked_add(n))
+        else {
+            return false;
+        };
+        while self.at < end {
+            if !(self.string() && self.string()) {
+                return false;
+            }
+        }
+        self.at == end
+    }
+}
+
+/// Whether the length prefixes of the strings, maps and data of a record of [`USED_OPCODES`]
+/// lie within its `data`: the `mcap` crate reserves what a prefix says before it reads, so
+/// a string claiming 4 GB in a record of 100 bytes would allocate 4 GB.
+fn prefixes_fit(opcode: u8, data: &[u8]) -> bool {
+    let mut f = Fields { data, at: 0 };
+    match opcode {
+        // id, schema id; topic, message encoding; metadata.
+        mcap::records::op::CHANNEL => f.skip(4) && f.string() && f.string() && f.map(),
+        // log and create time; name, media type; data length and data.
+        mcap::records::op::ATTACHMENT => {
+            f.skip(16) && f.string() && f.string() && f.prefix::<8>().is_some_and(|n| f.skip(n))
+        }
+        // name; metadata.
+        mcap::records::op::METADATA => f.string() && f.map(),
+        // A message's data is the rest of the record.
+        _ => true,
+    }
+}
+
 /// How many times its file's size a record or a chunk's decompressed content may be: far
 /// above what zstd makes of a walk's JSON (about 10x), far below what would exhaust memory.
 pub const MAX_INFLATION: u64 = 1024;
@@ -368,9 +447,18 @@ pub fn read_log_from(
                 reader.notify_read(read.map_err(|e| format!("cannot read {name}: {e}"))?);
             }
             Some(Ok(LinearReadEvent::Record { opcode, data })) => {
+                started = true;
+                // The records the log does not use are not parsed at all.
+                if !USED_OPCODES.contains(&opcode) {
+                    continue;
+                }
+                if !prefixes_fit(opcode, data) {
+                    return Err(format!(
+                        "{name}: a record (opcode {opcode:#04x}) whose field lengths exceed it"
+                    ));
+                }
                 let record =
                     mcap::parse_record(opcode, data).map_err(|e| format!("{name}: {e}"))?;
-                started = true;
                 log.add(record).map_err(|e| format!("{name}: {e}"))?;
             }
             Some(Err(McapError::UnexpectedEof)) if !started => {
@@ -398,4 +486,78 @@ pub fn read_log_from(
         ));
     }
     Ok(log)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The MCAP magic, then `records` as (opcode, content).
+    fn mcap_file(records: &[(u8, Vec<u8>)]) -> Vec<u8> {
+        let mut file = mcap::MAGIC.to_vec();
+        for (opcode, content) in records {
+            file.push(*opcode);
+            file.extend_from_slice(&(content.len() as u64).to_le_bytes());
+            file.extend_from_slice(content);
+        }
+        file
+    }
+
+    fn read_bytes(bytes: &[u8]) -> Result<LogContents, String> {
+        read_log_from(
+            &mut std::io::Cursor::new(bytes),
+            bytes.len() as u64,
+            "test.mcap",
+        )
+    }
+
+    /// Found by the fuzzer: a string whose length prefix says 4 GB in a record of a few
+    /// bytes made the `mcap` crate reserve 4 GB.
+    #[test]
+    fn length_prefixes_beyond_their_record_are_errors_not_allocations() {
+        let huge = 0xFFFF_0000_u32.to_le_bytes();
+        // A header (not used, so not parsed) with such a string, then the end.
+        let header = [&huge[..], &[0; 4]].concat();
+        let e = read_bytes(&mcap_file(&[(mcap::records::op::HEADER, header)])).unwrap_err();
+        assert!(e.contains("no /joint_states topic"), "{e}");
+        // A channel whose topic says 4 GB.
+        let channel = [&[1, 0, 0, 0][..], &huge, b"/tf"].concat();
+        let e = read_bytes(&mcap_file(&[(mcap::records::op::CHANNEL, channel)])).unwrap_err();
+        assert_eq!(
+            e,
+            "test.mcap: a record (opcode 0x04) whose field lengths exceed it"
+        );
+        // Metadata whose map says more bytes than the record has.
+        let metadata = [&0_u32.to_le_bytes()[..], &100_u32.to_le_bytes()].concat();
+        let e = read_bytes(&mcap_file(&[(mcap::records::op::METADATA, metadata)])).unwrap_err();
+        assert!(e.contains("opcode 0x0c"), "{e}");
+    }
+
+    #[test]
+    fn fields_that_fit_pass_the_check() {
+        let string = |s: &str| [&(s.len() as u32).to_le_bytes()[..], s.as_bytes()].concat();
+        let pair = [string("json"), string("{}")].concat();
+        let map = [&(pair.len() as u32).to_le_bytes()[..], &pair].concat();
+        let metadata = [string("config"), map.clone()].concat();
+        assert!(prefixes_fit(mcap::records::op::METADATA, &metadata));
+        assert!(!prefixes_fit(
+            mcap::records::op::METADATA,
+            &metadata[..metadata.len() - 1]
+        ));
+        let channel = [&[1, 0, 0, 0][..], &string("/tf"), &string("json"), &map].concat();
+        assert!(prefixes_fit(mcap::records::op::CHANNEL, &channel));
+        let attachment = [
+            &[0; 16][..],
+            &string("robot.urdf"),
+            &string("application/xml"),
+            &3_u64.to_le_bytes(),
+            b"<r>",
+        ]
+        .concat();
+        assert!(prefixes_fit(mcap::records::op::ATTACHMENT, &attachment));
+        assert!(!prefixes_fit(
+            mcap::records::op::ATTACHMENT,
+            &attachment[..attachment.len() - 1]
+        ));
+    }
 }

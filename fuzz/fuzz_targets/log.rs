@@ -1,0 +1,15 @@
+//! The MCAP log reader on any bytes: an error or a log, never a panic nor an allocation
+//! beyond the reader's limit of the input's size (libFuzzer's -rss_limit_mb and
+//! -malloc_limit_mb catch one).
+#![no_main]
+
+use hexapod_sim::log_reader::read_log_from;
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let mut file = std::io::Cursor::new(data);
+    if let Ok(log) = read_log_from(&mut file, data.len() as u64, "fuzz.mcap") {
+        let series = log.series();
+        assert!(series.columns.iter().all(|c| c.len() >= series.time.len()));
+    }
+});
