@@ -18,7 +18,10 @@ fuzz_target!(|data: &[u8]| {
     // NaN settings compare unequal to themselves; their TOML must still read back as NaN.
     assert_eq!(back.to_toml(), config.to_toml());
     // A URDF path would read a file: the built-in robot stands in.
-    let config = RunConfig { urdf: None, ..config };
+    let config = RunConfig {
+        urdf: None,
+        ..config
+    };
     if let (Ok(robot), Ok(walk)) = (config.robot(), config.walk_config()) {
         let _ = rollout::check(&robot, &walk);
     }
