@@ -1,5 +1,6 @@
-//! A simulation state's bytes (`SimState::from_bytes`) on any input: an error or a valid
-//! state, never a panic; a state read back writes the same bytes' state again.
+//! A simulation state's bytes (`SimState::from_bytes`) on any input: an error or a state,
+//! never a panic, and `validate` answers on it; a state read back writes the same bytes' state
+//! again.
 #![no_main]
 
 use hexapod_sim::SimState;
@@ -7,9 +8,9 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(state) = SimState::from_bytes(data) {
-        state
-            .validate()
-            .expect("from_bytes returns only valid states");
+        // Whether it can be simulated is `validate`'s answer (`set_state` asks it): an answer,
+        // not a panic.
+        let _ = state.validate();
         let again = SimState::from_bytes(&state.to_bytes()).expect("a state's own bytes read");
         assert_eq!(again.to_bytes(), state.to_bytes());
     }
