@@ -3,13 +3,17 @@
 //! -malloc_limit_mb catch one).
 #![no_main]
 
-use hexapod_sim::log_reader::read_log_from;
+use hexapod_sim::log_reader::{FIELDS, read_log_from};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let mut file = std::io::Cursor::new(data);
     if let Ok(log) = read_log_from(&mut file, data.len() as u64, "fuzz.mcap") {
+        // Every column holds one row of its field's shape per time.
         let series = log.series();
-        assert!(series.columns.iter().all(|c| c.len() >= series.time.len()));
+        for (column, (name, _, shape, _)) in series.columns.iter().zip(FIELDS) {
+            let row: usize = shape.iter().product();
+            assert_eq!(column.len(), series.time.len() * row, "{name}");
+        }
     }
 });

@@ -148,7 +148,11 @@ pub enum UrdfError {
     },
     /// A link that must carry mass has none, a negative one, or more than
     /// [`crate::MAX_LINK_MASS`].
-    #[error("URDF link '{link}' has mass {} kg: allowed is (0, 1e4] kg", Quoted(*.mass))]
+    #[error(
+        "URDF link '{link}' has mass {} kg: allowed is (0, {:e}] kg",
+        Quoted(*.mass),
+        crate::MAX_LINK_MASS
+    )]
     MassOutOfRange {
         /// Link name.
         link: String,
@@ -179,7 +183,8 @@ pub enum UrdfError {
     /// A principal moment of inertia above [`crate::MAX_LINK_INERTIA`].
     #[error(
         "URDF link '{link}' has principal moments {principal:?} kg.m^2: allowed are moments up \
-         to 1e4 kg.m^2"
+         to {:e} kg.m^2",
+        crate::MAX_LINK_INERTIA
     )]
     InertiaTooLarge {
         /// Link name.

@@ -24,8 +24,10 @@
 //! and at the end `summary` (the walk's figures of merit, or the error that stopped it).
 //!
 //! The file is written as `<path>.partial` and renamed to `<path>` when finished, so an
-//! existing log is never half-overwritten; a run killed outright leaves the `.partial` file,
-//! whose complete chunks any MCAP reader recovers.
+//! existing log is never half-overwritten; the `.partial` file is locked while it is written,
+//! so a second walk on the same path is refused. A run killed outright leaves the `.partial`
+//! file, whose complete chunks a reader that streams it recovers
+//! ([`crate::log_reader`]; not one that starts from the summary at the end).
 
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions, TryLockError};

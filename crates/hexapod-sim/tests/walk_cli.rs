@@ -28,9 +28,14 @@ fn assert_refused(args: &[&str], needle: &str) {
     assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
     assert!(stderr.contains(needle), "{args:?}: {stderr}");
     assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
-    let entries: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-    assert!(entries.is_empty(), "{args:?} left {entries:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
+    assert_nothing_written(&dir, &format!("{args:?}"));
+}
+
+/// `dir` is empty (the refused run `what` left nothing), and is removed.
+fn assert_nothing_written(dir: &Path, what: &str) {
+    let entries: Vec<_> = std::fs::read_dir(dir).unwrap().collect();
+    assert!(entries.is_empty(), "{what} left {entries:?}");
+    std::fs::remove_dir_all(dir).unwrap();
 }
 
 /// `walk ... | head -1`: a stdout closed before the walk prints stops nothing and panics
@@ -479,7 +484,5 @@ fn a_walk_that_does_not_fit_in_memory_is_refused() {
         stderr.contains("MB of memory, which the system refused"),
         "{stderr}"
     );
-    let entries: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-    assert!(entries.is_empty(), "left {entries:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
+    assert_nothing_written(&dir, "walk --duration 1999");
 }
