@@ -404,6 +404,14 @@ pub enum SimError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// A fault that cannot happen as given ([`crate::fault`]).
+    #[error("fault {what}: {reason}")]
+    BadFault {
+        /// The fault, as given.
+        what: String,
+        /// What is wrong, and what is allowed.
+        reason: String,
+    },
     /// A controller failed or answered what cannot be simulated.
     #[error("controller: {0}")]
     Controller(String),

@@ -5,6 +5,7 @@
 //!   ([`Engine`]): Rapier (module `rapier`: multibodies, [`Articulation`]) or the native one
 //!   (module `native`: hexapod-dyn's dynamics and soft contacts solved by Newton's method,
 //!   [`ContactModel`]); module `geometry` holds what both build from.
+//! - [`fault`]: servos that go limp, stick or weaken, and legs lost, on either engine.
 //! - [`control`]: who drives the servos in a walk ([`control::Controller`]; the walk's own,
 //!   [`control::GaitController`]).
 //! - [`rollout`]: a walk of the gait engine run natively, with the force distributor's and
@@ -15,6 +16,7 @@
 
 mod config;
 pub mod control;
+pub mod fault;
 mod geometry;
 pub mod log;
 pub mod log_reader;

@@ -374,6 +374,32 @@ impl RapierWorld {
         }
     }
 
+    /// Puts the servos' damping at `servos`' and loses the legs of `lost`: their feet touch
+    /// nothing and their links take the masses of `robot` (the robot with the lost legs'
+    /// masses taken out).
+    pub(crate) fn set_health(
+        &mut self,
+        robot: &Robot,
+        lost: &[bool; NUM_LEGS],
+        servos: &[Servo; NUM_JOINTS],
+    ) {
+        for (joint, servo) in self.joints.iter().zip(servos) {
+            if let JointKind::Reduced { multibody, dof, .. } = joint.kind
+                && let Some(mb) = self.world.multibody_joints.get_multibody_mut(multibody)
+            {
+                mb.damping_mut()[dof] = servo.damping;
+            }
+        }
+        for leg in robot.legs().iter().filter(|l| lost[l.id.index()]) {
+            let i = leg.id.index();
+            self.world.colliders[self.feet[i]].set_enabled(false);
+            for k in 0..3 {
+                let body = &mut self.world.bodies[self.joints[3 * i + k].child];
+                body.set_additional_mass_properties(mass_properties(&leg.links[k].inertial), true);
+            }
+        }
+    }
+
     /// The Rapier world, for inspection (bodies, colliders, contacts).
     pub(crate) fn physics(&self) -> &PhysicsWorld {
         &self.world

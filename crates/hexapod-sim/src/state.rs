@@ -201,6 +201,9 @@ pub struct SimState {
     pub wrenches: Vec<ActiveWrench>,
     /// What the sensors read in this state.
     pub sensors: Sensors,
+    /// The joints' and legs' faults in this state ([`crate::Simulation::apply_fault`]).
+    #[serde(default)]
+    pub health: crate::fault::Health,
     /// The engine's own state when it was taken, and the `q` and `v` it goes with (kept
     /// through serialization, with the robot and settings it belongs to).
     #[serde(default)]
@@ -215,6 +218,7 @@ impl PartialEq for SimState {
             && self.v == other.v
             && self.wrenches == other.wrenches
             && self.sensors == other.sensors
+            && self.health == other.health
     }
 }
 
@@ -328,6 +332,7 @@ impl SimState {
             v,
             wrenches: Vec::new(),
             sensors: Sensors::default(),
+            health: crate::fault::Health::default(),
             warm: None,
         }
     }
@@ -347,9 +352,11 @@ impl SimState {
     }
 
     /// Checks that the state can be simulated: finite numbers, a unit quaternion (within
-    /// 1e-6), a finite time >= 0, and at most [`crate::MAX_WRENCHES`] good wrenches.
+    /// 1e-6), a finite time >= 0, at most [`crate::MAX_WRENCHES`] good wrenches, and faults
+    /// that could happen (stuck angles finite, weak fractions in (0, 1)).
     pub fn validate(&self) -> Result<(), SimError> {
         check_configuration(&self.q, &self.v)?;
+        self.health.validate()?;
         check_duration("state time", self.time, Interval::NON_NEGATIVE)?;
         if self.wrenches.len() > crate::MAX_WRENCHES {
             return Err(SimError::TooManyWrenches {

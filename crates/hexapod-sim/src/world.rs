@@ -7,6 +7,7 @@ use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
 use crate::config::{Engine, SimConfig, SimError, check_duration};
+use crate::fault::{Fault, FaultKind, Health, JointHealth, LOST_MASS_FRACTION};
 use crate::geometry::{RobotShapes, geometry, ground_shape};
 use crate::native::NativeWorld;
 use crate::rapier::RapierWorld;
@@ -158,6 +159,9 @@ pub struct Simulation {
     shapes: RobotShapes,
     world: World,
     servos: [Servo; NUM_JOINTS],
+    /// The joints' and legs' faults, and the servos as they leave them.
+    health: Health,
+    effective: [Servo; NUM_JOINTS],
     /// The configuration [`Simulation::new`] starts from: standing, level, at rest.
     standing: Configuration,
     /// Drives of the step in progress, and the joint state it started from.
@@ -231,6 +235,8 @@ impl Simulation {
             shapes,
             world,
             servos,
+            health: Health::default(),
+            effective: servos,
             standing,
             drives: [Drive::Constant { torque: 0.0 }; NUM_JOINTS],
             start_q: robot.standing_pose(),
@@ -273,6 +279,7 @@ impl Simulation {
             v,
             wrenches: self.wrenches.clone(),
             sensors: self.sensors,
+            health: self.health,
             warm: Some(WarmStart {
                 origin: Some(std::sync::Arc::new((self.robot.clone(), self.config))),
                 q,
@@ -317,8 +324,12 @@ impl Simulation {
                 }),
                 World::Native(world),
             ) => world.set_state(&state.q, &state.v, change),
-            _ => return self.start_at(state.time, &state.q, &state.v, &state.wrenches),
+            _ => {
+                self.start_at(state.time, &state.q, &state.v, &state.wrenches)?;
+                return self.set_health(state.health);
+            }
         }
+        self.set_health(state.health)?;
         self.wrenches.clear();
         self.wrenches.extend_from_slice(&state.wrenches);
         self.steps = (state.time / self.config.time_step).round() as u64;
@@ -346,6 +357,7 @@ impl Simulation {
                     build_world(&self.robot, &self.config, &self.shapes, &self.servos, &q, v)?
             }
         }
+        self.set_health(Health::default())?;
         self.wrenches.clear();
         self.wrenches.extend_from_slice(wrenches);
         self.steps = (time / self.config.time_step).round() as u64;
@@ -378,6 +390,64 @@ impl Simulation {
                 wrench,
                 steps_left: steps_left.min(u64::MAX as f64) as u64,
             });
+        }
+        Ok(())
+    }
+
+    /// Makes `fault` happen now, from the next step on ([`crate::fault`]): a servo limp,
+    /// stuck at its present angle, or weak, or a whole leg lost. A joint's new fault replaces
+    /// the one it had; a lost leg stays lost. Refuses a fault that cannot happen
+    /// ([`Fault::validate`]), leaving the world as it was.
+    pub fn apply_fault(&mut self, fault: &Fault) -> Result<(), SimError> {
+        fault.validate()?;
+        let mut health = self.health;
+        let i = fault.leg.index();
+        for j in fault.joints() {
+            if health.lost[i] {
+                break;
+            }
+            health.joints[j] = match fault.kind {
+                FaultKind::Limp => JointHealth::Limp,
+                FaultKind::Stuck | FaultKind::Lost => JointHealth::Stuck {
+                    angle: self.sensors.q[j],
+                },
+                FaultKind::Weak { fraction } => JointHealth::Weak { fraction },
+            };
+        }
+        if fault.kind == FaultKind::Lost {
+            health.lost[i] = true;
+        }
+        self.set_health(health)
+    }
+
+    /// The joints' and legs' faults ([`Simulation::apply_fault`]).
+    pub fn health(&self) -> &Health {
+        &self.health
+    }
+
+    /// Puts the servos and the world in `health`.
+    fn set_health(&mut self, health: Health) -> Result<(), SimError> {
+        health.validate()?;
+        let lost_changed = health.lost != self.health.lost;
+        self.health = health;
+        self.effective = health.servos(&self.servos);
+        if lost_changed || !health.is_intact() {
+            // The robot's mass as the dynamics see it: a lost leg's links all but massless.
+            let mut robot = self.robot.clone();
+            for leg in LegId::ALL.into_iter().filter(|l| health.lost[l.index()]) {
+                for link in &self.robot.leg(leg).links {
+                    robot = robot
+                        .with_link_mass(&link.name, link.inertial.mass * LOST_MASS_FRACTION)?;
+                }
+            }
+            match &mut self.world {
+                World::Rapier(w) => w.set_health(&robot, &health.lost, &self.effective),
+                World::Native(w) => {
+                    if lost_changed {
+                        w.set_lost_legs(&robot, health.lost)
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -437,7 +507,7 @@ impl Simulation {
         self.sensors.time
     }
 
-    /// Each joint's servo.
+    /// Each joint's servo as built (what a fault leaves of it: [`Simulation::health`]).
     pub fn servos(&self) -> &[Servo; NUM_JOINTS] {
         &self.servos
     }
@@ -562,20 +632,20 @@ impl Simulation {
                 World::Rapier(w) => w.is_implicit(j),
                 World::Native(_) => true,
             };
-            self.drives[j] = drive_of(
-                j,
-                &self.servos[j],
-                implicit,
-                self.sensors.q[j],
-                self.sensors.dq[j],
-            );
+            let (q, rate) = (self.sensors.q[j], self.sensors.dq[j]);
+            let servo = &self.effective[j];
+            self.drives[j] = self
+                .health
+                .drive(j, &self.servos[j], implicit, q, rate, || {
+                    drive_of(j, servo, implicit, q, rate)
+                });
         }
         let stepped = match &mut self.world {
             World::Rapier(w) => {
                 w.step(&self.drives, &self.world_wrenches);
                 Ok(())
             }
-            World::Native(w) => w.step(&self.drives, &self.servos, &self.world_wrenches),
+            World::Native(w) => w.step(&self.drives, &self.effective, &self.world_wrenches),
         };
         self.steps += 1;
         if let Err(reason) = stepped {
@@ -649,7 +719,7 @@ impl Simulation {
             s.torque[j] = if after_step {
                 // The implicit spring and damper act at the end-of-step rate: both engines
                 // answer contact impulses with the same augmented mass.
-                self.servos[j].applied_torque(self.drives[j], self.start_q[j], s.dq[j], dt)
+                self.effective[j].applied_torque(self.drives[j], self.start_q[j], s.dq[j], dt)
             } else {
                 0.0
             };

@@ -8,25 +8,8 @@ use hexapod_sim::{
 };
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// Every engine, and Rapier's two articulations.
-fn worlds() -> Vec<SimConfig> {
-    vec![
-        SimConfig::default(),
-        SimConfig {
-            articulation: Articulation::LegMultibodies,
-            ..SimConfig::default()
-        },
-        SimConfig {
-            engine: Engine::Native,
-            ..SimConfig::default()
-        },
-    ]
-}
-
-/// The engine and articulation of `config`, for messages.
-fn label(config: &SimConfig) -> String {
-    format!("{} {}", config.engine.name(), config.articulation.name())
-}
+mod common;
+use common::{label, worlds};
 
 /// Joint targets swinging around the standing pose at step `k`, so that feet lift, land and
 /// slide.

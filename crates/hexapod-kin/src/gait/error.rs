@@ -188,6 +188,17 @@ pub enum GaitError {
         /// The number needed (3).
         required: usize,
     },
+    /// Too few legs work for a statically stable walk ([`crate::GaitPlanner::for_working_legs`]).
+    #[error(
+        "{working} working legs cannot walk statically stable: a walk with one leg in the air at \
+         a time needs at least {required} (allowed: {required} to 6 working legs)"
+    )]
+    TooFewLegs {
+        /// Legs that work.
+        working: usize,
+        /// The least number needed ([`crate::MIN_WORKING_LEGS`]).
+        required: usize,
+    },
     /// The step length or step height takes a foot out of the leg's reachable workspace, past a
     /// joint limit, or onto a singular configuration somewhere in the walking envelope.
     #[error(

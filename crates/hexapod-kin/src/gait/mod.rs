@@ -12,6 +12,7 @@ mod sample;
 mod stability;
 mod table;
 mod walk;
+mod working_legs;
 
 pub use error::{GaitError, Interval, Quoted};
 pub use pattern::{Gait, GaitKind, LegPhase, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE};
@@ -20,3 +21,6 @@ pub use sample::GaitSample;
 pub use stability::StabilityMargin;
 pub use table::GaitTable;
 pub use walk::GaitState;
+pub use working_legs::{
+    MIN_WORKING_LEGS, RETIRED_LIFT, TARGET_MARGIN, WorkingLegsPlan, working_legs_gait,
+};

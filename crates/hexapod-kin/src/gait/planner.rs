@@ -252,6 +252,10 @@ pub struct GaitPlanner {
     pub(crate) envelope_radius: f64,
     pub(crate) swing_time: f64,
     pub(crate) stance_time: f64,
+    /// The legs out of the walk ([`GaitPlanner::for_working_legs`]), and the point (hip
+    /// frame) each of them is held at, lifted clear of the ground.
+    pub(crate) retired: [bool; NUM_LEGS],
+    pub(crate) retired_feet: [Vector3<f64>; NUM_LEGS],
 }
 
 /// Samples of the normalized swing for the envelope factor.
@@ -336,6 +340,8 @@ impl GaitPlanner {
             envelope_radius: params.step_length * envelope_factor(beta),
             swing_time: params.gait.swing_fraction() * params.step_time,
             stance_time: beta * params.step_time,
+            retired: [false; NUM_LEGS],
+            retired_feet: neutral_hip,
         };
         planner.check_envelope()?;
         Ok(planner)
@@ -598,7 +604,7 @@ pub(crate) fn envelope_factor(beta: f64) -> f64 {
 
 /// A body-frame foot position of `leg` is usable: reachable, within the joint limits and away
 /// from singular configurations.
-fn check_point(robot: &Robot, leg: LegId, p: &Vector3<f64>) -> Result<(), KinError> {
+pub(crate) fn check_point(robot: &Robot, leg: LegId, p: &Vector3<f64>) -> Result<(), KinError> {
     let q = robot.leg_ik(leg, p, Frame::Body)?;
     let l = &robot.leg(leg).lengths;
     let r = l.coxa + l.femur * q[1].cos() + l.tibia * (q[1] + q[2]).cos();

@@ -124,6 +124,15 @@ impl GaitPlanner {
         let mut hip_v = [Vector3::zeros(); NUM_LEGS];
         let mut hip_a = [Vector3::zeros(); NUM_LEGS];
         for i in 0..NUM_LEGS {
+            if self.retired[i] {
+                // Out of the walk: held still, lifted clear of the ground.
+                out.phases[i] = LegPhase::Swing;
+                out.swing_progress[i] = 0.0;
+                hip_p[i] = self.retired_feet[i];
+                hip_v[i] = Vector3::zeros();
+                hip_a[i] = Vector3::zeros();
+                continue;
+            }
             let (p, dp, ddp) = match state.legs[i] {
                 LegMotion::Stance { foot } => {
                     out.phases[i] = LegPhase::Stance;

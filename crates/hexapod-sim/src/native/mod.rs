@@ -79,6 +79,8 @@ pub(crate) struct NativeWorld {
     solver: Solver,
     /// The contact of each foot in [`Solver::contacts`] in the last step.
     foot_contacts: [Option<usize>; NUM_LEGS],
+    /// The legs lost: their feet touch nothing.
+    lost: [bool; NUM_LEGS],
 }
 
 impl NativeWorld {
@@ -145,6 +147,7 @@ impl NativeWorld {
             factor: ArrowheadFactor::default(),
             solver: Solver::new(capacity),
             foot_contacts: [None; NUM_LEGS],
+            lost: [false; NUM_LEGS],
         };
         world.place_legs();
         Ok(world)
@@ -173,6 +176,13 @@ impl NativeWorld {
         self.last_change = *change;
         self.foot_contacts = [None; NUM_LEGS];
         self.place_legs();
+    }
+
+    /// Loses the legs of `lost` (and only those): their feet leave the contact, and the
+    /// dynamics become those of `robot` (the robot with the lost legs' masses taken out).
+    pub(crate) fn set_lost_legs(&mut self, robot: &Robot, lost: [bool; NUM_LEGS]) {
+        self.model = DynModel::new(robot).with_gravity(self.model.gravity());
+        self.lost = lost;
     }
 
     /// Newton iterations of the last step's contact solve.
@@ -322,7 +332,7 @@ impl NativeWorld {
             contacts.push(contact);
             Some(contacts.len() - 1)
         };
-        for k in 0..NUM_LEGS {
+        for k in (0..NUM_LEGS).filter(|&k| !self.lost[k]) {
             let place = self.legs[k];
             self.foot_contacts[k] = add(Some((k, &place)), &place.foot, self.feet[k].radius);
         }

@@ -1,0 +1,238 @@
+//! Faults on every engine and articulation: a limp servo gives no torque, a stuck joint holds
+//! its angle whatever the command, a weak servo stays within its fraction of the stall torque,
+//! a lost leg leaves the contact and the load; faults travel with the state and go at a reset.
+
+use hexapod_kin::{JointVector, LegId, LegJoint, Robot, joint_index};
+use hexapod_sim::fault::{Fault, FaultKind, JointHealth};
+use hexapod_sim::{Articulation, SimConfig, SimState, Simulation};
+
+mod common;
+use common::{label, worlds};
+
+/// A simulation of the built-in robot settled for 0.3 s on its feet.
+fn settled(config: SimConfig) -> (Robot, Simulation) {
+    let robot = Robot::phantomx();
+    let mut sim = Simulation::new(&robot, config).unwrap();
+    sim.hold(&robot.standing_pose(), 0.3).unwrap();
+    (robot, sim)
+}
+
+/// Targets that swing every joint by up to 0.4 rad about the standing pose.
+fn swinging(robot: &Robot, k: usize) -> JointVector {
+    let stand = robot.standing_pose();
+    let t = k as f64 * 1e-3;
+    JointVector::from_fn(|j, _| stand[j] + 0.4 * (6.0 * t + j as f64).sin())
+}
+
+fn fault(leg: LegId, joint: Option<LegJoint>, kind: FaultKind) -> Fault {
+    Fault { leg, joint, kind }
+}
+
+#[test]
+fn a_limp_servo_gives_no_torque_and_its_leg_gives_way() {
+    for config in worlds() {
+        let (robot, mut sim) = settled(config);
+        let j = joint_index(LegId::LeftMiddle, LegJoint::Femur);
+        let before = sim.sensors().q[j];
+        sim.apply_fault(&fault(
+            LegId::LeftMiddle,
+            Some(LegJoint::Femur),
+            FaultKind::Limp,
+        ))
+        .unwrap();
+        assert_eq!(sim.health().joints[j], JointHealth::Limp);
+        for k in 0..300 {
+            let s = sim.step(&swinging(&robot, k), None).unwrap();
+            assert_eq!(s.torque[j], 0.0, "{}: step {k}", label(&config));
+        }
+        let moved = (sim.sensors().q[j] - before).abs();
+        println!("{}: the limp femur moved {moved:.3} rad", label(&config));
+        assert!(moved > 0.05, "{}: {moved}", label(&config));
+    }
+}
+
+#[test]
+fn a_stuck_joint_holds_its_angle_whatever_the_command() {
+    for config in worlds() {
+        let (robot, mut sim) = settled(config);
+        let j = joint_index(LegId::RightFront, LegJoint::Coxa);
+        let angle = sim.sensors().q[j];
+        sim.apply_fault(&fault(
+            LegId::RightFront,
+            Some(LegJoint::Coxa),
+            FaultKind::Stuck,
+        ))
+        .unwrap();
+        assert_eq!(sim.health().joints[j], JointHealth::Stuck { angle });
+        let mut worst: f64 = 0.0;
+        let mut free: f64 = 0.0;
+        let other = joint_index(LegId::RightFront, LegJoint::Femur);
+        let other_start = sim.sensors().q[other];
+        for k in 0..500 {
+            let s = sim.step(&swinging(&robot, k), None).unwrap();
+            worst = worst.max((s.q[j] - angle).abs());
+            free = free.max((s.q[other] - other_start).abs());
+        }
+        println!(
+            "{}: the stuck coxa strayed {worst:.2e} rad while the femur moved {free:.2} rad",
+            label(&config)
+        );
+        // Rapier's impulse hips hold it with the servo's own law (stall-torque limited).
+        let allowed = if config.articulation == Articulation::LegMultibodies {
+            0.05
+        } else {
+            2e-3
+        };
+        assert!(worst < allowed, "{}: {worst}", label(&config));
+        assert!(
+            free > 0.2,
+            "{}: the leg's other joints still move",
+            label(&config)
+        );
+    }
+}
+
+#[test]
+fn a_weak_servo_stays_within_its_fraction_of_the_stall_torque() {
+    for config in worlds() {
+        let (robot, mut sim) = settled(config);
+        let fraction = 0.25;
+        sim.apply_fault(&fault(LegId::RightRear, None, FaultKind::Weak { fraction }))
+            .unwrap();
+        let leg = 3 * LegId::RightRear.index();
+        let servos = *sim.servos();
+        let mut peak: f64 = 0.0;
+        for k in 0..500 {
+            let s = sim.step(&swinging(&robot, k), None).unwrap();
+            // Rapier's impulse hips take the explicit law, its damping at the rate the step
+            // started with: the motor's part is not `torque + D rate` there.
+            let first = if config.articulation == Articulation::LegMultibodies {
+                leg + 1
+            } else {
+                leg
+            };
+            for (j, servo) in servos.iter().enumerate().take(leg + 3).skip(first) {
+                // The motor's part, without its back-EMF damping.
+                let motor = s.torque[j] + servo.damping * s.dq[j];
+                peak = peak.max(motor.abs() / servo.stall_torque);
+                assert!(
+                    motor.abs() <= fraction * servo.stall_torque * (1.0 + 1e-9),
+                    "{}: joint {j} motor torque {motor}",
+                    label(&config)
+                );
+            }
+        }
+        println!(
+            "{}: the weak leg's motors reached {peak:.3} of stall",
+            label(&config)
+        );
+        assert!(peak > 0.9 * fraction, "{}: {peak}", label(&config));
+    }
+}
+
+#[test]
+fn a_lost_leg_leaves_the_contact_and_the_load() {
+    for config in worlds() {
+        let (robot, mut sim) = settled(config);
+        let leg = LegId::LeftFront;
+        let leg_mass: f64 = robot.leg(leg).links.iter().map(|l| l.inertial.mass).sum();
+        sim.apply_fault(&fault(leg, None, FaultKind::Lost)).unwrap();
+        assert!(sim.health().lost[leg.index()]);
+        let mut load = 0.0;
+        let steps = 1500;
+        for k in 0..steps {
+            let s = *sim.hold(&robot.standing_pose(), 1e-3).unwrap();
+            assert!(
+                !s.feet[leg.index()].in_contact,
+                "{}: step {k}",
+                label(&config)
+            );
+            if k >= steps - 500 {
+                load += s.total_normal_force() / 500.0;
+            }
+        }
+        let expected = (robot.total_mass() - leg_mass) * sim.config().gravity;
+        println!(
+            "{}: the five feet carry {load:.3} N of the {expected:.3} N left ({:.3} N with the leg)",
+            label(&config),
+            robot.total_mass() * sim.config().gravity
+        );
+        assert!(
+            (load - expected).abs() < 0.01 * expected,
+            "{}: {load} against {expected}",
+            label(&config)
+        );
+    }
+}
+
+#[test]
+fn faults_travel_with_the_state_and_go_at_a_reset() {
+    for config in worlds() {
+        let (robot, mut sim) = settled(config);
+        sim.apply_fault(&fault(LegId::LeftRear, None, FaultKind::Lost))
+            .unwrap();
+        sim.apply_fault(&fault(
+            LegId::RightMiddle,
+            Some(LegJoint::Tibia),
+            FaultKind::Limp,
+        ))
+        .unwrap();
+        let state = sim.state();
+        let bytes = state.to_bytes();
+        let mut a = Vec::new();
+        for k in 0..200 {
+            a.push(*sim.step(&swinging(&robot, k), None).unwrap());
+        }
+        // Restored warm, in this simulation and in a new one from bytes.
+        let mut fresh = Simulation::new(&robot, config).unwrap();
+        fresh
+            .set_state(&SimState::from_bytes(&bytes).unwrap())
+            .unwrap();
+        sim.set_state(&state).unwrap();
+        for (k, expected) in a.iter().enumerate() {
+            let target = swinging(&robot, k);
+            assert_eq!(
+                sim.step(&target, None).unwrap(),
+                expected,
+                "{}",
+                label(&config)
+            );
+            assert_eq!(
+                fresh.step(&target, None).unwrap(),
+                expected,
+                "{}",
+                label(&config)
+            );
+        }
+        assert_eq!(fresh.health(), &state.health);
+        sim.reset();
+        assert!(sim.health().is_intact());
+        let s = *sim.hold(&robot.standing_pose(), 0.3).unwrap();
+        assert!(
+            s.feet[LegId::LeftRear.index()].in_contact,
+            "{}",
+            label(&config)
+        );
+    }
+}
+
+#[test]
+fn bad_faults_are_refused_and_change_nothing() {
+    let (_, mut sim) = settled(SimConfig::default());
+    for bad in [
+        fault(LegId::LeftFront, None, FaultKind::Weak { fraction: 0.0 }),
+        fault(
+            LegId::LeftFront,
+            None,
+            FaultKind::Weak { fraction: f64::NAN },
+        ),
+        fault(LegId::LeftFront, Some(LegJoint::Coxa), FaultKind::Lost),
+    ] {
+        let error = sim.apply_fault(&bad).unwrap_err().to_string();
+        assert!(
+            error.contains("allowed") || error.contains("all"),
+            "{error}"
+        );
+        assert!(sim.health().is_intact());
+    }
+}
