@@ -15,6 +15,8 @@ use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
 use hexapod_sim::control::GaitController;
+use hexapod_sim::fault::{JointHealth, ScheduledFault};
+use hexapod_sim::recovery::{Detection, Recovery, WalkEvent};
 use hexapod_sim::rollout::{
     FeedforwardFeet, Push, WalkConfig, WalkSample, WalkSeries, WalkSummary, until,
 };
@@ -61,7 +63,7 @@ pub(crate) const SIM_KEYWORDS: [&str; 11] = [
 ];
 
 /// The keyword arguments of a walk besides the world's: the walk's and the gait planner's.
-const WALK_KEYWORDS: [&str; 15] = [
+const WALK_KEYWORDS: [&str; 17] = [
     "duration",
     "settle_time",
     "gait",
@@ -77,6 +79,8 @@ const WALK_KEYWORDS: [&str; 15] = [
     "feedforward_feet",
     "cross_checks",
     "pushes",
+    "faults",
+    "recovery",
 ];
 
 // ------------------------------------------------------------------------------- settings
@@ -566,6 +570,12 @@ impl WalkArgs {
         if let Some(pushes) = options.optional("pushes")? {
             config.pushes = parse_pushes(&pushes)?;
         }
+        if let Some(faults) = options.optional("faults")? {
+            config.faults = parse_faults(&faults)?;
+        }
+        if let Some(recovery) = options.optional("recovery")? {
+            config.recovery = parse_recovery(py, &recovery)?;
+        }
         config.sim = sim_config(&options)?;
         options.finish(function, &[&WALK_KEYWORDS, &SIM_KEYWORDS])?;
         Ok(Self { config, gait })
@@ -909,6 +919,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
         newton_euler_rms,
         applied_torque_rms,
         pushes,
+        events,
     } = s;
     let float = |value: &f64| value.into_bound_py_any(py);
     let range = |value: &(f64, f64)| value.into_bound_py_any(py);
@@ -945,8 +956,17 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
             ("newton_euler_rms", float(newton_euler_rms)?),
             ("applied_torque_rms", float(applied_torque_rms)?),
             ("pushes", pushes_list(py, pushes)?.into_any()),
+            ("events", events_list(py, events)?),
         ],
     )
+}
+
+/// The events of a walk as a list of dicts ([`WalkEvent::to_json`]: `time` (s), `kind`,
+/// `description`, and `leg` or `working`).
+fn events_list<'py>(py: Python<'py>, events: &[WalkEvent]) -> PyResult<Bound<'py, PyAny>> {
+    let values: Vec<serde_json::Value> = events.iter().map(WalkEvent::to_json).collect();
+    let text = serde_json::Value::Array(values).to_string();
+    py.import("json")?.call_method1("loads", (text,))
 }
 
 /// The pushes of a walk as a list of dicts of `time`, `duration` (s), `force` (3,) (N, world
@@ -1270,6 +1290,69 @@ impl Simulation {
         self.inner.apply_wrench(wrench, duration).map_err(sim_err)
     }
 
+    /// Makes a fault happen now, from the next step on: on ``leg`` (1-6), ``joint``
+    /// (``"coxa"``, ``"femur"``, ``"tibia"`` or ``"all"``) goes ``kind``: ``"limp"`` (no
+    /// torque), ``"stuck"`` (locked at its present angle whatever the command), ``"weak"``
+    /// (``fraction``, in (0, 1), of its stall torque and gain kept) or, for ``joint="all"``,
+    /// ``"lost"`` (the leg's links out of the contact and, but for 0.1 %, of the load). A
+    /// joint's new fault replaces its old one. Raises ``ValueError`` naming what is wrong and
+    /// what is allowed.
+    #[pyo3(signature = (leg, joint, kind, *, fraction = None))]
+    fn apply_fault(
+        &mut self,
+        leg: i64,
+        joint: &str,
+        kind: &str,
+        fraction: Option<f64>,
+    ) -> PyResult<()> {
+        let scheduled =
+            ScheduledFault::parse_parts(0.0, leg, joint, kind, fraction).map_err(sim_err)?;
+        self.inner.apply_fault(&scheduled.fault).map_err(sim_err)
+    }
+
+    /// The faults in effect: a dict of ``joints`` (18 str, leg-major: ``"working"``,
+    /// ``"limp"``, ``"stuck"`` or ``"weak"``), ``stuck_angle`` (18,) (rad; NaN where not
+    /// stuck), ``strength`` (18,) (the fraction of its stall torque each servo keeps: 1 working
+    /// or stuck, 0 limp) and ``lost`` (6,) bool (legs lost).
+    #[getter]
+    fn health<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let health = self.inner.health();
+        let mut names = Vec::with_capacity(NUM_JOINTS);
+        let mut angles = Vec::with_capacity(NUM_JOINTS);
+        let mut strength = Vec::with_capacity(NUM_JOINTS);
+        for joint in &health.joints {
+            let (name, angle, kept) = match *joint {
+                JointHealth::Working => ("working", f64::NAN, 1.0),
+                JointHealth::Limp => ("limp", f64::NAN, 0.0),
+                JointHealth::Stuck { angle } => ("stuck", angle, 1.0),
+                JointHealth::Weak { fraction } => ("weak", f64::NAN, fraction),
+            };
+            names.push(name);
+            angles.push(angle);
+            strength.push(kept);
+        }
+        dict(
+            py,
+            &[
+                ("joints", names.into_bound_py_any(py)?),
+                (
+                    "stuck_angle",
+                    Array1::from(angles).into_pyarray(py).into_any(),
+                ),
+                (
+                    "strength",
+                    Array1::from(strength).into_pyarray(py).into_any(),
+                ),
+                (
+                    "lost",
+                    Array1::from(health.lost.to_vec())
+                        .into_pyarray(py)
+                        .into_any(),
+                ),
+            ],
+        )
+    }
+
     /// The sum of the external forces that act in the next step (3,) (N, world axes).
     #[getter]
     fn external_force<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -1391,6 +1474,100 @@ fn parse_pushes(value: &Bound<'_, PyAny>) -> PyResult<Vec<Push>> {
     Ok(pushes)
 }
 
+/// The `faults` keyword: a list of `"T,LEG,JOINT,KIND"` strings (as `walk --fault` takes
+/// them) or dicts of `time` (s), `leg` (1-6), `joint` (`"coxa"`, `"femur"`, `"tibia"` or
+/// `"all"`, the default), `kind` (`"limp"`, `"stuck"`, `"weak"`, `"lost"`) and, for `"weak"`,
+/// `fraction`.
+fn parse_faults(value: &Bound<'_, PyAny>) -> PyResult<Vec<ScheduledFault>> {
+    let mut faults = Vec::new();
+    for (i, item) in value.try_iter()?.enumerate() {
+        let item = item?;
+        let name = format!("faults[{i}]");
+        let error = |e: SimError| value_error(format!("{name}: {e}"));
+        if let Ok(text) = item.extract::<String>() {
+            faults.push(ScheduledFault::parse(&text).map_err(error)?);
+            continue;
+        }
+        let Ok(fields) = item.cast::<PyDict>() else {
+            return Err(wrong_type(
+                &name,
+                "a str 'T,LEG,JOINT,KIND' or a dict of time, leg, joint, kind (and fraction)",
+                &item,
+            ));
+        };
+        let options = Options::new(value.py(), Some(fields), "")?;
+        let missing = |key: &str| value_error(format!("{name} needs '{key}'"));
+        let time = options.float("time")?.ok_or_else(|| missing("time"))?;
+        let leg = options.take("leg")?.ok_or_else(|| missing("leg"))?;
+        let leg = leg
+            .extract::<i64>()
+            .map_err(|_| wrong_type(&format!("{name}['leg']"), "an int from 1 to 6", &leg))?;
+        let joint = options.string("joint")?.unwrap_or_else(|| "all".into());
+        let kind = options.string("kind")?.ok_or_else(|| missing("kind"))?;
+        let fraction = options.float("fraction")?;
+        if let Some(key) = options.left() {
+            return Err(value_error(format!(
+                "{name} has the unknown key {}: allowed are time, leg, joint, kind, fraction",
+                repr(&key)
+            )));
+        }
+        faults
+            .push(ScheduledFault::parse_parts(time, leg, &joint, &kind, fraction).map_err(error)?);
+    }
+    Ok(faults)
+}
+
+/// The `recovery` keyword: a dict of any of `replan` (bool), `detection` (`"delay"` or
+/// `"tracking"`), `delay`, `tracking_error`, `tracking_time`, `transition_time` (floats);
+/// the others keep [`Recovery::default`]'s values.
+fn parse_recovery<'py>(py: Python<'py>, value: &Bound<'py, PyAny>) -> PyResult<Recovery> {
+    let Ok(fields) = value.cast::<PyDict>() else {
+        return Err(wrong_type(
+            "recovery",
+            "a dict of replan, detection, delay, tracking_error, tracking_time, transition_time",
+            value,
+        ));
+    };
+    let options = Options::new(py, Some(fields), "recovery.")?;
+    let mut recovery = Recovery::default();
+    if let Some(replan) = options.flag("replan")? {
+        recovery.replan = replan;
+    }
+    if let Some(name) = options.string("detection")? {
+        recovery.detection = Detection::ALL
+            .into_iter()
+            .find(|d| d.name() == name)
+            .ok_or_else(|| {
+                value_error(format!(
+                    "recovery.detection must be 'delay' or 'tracking', got '{name}'"
+                ))
+            })?;
+    }
+    for (key, field) in [
+        ("delay", &mut recovery.delay),
+        ("tracking_error", &mut recovery.tracking_error),
+        ("tracking_time", &mut recovery.tracking_time),
+        ("transition_time", &mut recovery.transition_time),
+    ] {
+        if let Some(value) = options.float(key)? {
+            *field = value;
+        }
+    }
+    options.finish(
+        "recovery",
+        &[&[
+            "replan",
+            "detection",
+            "delay",
+            "tracking_error",
+            "tracking_time",
+            "transition_time",
+        ]],
+    )?;
+    recovery.validate().map_err(sim_err)?;
+    Ok(recovery)
+}
+
 /// What `Simulation.__reduce__` gives: the function that rebuilds it and its arguments.
 type Reduced<'py> = (Bound<'py, PyAny>, (Robot, Bound<'py, PyDict>, SimState));
 
@@ -1434,7 +1611,18 @@ fn parse_body(name: &str) -> PyResult<RobotBody> {
 /// ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's walk).
 /// ``pushes``: a list of dicts of ``time`` (s, walk time), ``duration`` (s), ``force`` (3,)
 /// (N, world axes) and optionally ``body`` (a URDF link, default ``"base_link"``) and
-/// ``point`` (3,) (m, body frame).
+/// ``point`` (3,) (m, body frame). ``faults``: a list of ``"T,LEG,JOINT,KIND"`` strings as
+/// ``walk --fault`` takes them (``"3,2,femur,limp"``, ``"4,5,all,weak:0.3"``,
+/// ``"2,1,all,lost"``) or dicts of ``time`` (s, walk time), ``leg`` (1-6), ``joint``
+/// (``"coxa"``, ``"femur"``, ``"tibia"``, ``"all"``: the default), ``kind`` (``"limp"``,
+/// ``"stuck"``, ``"weak"``, ``"lost"``) and, for ``"weak"``, ``fraction``. ``recovery``: how
+/// the walk answers them, a dict of any of ``replan`` (default ``True``: a wave on the
+/// working legs, the body shifted over them), ``detection`` (``"delay"``, the default, or
+/// ``"tracking"``: from the servos' position error), ``delay`` (s, 0.1),
+/// ``tracking_error`` (rad, 0.2), ``tracking_time`` (s, 0.1), ``transition_time`` (s, 1).
+/// What happened is ``summary["events"]``: dicts of ``time``, ``kind`` (``"fault"``,
+/// ``"detected"``, ``"replanned"``, ``"replan-failed"``), ``description``, and ``leg`` or
+/// ``working``.
 ///
 /// ``controller``: a callable that drives the servos instead of the walk's own controller,
 /// called every ``1 / control_rate`` s (default every step; the last command held between
@@ -1484,7 +1672,7 @@ fn parse_body(name: &str) -> PyResult<RobotBody> {
                       step_length=0.04, step_height=0.03, step_time=2.0, samples=41, \
                       support='paper', ramp_time=None, neutral_feet=None, command=None, \
                       feedforward=True, feedforward_feet='down', cross_checks=True, \
-                      pushes=None, time_step=0.001, gravity=9.81, \
+                      pushes=None, faults=None, recovery=None, time_step=0.001, gravity=9.81, \
                       friction=0.8, restitution=0.0, solver_iterations=2, terrain='flat', \
                       compliance_slope=0.16378456323700455, armature=0.0, \
                       articulation='multibody', engine='rapier', contact=None)"

@@ -5,7 +5,7 @@
 
 use hexapod_dyn::{
     DistributorSettings, DynData, DynModel, ForceDistributor, ForceRequest, NV, Tangent,
-    leg_jacobians, rnea_with_foot_forces, rnea_with_foot_wrenches,
+    joint_effort_limits, leg_jacobians, rnea_with_foot_forces, rnea_with_foot_wrenches,
 };
 use hexapod_kin::{GaitSample, JointVector, NUM_LEGS, Robot};
 use nalgebra::Vector3;
@@ -41,6 +41,9 @@ pub struct ControlInput<'a> {
     /// The force distributor's quasi-static ground forces (N, world frame) for the feet down at
     /// the start of the step, when the walk's cross-checks computed them.
     pub predicted_forces: Option<&'a [Vector3<f64>; NUM_LEGS]>,
+    /// The legs the walk counts on, in [`hexapod_kin::LegId::ALL`] order: all but those known
+    /// to have failed ([`crate::recovery`]).
+    pub working: [bool; NUM_LEGS],
 }
 
 /// A controller of the walk: called once per step, before it.
@@ -150,17 +153,18 @@ impl Controller for GaitController {
                 feedforward: None,
             });
         };
-        let contacts = input.sensors.contacts();
+        checks.count_on(input.working);
+        let down = checks.feet_down(input.sensors);
         let feet = match self.feet {
-            FeedforwardFeet::Down => contacts,
+            FeedforwardFeet::Down => down,
             FeedforwardFeet::DownInStance => std::array::from_fn(|i| {
-                contacts[i] && input.gait.phases[i] == hexapod_kin::LegPhase::Stance
+                down[i] && input.gait.phases[i] == hexapod_kin::LegPhase::Stance
             }),
         };
-        // The walk's cross-check solved the same request (the feet down) when it ran: one
-        // request, one set of leg Jacobians per step.
+        // The walk's cross-check solved the same request (the working feet down) when it ran:
+        // one request, one set of leg Jacobians per step.
         let forces = match input.predicted_forces {
-            Some(forces) if feet == contacts => Some(*forces),
+            Some(forces) if feet == down => Some(*forces),
             _ => {
                 let mut request = checks.request(input.sensors);
                 request.stance = feet;
@@ -196,32 +200,58 @@ pub(crate) struct Checks {
     data: DynData,
     distributor: ForceDistributor,
     friction: f64,
+    /// The legs counted on, and once one has failed, the joints' torque limits (N.m) the
+    /// distributor keeps the others within.
+    working: [bool; NUM_LEGS],
+    torque_limits: Option<[Vector3<f64>; NUM_LEGS]>,
 }
 
 impl Checks {
     pub(crate) fn new(robot: &Robot, config: &SimConfig) -> Result<Self, SimError> {
         let model = DynModel::new(robot).with_gravity(Vector3::new(0.0, 0.0, -config.gravity));
         let data = DynData::new(&model);
-        let distributor = ForceDistributor::new(DistributorSettings::default())?;
+        let distributor = ForceDistributor::new(DistributorSettings {
+            torque_limit_rows: true,
+            ..DistributorSettings::default()
+        })?;
         Ok(Self {
             model,
             data,
             distributor,
             friction: config.friction,
+            working: [true; NUM_LEGS],
+            torque_limits: None,
         })
     }
 
-    /// The quasi-static request of the state `s` with the feet that are down in stance.
+    /// Counts on the legs of `working` only: the others carry nothing, and with any leg out
+    /// the distributor keeps the joints within their stall torques.
+    pub(crate) fn count_on(&mut self, working: [bool; NUM_LEGS]) {
+        if working != self.working {
+            self.working = working;
+            self.torque_limits =
+                (working != [true; NUM_LEGS]).then(|| joint_effort_limits(self.model.robot()));
+        }
+    }
+
+    /// The feet of the state `s` that are down, of the legs counted on.
+    pub(crate) fn feet_down(&self, s: &Sensors) -> [bool; NUM_LEGS] {
+        std::array::from_fn(|i| s.feet[i].in_contact && self.working[i])
+    }
+
+    /// The quasi-static request of the state `s` with the feet down of the legs counted on.
     pub(crate) fn request(&self, s: &Sensors) -> ForceRequest {
         let robot = self.model.robot();
-        ForceRequest::quasi_static(
-            s.contacts(),
+        let mut request = ForceRequest::quasi_static(
+            self.feet_down(s),
             s.feet.map(|f| f.position),
             leg_jacobians(robot, &s.q, &s.base_pose()),
             s.com,
             robot.total_mass(),
             self.friction.max(1e-3),
-        )
+        );
+        request.torque_limits = self.torque_limits;
+        request
     }
 
     /// The distributor's forces for `request`, if it solves it.

@@ -6,6 +6,7 @@
 //!   (module `native`: hexapod-dyn's dynamics and soft contacts solved by Newton's method,
 //!   [`ContactModel`]); module `geometry` holds what both build from.
 //! - [`fault`]: servos that go limp, stick or weaken, and legs lost, on either engine.
+//! - [`recovery`]: how a walk answers faults: detection, re-planning on the working legs.
 //! - [`control`]: who drives the servos in a walk ([`control::Controller`]; the walk's own,
 //!   [`control::GaitController`]).
 //! - [`rollout`]: a walk of the gait engine run natively, with the force distributor's and
@@ -23,6 +24,7 @@ pub mod log_reader;
 mod native;
 pub mod plots;
 mod rapier;
+pub mod recovery;
 pub mod rollout;
 pub mod run;
 pub mod servo;

@@ -16,6 +16,7 @@
 //! | `/base_twist` | `hexapod.Twist`: base velocity and angular velocity (world) | log rate |
 //! | `/gait` | `hexapod.GaitPhase`: cycle phase, stance legs, planned position | log rate |
 //! | `/external_force` | `hexapod.ExternalForce`: the pushes' force on the robot (world) | log rate |
+//! | `/events` | `foxglove.Log`: faults (warning), their detection and re-plans (info) | as they happen |
 //!
 //! The log rate (250 Hz by default) and the scene rate (50 Hz) are [`LogRates`]; the numbers
 //! are `f32`.
@@ -42,6 +43,7 @@ use serde_json::{Value, json};
 use thiserror::Error;
 
 use crate::SimError;
+use crate::recovery::{WalkEvent, WalkEventKind};
 use crate::rollout::WalkSample;
 
 /// The log's topic names (readers use these rather than their own copies).
@@ -68,6 +70,8 @@ pub mod topics {
     pub const GAIT: &str = "/gait";
     /// `/external_force`.
     pub const EXTERNAL_FORCE: &str = "/external_force";
+    /// `/events`.
+    pub const EVENTS: &str = "/events";
 }
 
 /// What can go wrong writing a log.
@@ -425,6 +429,16 @@ fn external_force_schema() -> Value {
     )
 }
 
+/// Foxglove's `foxglove.Log` (its Log panel lists these).
+fn log_schema() -> Value {
+    use schema::*;
+    object(
+        "foxglove.Log",
+        json!({"timestamp": time(), "level": {"type": "integer"}, "message": string(),
+               "name": string(), "file": string(), "line": {"type": "integer"}}),
+    )
+}
+
 fn robot_description_schema() -> Value {
     use schema::*;
     object("hexapod.RobotDescription", json!({"data": string()}))
@@ -444,6 +458,7 @@ struct Channels {
     base_twist: u16,
     gait: u16,
     external_force: u16,
+    events: u16,
 }
 
 /// The link frame names of each leg (URDF link names): coxa, femur, tibia, foot.
@@ -592,6 +607,7 @@ impl WalkLog {
             base_twist: channel(topics::BASE_TWIST, twist_schema())?,
             gait: channel(topics::GAIT, gait_schema())?,
             external_force: channel(topics::EXTERNAL_FORCE, external_force_schema())?,
+            events: channel(topics::EVENTS, log_schema())?,
         };
         writer
             .write_metadata(&metadata("config", config))
@@ -701,6 +717,19 @@ impl WalkLog {
             }));
         }
         json!({"deletions": [], "entities": entities})
+    }
+
+    /// Writes an event of the walk on `/events`, at its time: a fault as a warning (level 3),
+    /// the rest as information (level 2).
+    pub fn write_event(&mut self, event: &WalkEvent) -> Result<(), LogError> {
+        let t = (event.time * 1e9).round() as u64;
+        let level = match event.kind {
+            WalkEventKind::Fault(_) | WalkEventKind::ReplanFailed(_) => 3,
+            _ => 2,
+        };
+        let message = json!({"timestamp": Time::from_nanos(t), "level": level,
+                             "message": event.to_string(), "name": "walk", "file": "", "line": 0});
+        self.write_json(self.channels.events, t, &message)
     }
 
     /// Writes one step of the walk (the topics due at this step, by the log's rates).
@@ -959,8 +988,19 @@ const BATCH: usize = 100;
 /// Batches in flight between the simulation and the log's thread (1 s of a 1 kHz walk).
 const QUEUE: usize = 10;
 
-/// Steps queued for the log's thread: their numbers (from 1) and samples.
-type Batch = Vec<(usize, WalkSample)>;
+/// What the log's thread is handed.
+#[derive(Debug)]
+// Steps are nearly all of the traffic: boxing them would allocate for each one.
+#[allow(clippy::large_enum_variant)]
+enum Entry {
+    /// A step: its number (from 1) and sample.
+    Step(usize, WalkSample),
+    /// An event of the walk.
+    Event(WalkEvent),
+}
+
+/// Entries queued for the log's thread.
+type Batch = Vec<Entry>;
 
 /// A [`WalkLog`] written on a thread of its own, so that encoding and compression run beside
 /// the simulation instead of inside its loop. Only the steps that record something are
@@ -985,8 +1025,11 @@ impl BackgroundLog {
         let (give_back, recycled) = std::sync::mpsc::channel();
         let worker = std::thread::spawn(move || {
             for mut batch in receiver {
-                for (step, sample) in &batch {
-                    log.write_step(*step, sample)?;
+                for entry in &batch {
+                    match entry {
+                        Entry::Step(step, sample) => log.write_step(*step, sample)?,
+                        Entry::Event(event) => log.write_event(event)?,
+                    }
                 }
                 batch.clear();
                 // The simulation may have finished and gone: then the buffer is dropped.
@@ -1023,7 +1066,14 @@ impl BackgroundLog {
         if !self.rates.records(self.steps) {
             return true;
         }
-        self.batch.push((self.steps, *sample));
+        self.batch.push(Entry::Step(self.steps, *sample));
+        self.batch.len() < BATCH || self.send_batch()
+    }
+
+    /// Queues an event of the walk for the log (written with the next batch). False as for
+    /// [`BackgroundLog::write`].
+    pub fn event(&mut self, event: &WalkEvent) -> bool {
+        self.batch.push(Entry::Event(event.clone()));
         self.batch.len() < BATCH || self.send_batch()
     }
 

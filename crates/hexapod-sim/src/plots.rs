@@ -15,6 +15,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::recovery::WalkEventKind;
 use crate::rollout::{WalkSample, WalkSeries};
 
 /// Size of every figure (pixels).
@@ -38,6 +39,9 @@ const PREDICTED: RGBColor = RGBColor(210, 40, 40);
 const STANCE: RGBColor = RGBColor(228, 228, 228);
 /// Colour of the reference lines.
 const REFERENCE: RGBColor = RGBColor(90, 90, 90);
+/// Colours of the instants of a fault and of a re-plan of the gait.
+const FAULT: RGBColor = RGBColor(200, 0, 160);
+const REPLAN: RGBColor = RGBColor(0, 140, 140);
 
 /// One figure written.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -351,7 +355,8 @@ fn draw_figure<DB: DrawingBackend>(
             legend_curves = curves;
         }
     }
-    draw_legend(&legend, &legend_curves, &spec.references)
+    let marks: Vec<Mark> = event_marks(series).map(|(_, m)| m).collect();
+    draw_legend(&legend, &legend_curves, &spec.references, &marks)
 }
 
 /// Draws one panel: the curves of leg `leg` over time, on its stance shading, with the
@@ -432,6 +437,15 @@ fn draw_panel<DB: DrawingBackend>(
             ))?;
         }
     }
+    for (t, mark) in event_marks(series) {
+        let line = [(t, low), (t, high)];
+        match mark {
+            Mark::Fault => chart.draw_series([PathElement::new(line, FAULT.stroke_width(2))])?,
+            Mark::Replan => {
+                chart.draw_series(DashedLineSeries::new(line, 6, 4, REPLAN.stroke_width(2)))?
+            }
+        };
+    }
     for (curve, points) in curves.iter().zip(&points) {
         for run in points.split(|p| !p.1.is_finite()).filter(|r| !r.is_empty()) {
             let style = curve.style();
@@ -449,6 +463,24 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
     Ok(())
+}
+
+/// What a vertical line of a panel marks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mark {
+    /// A fault happened.
+    Fault,
+    /// The gait was re-planned.
+    Replan,
+}
+
+/// The instants (s) of the walk's faults and re-plans.
+fn event_marks(series: &WalkSeries) -> impl Iterator<Item = (f64, Mark)> + '_ {
+    series.events.iter().filter_map(|e| match e.kind {
+        WalkEventKind::Fault(_) => Some((e.time, Mark::Fault)),
+        WalkEventKind::Replanned { .. } => Some((e.time, Mark::Replan)),
+        _ => None,
+    })
 }
 
 /// A tick label: `value` with at most three decimals, trailing zeros dropped.
@@ -486,6 +518,7 @@ fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     curves: &[Curve<'_>],
     references: &[Reference],
+    marks: &[Mark],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let text = TextStyle::from((FONT, 16).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
     let entries = curves
@@ -495,6 +528,20 @@ fn draw_legend<DB: DrawingBackend>(
             let style = REFERENCE.stroke_width(2);
             (r.label.as_str(), Some((style, Stroke::Dashed)))
         }))
+        .chain(
+            [
+                (marks.contains(&Mark::Fault), "fault", FAULT, Stroke::Solid),
+                (
+                    marks.contains(&Mark::Replan),
+                    "gait re-planned",
+                    REPLAN,
+                    Stroke::Dashed,
+                ),
+            ]
+            .into_iter()
+            .filter(|entry| entry.0)
+            .map(|(_, label, color, stroke)| (label, Some((color.stroke_width(2), stroke)))),
+        )
         .chain([("stance (gait)", None)]);
     for (k, (label, line)) in entries.enumerate() {
         let y = 60 + 28 * k as i32;

@@ -19,6 +19,8 @@ use nalgebra::Vector3;
 
 use crate::config::check_duration;
 use crate::control::{Checks, Command, ControlInput, Controller, GaitController};
+use crate::fault::ScheduledFault;
+use crate::recovery::{Detector, Recovery, Reference, WalkEvent, WalkEventKind};
 use crate::{Engine, RobotBody, Sensors, SimConfig, SimError, Simulation, Wrench, WrenchFrame};
 
 /// The most steps (settling and walk) a rollout runs: it keeps every step in memory, about
@@ -138,6 +140,10 @@ pub struct WalkConfig {
     pub cross_checks: bool,
     /// Pushes on the robot during the walk.
     pub pushes: Vec<Push>,
+    /// Faults during the walk ([`crate::fault`]).
+    pub faults: Vec<ScheduledFault>,
+    /// How the walk answers them.
+    pub recovery: Recovery,
 }
 
 impl WalkConfig {
@@ -157,6 +163,8 @@ impl WalkConfig {
             feedforward_feet: FeedforwardFeet::Down,
             cross_checks: true,
             pushes: Vec::new(),
+            faults: Vec::new(),
+            recovery: Recovery::default(),
         }
     }
 }
@@ -215,6 +223,8 @@ pub struct WalkSeries {
     pub samples: Vec<WalkSample>,
     /// Whether the caller stopped the walk before its end.
     pub interrupted: bool,
+    /// What happened during the walk: faults, their detection, re-plans.
+    pub events: Vec<WalkEvent>,
 }
 
 /// What a rollout tells its observer after each step.
@@ -226,6 +236,8 @@ pub struct Progress<'a> {
     pub step: usize,
     /// See `step`.
     pub steps: usize,
+    /// What happened since the last call (faults, detections, re-plans).
+    pub events: &'a [WalkEvent],
 }
 
 /// Checks the walk `config` on `robot` without running it: durations, the world's settings
@@ -253,6 +265,11 @@ fn planner_and_command(
     for push in &config.pushes {
         push.validate()?;
     }
+    for fault in &config.faults {
+        check_duration("fault time", fault.time, Interval::NON_NEGATIVE)?;
+        fault.fault.validate()?;
+    }
+    config.recovery.validate()?;
     if config.pushes.len() > crate::MAX_WRENCHES {
         return Err(SimError::TooManyWrenches {
             max: crate::MAX_WRENCHES,
@@ -334,44 +351,49 @@ pub fn rollout_controlled(
             bytes: (walk_steps as u64).saturating_mul(std::mem::size_of::<WalkSample>() as u64),
         })?;
 
-    let mut state = planner.standing();
+    let walk_command = command;
+    let mut reference = Reference::new(planner, command);
     let mut plan = GaitSample::default();
-    planner.evaluate(&state, &mut plan)?;
+    reference.evaluate(0.0, &mut plan)?;
     // A divergence while settling ends the walk before its first step, as one during it does.
     let mut failure = sim.hold(&plan.q, config.settle_time).err();
     let start = *sim.sensors();
     let settle_steps = sim.steps();
-    planner.set_command(&mut state, command)?;
+    reference.walk()?;
 
     let steps = if failure.is_some() { 0 } else { walk_steps };
-    let push_steps: Vec<usize> = config
-        .pushes
-        .iter()
-        .map(|push| (push.time / dt).round() as usize)
-        .collect();
+    let at_step = |time: f64| (time / dt).round() as usize;
+    let mut detector = Detector::new(config.recovery);
+    let mut found = Vec::new();
+    let mut events = Vec::new();
+    let mut reported = 0;
+    let mut working = [true; NUM_LEGS];
     let mut interrupted = false;
     for step in 1..=steps {
         let mut advance = || -> Result<WalkSample, SimError> {
-            for (push, _) in config
-                .pushes
-                .iter()
-                .zip(&push_steps)
-                .filter(|(_, at)| **at == step - 1)
-            {
+            let time = (step - 1) as f64 * dt;
+            for push in config.pushes.iter().filter(|p| at_step(p.time) == step - 1) {
                 sim.apply_wrench(push.wrench(), push.duration)?;
             }
-            let lag = step as f64 * dt - state.time();
-            planner.advance(&mut state, lag)?;
-            planner.evaluate(&state, &mut plan)?;
+            for fault in config.faults.iter().filter(|f| at_step(f.time) == step - 1) {
+                sim.apply_fault(&fault.fault)?;
+                detector.fault(time, fault.fault.leg);
+                events.push(WalkEvent {
+                    time,
+                    kind: WalkEventKind::Fault(fault.fault),
+                });
+            }
+            reference.evaluate(step as f64 * dt, &mut plan)?;
             let before = *sim.sensors();
             let predicted = checks
                 .as_mut()
                 .and_then(|checks| checks.predict(&checks.request(&before)));
             let input = ControlInput {
                 sensors: &before,
-                time: (step - 1) as f64 * dt,
+                time,
                 gait: &plan,
                 predicted_forces: predicted.as_ref(),
+                working,
             };
             let command = controller.control(&input)?;
             let external_force = sim.external_force();
@@ -397,7 +419,7 @@ pub fn rollout_controlled(
                 .and_then(|checks| checks.newton_euler(&before, &after, dt));
             let mut sensors = after;
             sensors.time = (sim.steps() - settle_steps) as f64 * dt;
-            Ok(WalkSample {
+            let sample = WalkSample {
                 sensors,
                 target,
                 feedforward,
@@ -407,7 +429,45 @@ pub fn rollout_controlled(
                 planned_position: plan.body_pose.position,
                 predicted_forces: predicted,
                 newton_euler_torque,
-            })
+            };
+            let targets = matches!(command, Command::Targets { .. }).then_some(&target);
+            detector.update(sensors.time, dt, targets, &sensors.q, &mut found);
+            for (leg, how) in found.drain(..) {
+                events.push(WalkEvent {
+                    time: sensors.time,
+                    kind: WalkEventKind::Detected { leg, how },
+                });
+            }
+            if config.recovery.replan && detector.known() != working.map(|w| !w) {
+                working = detector.known().map(|k| !k);
+                let replanned = GaitPlanner::for_working_legs(
+                    robot,
+                    *reference.planner().params(),
+                    working,
+                    &walk_command,
+                );
+                let kind = match replanned {
+                    Ok(new) => {
+                        let kind = WalkEventKind::Replanned {
+                            working,
+                            body_shift: new.body_shift,
+                            margin: new.margin,
+                            command: new.command,
+                        };
+                        reference.switch(new, sensors.time, &plan, config.recovery.transition_time);
+                        kind
+                    }
+                    Err(error) => WalkEventKind::ReplanFailed(error.to_string()),
+                };
+                events.push(WalkEvent {
+                    time: sensors.time,
+                    kind,
+                });
+                if let Some(checks) = checks.as_mut() {
+                    checks.count_on(working);
+                }
+            }
+            Ok(sample)
         };
         match advance() {
             Ok(sample) => samples.push(sample),
@@ -420,7 +480,9 @@ pub fn rollout_controlled(
             sample: samples.last().expect("a sample was just pushed"),
             step,
             steps,
+            events: &events[reported..],
         };
+        reported = events.len();
         if observe(progress).is_break() {
             interrupted = true;
             break;
@@ -437,6 +499,7 @@ pub fn rollout_controlled(
         start,
         samples,
         interrupted,
+        events,
     };
     Ok((series, failure))
 }
@@ -549,6 +612,8 @@ pub struct WalkSummary {
     pub applied_torque_rms: f64,
     /// The pushes of the walk.
     pub pushes: Vec<Push>,
+    /// What happened during the walk: faults, their detection, re-plans.
+    pub events: Vec<WalkEvent>,
 }
 
 impl WalkSeries {
@@ -665,6 +730,7 @@ impl WalkSeries {
             newton_euler_rms: rms(ne_sq, ne_n),
             applied_torque_rms: rms(tau_sq, ne_n),
             pushes: self.config.pushes.clone(),
+            events: self.events.clone(),
         }
     }
 }
@@ -760,6 +826,9 @@ impl WalkSummary {
                 push.time,
                 push.duration
             );
+        }
+        for event in &self.events {
+            let _ = writeln!(w, "  event                    {event}");
         }
         out
     }

@@ -8,7 +8,9 @@ use hexapod_kin::{Gait, GaitKind, GaitParams, LegId, Robot, SupportMode, WalkCom
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use crate::fault::ScheduledFault;
 use crate::log::LogRates;
+use crate::recovery::{Recovery, WalkEvent};
 use crate::rollout::{FeedforwardFeet, Push, WalkConfig, WalkSummary};
 use crate::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};
 
@@ -191,6 +193,11 @@ pub struct RunConfig {
     /// Pushes during the walk (`[[pushes]]` tables: `time`, `duration`, `force`, and
     /// optionally `body`, `point`).
     pub pushes: Vec<Push>,
+    /// Faults during the walk (`[[faults]]` tables: `time`, `leg`, `joint`, `kind`, and
+    /// `fraction` for a weak servo; [`crate::fault`]).
+    pub faults: Vec<ScheduledFault>,
+    /// How the walk answers faults (`[recovery]`).
+    pub recovery: Recovery,
     /// The gait.
     pub gait: GaitSection,
     /// The command.
@@ -214,6 +221,8 @@ impl Default for RunConfig {
             urdf: None,
             robot: RobotSection::default(),
             pushes: Vec::new(),
+            faults: Vec::new(),
+            recovery: Recovery::default(),
             gait: GaitSection::default(),
             command: CommandSection::default(),
             sim: SimSection::default(),
@@ -467,6 +476,8 @@ impl RunConfig {
             feedforward_feet,
             cross_checks: self.cross_checks,
             pushes: self.pushes.clone(),
+            faults: self.faults.clone(),
+            recovery: self.recovery,
         })
     }
 }
@@ -542,6 +553,7 @@ impl RunOutcome {
             "newton_euler_rms": s.newton_euler_rms,
             "applied_torque_rms": s.applied_torque_rms,
             "pushes": s.pushes,
+            "events": s.events.iter().map(WalkEvent::to_json).collect::<Vec<_>>(),
             "wall_time": self.wall_time,
             "real_time_factor": self.real_time_factor(),
         })

@@ -236,3 +236,85 @@ fn bad_faults_are_refused_and_change_nothing() {
         assert!(sim.health().is_intact());
     }
 }
+
+/// A walk without faults is never taken for one by the tracking detection, on either engine.
+#[test]
+fn the_tracking_detection_takes_no_healthy_walk_for_a_fault() {
+    use hexapod_sim::recovery::Detection;
+    use hexapod_sim::rollout::{WalkConfig, rollout};
+    let robot = Robot::phantomx();
+    for engine in [hexapod_sim::Engine::Native, hexapod_sim::Engine::Rapier] {
+        let mut config = WalkConfig::paper();
+        config.sim.engine = engine;
+        config.recovery.detection = Detection::Tracking;
+        let series = rollout(&robot, &config, |_| std::ops::ControlFlow::Continue(())).unwrap();
+        let worst = series
+            .samples
+            .iter()
+            .map(|s| (s.target - s.sensors.q).amax())
+            .fold(0.0, f64::max);
+        println!(
+            "{}: largest tracking error {worst:.3} rad (threshold {} rad)",
+            engine.name(),
+            config.recovery.tracking_error
+        );
+        assert!(series.events.is_empty(), "{:?}", series.events);
+        assert!(worst < 0.75 * config.recovery.tracking_error);
+    }
+}
+
+/// The test: with the middle leg's femur limp from 2 s and re-planning, however the
+/// fault becomes known, the body stays above 0.10 m and the robot walks on forward on five
+/// legs.
+#[test]
+fn a_limp_middle_leg_with_replanning_keeps_the_body_up_and_walks_forward() {
+    use hexapod_sim::recovery::{Detection, WalkEventKind};
+    use hexapod_sim::rollout::{WalkConfig, rollout};
+    let robot = Robot::phantomx();
+    for detection in Detection::ALL {
+        let mut config = WalkConfig::paper();
+        config.sim.engine = hexapod_sim::Engine::Native;
+        config.faults = vec![hexapod_sim::fault::ScheduledFault::parse("2,2,femur,limp").unwrap()];
+        config.recovery.detection = detection;
+        let series = rollout(&robot, &config, |_| std::ops::ControlFlow::Continue(())).unwrap();
+        for event in &series.events {
+            println!("{}: {event}", detection.name());
+        }
+        let detected = series
+            .events
+            .iter()
+            .find(|e| matches!(e.kind, WalkEventKind::Detected { .. }))
+            .expect("the fault is detected");
+        // The tracking error shows once the leg swings: within one gait cycle.
+        assert!(
+            detected.time >= 2.0 && detected.time < 2.0 + config.gait.step_time,
+            "{}",
+            detected.time
+        );
+        let replanned = series
+            .events
+            .iter()
+            .find_map(|e| match e.kind {
+                WalkEventKind::Replanned { working, .. } => Some(working),
+                _ => None,
+            })
+            .expect("the gait is re-planned");
+        assert_eq!(replanned, [true, false, true, true, true, true]);
+        let after = &series.samples[2000..];
+        let lowest = after
+            .iter()
+            .map(|s| s.sensors.base_position.z)
+            .fold(f64::INFINITY, f64::min);
+        let end = after.last().unwrap().sensors.base_position.x;
+        let at_fault = after[0].sensors.base_position.x;
+        let late = series.samples[6000].sensors.base_position.x;
+        println!(
+            "{}: body down to {lowest:.4} m; forward {:.3} m after the fault, {:.3} m in the last 4 s",
+            detection.name(),
+            end - at_fault,
+            end - late
+        );
+        assert!(lowest > 0.10, "{lowest}");
+        assert!(end - late > 0.05, "{}", end - late);
+    }
+}

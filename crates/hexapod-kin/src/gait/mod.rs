@@ -15,6 +15,7 @@ mod walk;
 mod working_legs;
 
 pub use error::{GaitError, Interval, Quoted};
+pub use motion::smoothstep5;
 pub use pattern::{Gait, GaitKind, LegPhase, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE};
 pub use planner::{GaitParams, GaitPlanner, MAX_STEP_TIME, SupportMode, WalkCommand};
 pub use sample::GaitSample;

@@ -6,7 +6,7 @@ use nalgebra::{Vector2, Vector3};
 /// `S(x) = 10 x^3 - 15 x^4 + 6 x^5` and its first two derivatives: the rest-to-rest quintic
 /// from `S(0) = 0` to `S(1) = 1` with `S' = S'' = 0` at both ends.
 #[inline]
-pub(crate) fn smoothstep5(x: f64) -> (f64, f64, f64) {
+pub fn smoothstep5(x: f64) -> (f64, f64, f64) {
     let x2 = x * x;
     (
         x2 * x * (10.0 + x * (-15.0 + 6.0 * x)),

@@ -11,7 +11,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::Parser;
+use hexapod_sim::fault::ScheduledFault;
 use hexapod_sim::log::{BackgroundLog, WalkLog};
+use hexapod_sim::recovery::Detection;
 use hexapod_sim::rollout::{self, Push, rollout_keeping_partial};
 use hexapod_sim::run::{RunConfig, RunOutcome};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -114,6 +116,19 @@ struct Args {
     /// config's [[pushes]]).
     #[arg(long, value_name = "T,DURATION,FX,FY,FZ", value_parser = parse_push)]
     push: Vec<Push>,
+    /// A fault during the walk: walk time T (s), LEG (1-6), JOINT (coxa, femur, tibia or
+    /// all) and KIND (limp, stuck, lost, or weak:FRACTION of the stall torque kept), as in
+    /// 3,2,femur,limp; repeat for more (added to the config's [[faults]]).
+    #[arg(long, value_name = "T,LEG,JOINT,KIND", value_parser = parse_fault)]
+    fault: Vec<ScheduledFault>,
+    /// Walk on after a fault without re-planning the gait for the working legs ([recovery]
+    /// replan = false).
+    #[arg(long)]
+    no_replan: bool,
+    /// How a failed leg becomes known: delay (0.1 s after the fault) or tracking (from the
+    /// servos' position error) [default: delay].
+    #[arg(long, value_name = "HOW")]
+    detection: Option<String>,
     /// A payload (kg) fixed at the body's origin [default: 0, none]; `[robot] payload_com` in
     /// the config places it elsewhere.
     #[arg(long, value_name = "KG")]
@@ -161,8 +176,23 @@ impl Args {
             c.robot.payload_mass = payload;
         }
         c.pushes.extend_from_slice(&self.push);
+        c.faults.extend_from_slice(&self.fault);
+        if self.no_replan {
+            c.recovery.replan = false;
+        }
+        if let Some(how) = &self.detection {
+            c.recovery.detection = Detection::ALL
+                .into_iter()
+                .find(|d| d.name() == how)
+                .ok_or_else(|| format!("--detection {how:?} is not one of: delay, tracking"))?;
+        }
         Ok(c)
     }
+}
+
+/// A `--fault T,LEG,JOINT,KIND`.
+fn parse_fault(text: &str) -> Result<ScheduledFault, String> {
+    ScheduledFault::parse(text).map_err(|e| e.to_string())
 }
 
 /// A `--push T,DURATION,FX,FY,FZ`.
@@ -274,7 +304,11 @@ fn main() -> ExitCode {
     let started = Instant::now();
     let mut log_failed = false;
     let result = rollout_keeping_partial(&robot, &walk, |p| {
-        if !log.write(p.sample) {
+        for event in p.events {
+            bar.suspend(|| say!("{event}"));
+            log_failed |= !log.event(event);
+        }
+        if log_failed || !log.write(p.sample) {
             // The log's thread stopped on an error, which `finish` returns.
             log_failed = true;
             return ControlFlow::Break(());

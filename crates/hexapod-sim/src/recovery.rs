@@ -1,0 +1,387 @@
+//! How a walk answers faults ([`Recovery`]): it learns of a failed leg after a delay or from
+//! its servos' tracking error, re-plans the gait for the legs that still work
+//! ([`hexapod_kin::GaitPlanner::for_working_legs`]), moves the joints over to the new plan,
+//! and has the distributor split the load over the working legs within their torque limits.
+//! What happened is kept as [`WalkEvent`]s.
+
+use hexapod_kin::{
+    GaitPlanner, GaitSample, GaitState, JointVector, LegId, NUM_JOINTS, NUM_LEGS, Quoted,
+    WalkCommand, WorkingLegsPlan, smoothstep5,
+};
+use nalgebra::{UnitQuaternion, Vector2, Vector3};
+use serde_json::{Value, json};
+
+use crate::SimError;
+use crate::fault::Fault;
+
+/// How the walk's controller learns that a leg has failed (serialized by its
+/// [`Detection::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Detection {
+    /// [`Recovery::delay`] after the fault: a supervisor told of it (the servo's own error
+    /// flags, a watchdog).
+    #[default]
+    Delay,
+    /// From the servos' position readings: a joint further than [`Recovery::tracking_error`]
+    /// from its target for [`Recovery::tracking_time`] has failed.
+    Tracking,
+}
+
+impl Detection {
+    /// Every choice.
+    pub const ALL: [Detection; 2] = [Detection::Delay, Detection::Tracking];
+
+    /// The choice's name in configurations: `delay` or `tracking`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detection::Delay => "delay",
+            Detection::Tracking => "tracking",
+        }
+    }
+}
+
+/// How a walk answers faults. Serialized with its field names; a missing field is the
+/// default's.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Recovery {
+    /// Re-plan the gait for the working legs once a failed leg is known (default true); off,
+    /// the walk goes on with its gait as if nothing happened.
+    pub replan: bool,
+    /// How a failed leg becomes known.
+    pub detection: Detection,
+    /// With [`Detection::Delay`]: how long after the fault (s, in [0, 10]; default 0.1).
+    pub delay: f64,
+    /// With [`Detection::Tracking`]: the position error (rad, in (0, 3]; default 0.2, 1.2
+    /// times the servo's compliance slope, beyond which it gives its stall torque) ...
+    pub tracking_error: f64,
+    /// ... held for this long (s, in (0, 10]; default 0.1).
+    pub tracking_time: f64,
+    /// Time (s, in (0, 10]; default 1) over which the joints move from the old plan to the
+    /// new one's standing pose before the new gait starts walking.
+    pub transition_time: f64,
+}
+
+impl Default for Recovery {
+    fn default() -> Self {
+        Self {
+            replan: true,
+            detection: Detection::Delay,
+            delay: 0.1,
+            tracking_error: 0.2,
+            tracking_time: 0.1,
+            transition_time: 1.0,
+        }
+    }
+}
+
+impl Recovery {
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<(), SimError> {
+        use crate::config::check;
+        check("recovery.delay", self.delay, 0.0, 10.0)?;
+        check("recovery.tracking_error", self.tracking_error, 1e-6, 3.0)?;
+        check("recovery.tracking_time", self.tracking_time, 1e-6, 10.0)?;
+        check("recovery.transition_time", self.transition_time, 1e-6, 10.0)
+    }
+}
+
+/// Something that happened during a walk.
+#[derive(Debug, Clone, PartialEq)]
+pub enum WalkEventKind {
+    /// A fault happened.
+    Fault(Fault),
+    /// The controller learned that a leg failed: `how` it knew (the delay, or the joint and
+    /// its tracking error).
+    Detected {
+        /// The leg.
+        leg: LegId,
+        /// How it knew.
+        how: String,
+    },
+    /// The gait was re-planned for the working legs.
+    Replanned {
+        /// The legs it walks on, in [`LegId::ALL`] order.
+        working: [bool; NUM_LEGS],
+        /// How far the body moved over its feet (m, body frame x and y).
+        body_shift: Vector2<f64>,
+        /// The plan's least static stability margin (m).
+        margin: f64,
+        /// The command it walks (scaled to the slower gait).
+        command: WalkCommand,
+    },
+    /// No gait could be planned for the working legs: the walk goes on as it was.
+    ReplanFailed(String),
+}
+
+/// Something that happened during a walk, and when.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkEvent {
+    /// Walk time (s).
+    pub time: f64,
+    /// What happened.
+    pub kind: WalkEventKind,
+}
+
+impl WalkEvent {
+    /// The event as the report (and Python) has it: `time` (s), `kind` (`fault`, `detected`,
+    /// `replanned`, `replan-failed`), `leg` (1..=6, for a fault or a detection) or `working`
+    /// (the legs walked on, for a re-plan), and `description`, the sentence the summary prints.
+    pub fn to_json(&self) -> Value {
+        let mut value = json!({
+            "time": self.time,
+            "description": self.to_string(),
+        });
+        let (kind, extra) = match &self.kind {
+            WalkEventKind::Fault(fault) => ("fault", json!({"leg": fault.leg.number()})),
+            WalkEventKind::Detected { leg, .. } => ("detected", json!({"leg": leg.number()})),
+            WalkEventKind::Replanned {
+                working,
+                body_shift,
+                margin,
+                ..
+            } => (
+                "replanned",
+                json!({
+                    "working": LegId::ALL.iter().filter(|l| working[l.index()]).map(|l| l.number()).collect::<Vec<_>>(),
+                    "body_shift": [body_shift.x, body_shift.y],
+                    "margin": margin,
+                }),
+            ),
+            WalkEventKind::ReplanFailed(_) => ("replan-failed", json!({})),
+        };
+        value["kind"] = kind.into();
+        if let (Value::Object(all), Value::Object(extra)) = (&mut value, extra) {
+            all.extend(extra);
+        }
+        value
+    }
+}
+
+/// Leg numbers of the legs set in `legs`, as `1, 3, 4`.
+pub fn leg_numbers(legs: &[bool; NUM_LEGS]) -> String {
+    LegId::ALL
+        .into_iter()
+        .filter(|l| legs[l.index()])
+        .map(|l| l.number().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl std::fmt::Display for WalkEvent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:.3} s: ", self.time)?;
+        match &self.kind {
+            WalkEventKind::Fault(fault) => write!(f, "fault: {fault}"),
+            WalkEventKind::Detected { leg, how } => write!(f, "{leg} known to have failed ({how})"),
+            WalkEventKind::Replanned {
+                working,
+                body_shift,
+                margin,
+                command,
+            } => write!(
+                f,
+                "re-planned on legs {}: wave, body shifted ({:.3}, {:.3}) m, stability margin \
+                 {:.1} mm, forward {:.4} m/s",
+                leg_numbers(working),
+                body_shift.x,
+                body_shift.y,
+                1e3 * margin,
+                command.forward
+            ),
+            WalkEventKind::ReplanFailed(reason) => write!(f, "no re-plan: {reason}"),
+        }
+    }
+}
+
+/// The walk's plan over time: the gait it started with, then each re-plan, reached by a
+/// blend of the joint targets.
+pub(crate) struct Reference {
+    planner: GaitPlanner,
+    state: GaitState,
+    /// Walk time (s) at which `planner`'s clock reads 0.
+    start: f64,
+    /// The command `planner` walks once any blend is over.
+    command: WalkCommand,
+    /// Where `planner`'s world frame sits in the walk's: origin (m) and yaw (rad).
+    origin: (Vector3<f64>, f64),
+    /// A blend from the targets `from` over `duration` s from `start`, and whether the
+    /// planner's command has been given.
+    blend: Option<(JointVector, f64)>,
+    commanded: bool,
+}
+
+impl Reference {
+    /// The walk of `planner`, standing at walk time 0; it walks `command` from
+    /// [`Reference::walk`] on.
+    pub(crate) fn new(planner: GaitPlanner, command: WalkCommand) -> Reference {
+        Reference {
+            state: planner.standing(),
+            planner,
+            start: 0.0,
+            command,
+            origin: (Vector3::zeros(), 0.0),
+            blend: None,
+            commanded: false,
+        }
+    }
+
+    /// Gives the planner its command now.
+    pub(crate) fn walk(&mut self) -> Result<(), SimError> {
+        self.planner.set_command(&mut self.state, self.command)?;
+        self.commanded = true;
+        Ok(())
+    }
+
+    /// The planner in use.
+    pub(crate) fn planner(&self) -> &GaitPlanner {
+        &self.planner
+    }
+
+    /// Moves on to walk time `time` (s) and evaluates the plan there into `out`.
+    pub(crate) fn evaluate(&mut self, time: f64, out: &mut GaitSample) -> Result<(), SimError> {
+        let local = time - self.start;
+        if let Some((_, duration)) = self.blend
+            && !self.commanded
+            && local >= duration
+        {
+            let lag = duration - self.state.time();
+            self.planner.advance(&mut self.state, lag)?;
+            self.walk()?;
+        }
+        let lag = (local - self.state.time()).max(0.0);
+        self.planner.advance(&mut self.state, lag)?;
+        self.planner.evaluate(&self.state, out)?;
+        if let Some((from, duration)) = self.blend {
+            let u = (local / duration).clamp(0.0, 1.0);
+            let (s, ds, dds) = smoothstep5(u);
+            let (ds, dds) = if u < 1.0 {
+                (ds / duration, dds / (duration * duration))
+            } else {
+                (0.0, 0.0)
+            };
+            for j in 0..NUM_JOINTS {
+                let gap = out.q[j] - from[j];
+                out.ddq[j] = dds * gap + 2.0 * ds * out.dq[j] + s * out.ddq[j];
+                out.dq[j] = ds * gap + s * out.dq[j];
+                out.q[j] = from[j] + s * gap;
+            }
+        }
+        let (offset, yaw) = self.origin;
+        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+        let place = |p: &Vector3<f64>| {
+            let q = turn * p;
+            Vector3::new(q.x + offset.x, q.y + offset.y, q.z)
+        };
+        out.body_pose.position = place(&out.body_pose.position);
+        out.body_pose.rotation = turn * out.body_pose.rotation;
+        for foot in &mut out.feet_world {
+            *foot = place(foot);
+        }
+        out.feet_world_velocity = out.feet_world_velocity.map(|v| turn * v);
+        out.feet_world_acceleration = out.feet_world_acceleration.map(|a| turn * a);
+        Ok(())
+    }
+
+    /// Switches at walk time `time` to `plan`, blending over `duration` s from the targets of
+    /// `last` (the plan's sample at `time`), which also places the new plan's world frame.
+    pub(crate) fn switch(
+        &mut self,
+        plan: WorkingLegsPlan,
+        time: f64,
+        last: &GaitSample,
+        duration: f64,
+    ) {
+        let (_, _, yaw) = last.body_pose.rpy();
+        let mut offset = last.body_pose.position;
+        offset.z = 0.0;
+        self.state = plan.planner.standing();
+        self.planner = plan.planner;
+        self.command = plan.command;
+        self.start = time;
+        self.origin = (offset, yaw);
+        self.blend = Some((last.q, duration));
+        self.commanded = false;
+    }
+}
+
+/// Learns of failed legs as [`Recovery`] says.
+pub(crate) struct Detector {
+    recovery: Recovery,
+    /// Steps each joint has been beyond the tracking error.
+    beyond: [usize; NUM_JOINTS],
+    /// Legs known to have failed.
+    known: [bool; NUM_LEGS],
+    /// The faults so far and their times, for the delay.
+    happened: Vec<(f64, LegId)>,
+}
+
+impl Detector {
+    pub(crate) fn new(recovery: Recovery) -> Detector {
+        Detector {
+            recovery,
+            beyond: [0; NUM_JOINTS],
+            known: [false; NUM_LEGS],
+            happened: Vec::new(),
+        }
+    }
+
+    /// A fault of `leg` happened at walk time `time`.
+    pub(crate) fn fault(&mut self, time: f64, leg: LegId) {
+        self.happened.push((time, leg));
+    }
+
+    /// Legs known to have failed.
+    pub(crate) fn known(&self) -> [bool; NUM_LEGS] {
+        self.known
+    }
+
+    /// After a step ending at walk time `time` (s) of `dt` s towards `targets` that reached
+    /// `q`: the legs that have just become known, with how.
+    pub(crate) fn update(
+        &mut self,
+        time: f64,
+        dt: f64,
+        targets: Option<&JointVector>,
+        q: &JointVector,
+        found: &mut Vec<(LegId, String)>,
+    ) {
+        found.clear();
+        let r = self.recovery;
+        match r.detection {
+            Detection::Delay => {
+                for &(at, leg) in &self.happened {
+                    if !self.known[leg.index()] && time + 0.5 * dt >= at + r.delay {
+                        self.known[leg.index()] = true;
+                        found.push((leg, format!("told {} s after the fault", Quoted(r.delay))));
+                    }
+                }
+            }
+            Detection::Tracking => {
+                let Some(targets) = targets else { return };
+                let needed = (r.tracking_time / dt).round().max(1.0) as usize;
+                for j in 0..NUM_JOINTS {
+                    let error = (targets[j] - q[j]).abs();
+                    self.beyond[j] = if error > r.tracking_error {
+                        self.beyond[j] + 1
+                    } else {
+                        0
+                    };
+                    let leg = LegId::ALL[j / 3];
+                    if self.beyond[j] >= needed && !self.known[leg.index()] {
+                        self.known[leg.index()] = true;
+                        found.push((
+                            leg,
+                            format!(
+                                "its {} {error:.3} rad off its target for {} s",
+                                hexapod_kin::LegJoint::ALL[j % 3],
+                                Quoted(r.tracking_time)
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+}
