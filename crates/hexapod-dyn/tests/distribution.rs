@@ -1,6 +1,7 @@
 //! Tests of the foot-force distributor: the wrench equalities and friction cones hold, the
 //! statics of three feet and of the paper's tripod come out exactly, the answers are optimal
-//! (against the closed-form minimum-norm solution and a KKT certificate built here), mirror
+//! (against the closed-form minimum-norm solution and a KKT certificate built here; on six
+//! feet and on the five of a robot with any one leg out, [`FIVE`]), mirror
 //! symmetric, and identical for an updated and a fresh solver; infeasible requests name their
 //! cause and bad input is a typed error; a call allocates nothing on the fast path.
 
@@ -22,6 +23,18 @@ use common::allocations;
 const TRIPOD_135: [bool; 6] = [true, false, true, false, true, false];
 const TRIPOD_246: [bool; 6] = [false, true, false, true, false, true];
 const ALL: [bool; 6] = [true; 6];
+
+/// The five stances of a robot that walks on with one leg out (`FIVE[k]`: leg `k + 1` out):
+/// every optimality test of six feet runs on these too.
+const FIVE: [[bool; 6]; 6] = {
+    let mut five = [[true; 6]; 6];
+    let mut k = 0;
+    while k < 6 {
+        five[k][k] = false;
+        k += 1;
+    }
+    five
+};
 
 /// The built-in robot standing (femur level, tibia vertical) with its body 0.15 m up, level.
 fn standing() -> (Robot, BodyPose) {
@@ -471,16 +484,30 @@ fn cone_kkt_certificate(r: &ForceRequest, s: &ForceSolution) -> (f64, f64, usize
     (residual, smallest_nu, active.len())
 }
 
+/// [`accelerating`] on `stance` with the largest friction coefficient (0.5 down to 0.41,
+/// what the acceleration needs) at which the minimum-norm forces leave a cone.
+fn cone_active_on(stance: [bool; 6]) -> ForceRequest {
+    (0..10)
+        .map(|k| accelerating(stance, 0.5 - 0.01 * k as f64))
+        .find(|r| {
+            let f = independent_min_norm(r);
+            (0..NUM_LEGS).any(|i| r.stance[i] && f[i].xy().norm() > r.friction * f[i].z)
+        })
+        .expect("a friction coefficient that makes a cone active")
+}
+
 /// The cone-active cases of the optimality tests.
 fn cone_active_cases() -> Vec<ForceRequest> {
     let mut tripod = standing_request(TRIPOD_246, 0.35);
     tripod.com_acceleration = Vector3::new(3.0, 0.0, 0.0);
     tripod.angular_momentum_rate = Vector3::new(0.0, 0.0, 0.1);
-    vec![
+    let mut cases = vec![
         accelerating(ALL, 0.5),
         accelerating([true, true, false, true, true, false], 0.5),
         tripod,
-    ]
+    ];
+    cases.extend(FIVE.map(cone_active_on));
+    cases
 }
 
 #[test]
@@ -499,9 +526,22 @@ fn cone_active_solution_is_optimal_by_kkt_certificate() {
         let a = d.solve(&r).unwrap();
         let t = tight.solve(&r).unwrap();
         let c = conic.solve(&r).unwrap();
-        assert_eq!(a.method, SolveMethod::ActiveSet, "{:?}", r.stance);
+        // The six-leg cases settle in the active set; with a leg out it may hand over to
+        // Clarabel (at its default tolerance: held to Clarabel's figures below).
+        let five = r.stance.iter().filter(|s| **s).count() == 5;
+        assert!(
+            a.method == SolveMethod::ActiveSet || (five && a.method == SolveMethod::Conic),
+            "{:?}: {:?}",
+            r.stance,
+            a.method
+        );
         assert_eq!(t.method, SolveMethod::Conic);
-        for (s, tolerance) in [(&a, 1e-9), (&t, 1e-6)] {
+        let a_tolerance = if a.method == SolveMethod::ActiveSet {
+            1e-9
+        } else {
+            1e-3
+        };
+        for (s, tolerance) in [(&a, a_tolerance), (&t, 1e-6)] {
             assert_valid(&r, s, FrictionModel::Cone);
             let (residual, nu, active) = cone_kkt_certificate(&r, s);
             assert!(active > 0, "no cone active for {:?}", r.stance);
@@ -516,13 +556,32 @@ fn cone_active_solution_is_optimal_by_kkt_certificate() {
         // The minimum-norm forces violate a cone, and the optimum costs more than they do.
         let min_norm = independent_min_norm(&r);
         assert!(objective(&r, &min_norm) <= a.objective + 1e-9);
-        // One optimum: the same cost to 1e-9 (1e-8 at Clarabel's default tolerance), forces
-        // to 1e-5 N (1e-3 N).
+        // One optimum: the active set's cost no higher than tight Clarabel's, which comes
+        // within 2e-9 of it (with three cones active Clarabel stops 1.2e-9 above), the
+        // default tolerance's within 1e-8; forces to 1e-5 N (1e-3 N).
         assert_valid(&r, &c, FrictionModel::Cone);
-        assert!((a.objective - t.objective).abs() <= 1e-9 * t.objective);
+        let gap = if a.method == SolveMethod::ActiveSet {
+            assert!(a.objective <= t.objective * (1.0 + 1e-12));
+            2e-9
+        } else {
+            1e-8
+        };
+        assert!(
+            (a.objective - t.objective).abs() <= gap * t.objective,
+            "{:?}: {} against {} ({} active cones)",
+            r.stance,
+            a.objective,
+            t.objective,
+            cone_kkt_certificate(&r, &a).2
+        );
         assert!((c.objective - a.objective).abs() <= 1e-8 * a.objective);
+        let force_gap = if a.method == SolveMethod::ActiveSet {
+            1e-5
+        } else {
+            1e-3
+        };
         for i in 0..6 {
-            assert!((a.forces[i] - t.forces[i]).norm() < 1e-5);
+            assert!((a.forces[i] - t.forces[i]).norm() < force_gap);
             assert!((c.forces[i] - a.forces[i]).norm() < 1e-3);
         }
     }
@@ -535,42 +594,49 @@ fn cone_active_solution_beats_feasible_perturbations() {
         (conic_only(FrictionModel::Cone), SolveMethod::Conic),
     ] {
         let mut d = distributor(settings);
-        let r = accelerating(ALL, 0.5);
-        let s = d.solve(&r).unwrap();
-        assert_eq!(s.method, method);
-        let (g, legs) = equality_matrix(&r);
-        // Directions that keep the equalities: random vectors projected on the null space of
-        // G, by I - G^T (G G^T)^-1 G.
-        let n = g.ncols();
-        let gg_inv = (&g * g.transpose()).try_inverse().unwrap();
-        let projector = DMatrix::identity(n, n) - g.transpose() * gg_inv * &g;
-        let mut rng = proptest::test_runner::TestRng::deterministic_rng(
-            proptest::test_runner::RngAlgorithm::ChaCha,
-        );
-        let base = objective(&r, &s.forces);
-        let mut tried = 0;
-        for _ in 0..4000 {
-            let random = DVector::from_fn(n, |_, _| rng.random::<f64>() - 0.5);
-            let dir = &projector * random;
-            assert!((&g * &dir).norm() < 1e-12);
-            for step in [1e-2, 1e-3] {
-                let mut f = s.forces;
-                for (c, &i) in legs.iter().enumerate() {
-                    f[i] += Vector3::new(dir[3 * c], dir[3 * c + 1], dir[3 * c + 2]) * step;
-                }
-                let feasible = legs
-                    .iter()
-                    .all(|&i| f[i].xy().norm() <= r.friction * f[i].z);
-                if feasible {
-                    tried += 1;
-                    assert!(
-                        objective(&r, &f) >= base - 1e-7 * base,
-                        "a feasible move lowers the cost ({method:?})"
-                    );
+        for stance in std::iter::once(ALL).chain(FIVE) {
+            let r = cone_active_on(stance);
+            let s = d.solve(&r).unwrap();
+            // Where the active set does not settle, the default hands over to Clarabel.
+            assert!(
+                s.method == method || (stance != ALL && s.method == SolveMethod::Conic),
+                "{stance:?}: {:?}",
+                s.method
+            );
+            let (g, legs) = equality_matrix(&r);
+            // Directions that keep the equalities: random vectors projected on the null space of
+            // G, by I - G^T (G G^T)^-1 G.
+            let n = g.ncols();
+            let gg_inv = (&g * g.transpose()).try_inverse().unwrap();
+            let projector = DMatrix::identity(n, n) - g.transpose() * gg_inv * &g;
+            let mut rng = proptest::test_runner::TestRng::deterministic_rng(
+                proptest::test_runner::RngAlgorithm::ChaCha,
+            );
+            let base = objective(&r, &s.forces);
+            let mut tried = 0;
+            for _ in 0..4000 {
+                let random = DVector::from_fn(n, |_, _| rng.random::<f64>() - 0.5);
+                let dir = &projector * random;
+                assert!((&g * &dir).norm() < 1e-12);
+                for step in [1e-2, 1e-3] {
+                    let mut f = s.forces;
+                    for (c, &i) in legs.iter().enumerate() {
+                        f[i] += Vector3::new(dir[3 * c], dir[3 * c + 1], dir[3 * c + 2]) * step;
+                    }
+                    let feasible = legs
+                        .iter()
+                        .all(|&i| f[i].xy().norm() <= r.friction * f[i].z);
+                    if feasible {
+                        tried += 1;
+                        assert!(
+                            objective(&r, &f) >= base - 1e-7 * base,
+                            "a feasible move lowers the cost ({method:?})"
+                        );
+                    }
                 }
             }
+            assert!(tried > 100, "only {tried} feasible perturbations");
         }
-        assert!(tried > 100, "only {tried} feasible perturbations");
     }
 }
 
@@ -629,7 +695,7 @@ fn closed_form_is_what_clarabel_finds_when_no_cone_is_active() {
     let mut fast = default_distributor();
     for friction in [FrictionModel::Cone, FrictionModel::Pyramid] {
         let mut slow = distributor(conic_only(friction));
-        for stance in [ALL, TRIPOD_135, [true, true, true, true, false, true]] {
+        for stance in [ALL, TRIPOD_135].into_iter().chain(FIVE) {
             let mut r = standing_request(stance, 0.9);
             r.com_acceleration = Vector3::new(0.3, -0.2, 0.1);
             r.angular_momentum_rate = Vector3::new(0.01, 0.02, 0.05);
@@ -726,23 +792,25 @@ fn torque_limits_hold_when_active() {
     };
     for (settings, method, tolerance) in both_methods(settings) {
         let mut d = distributor(settings);
-        let mut r = standing_request(TRIPOD_246, 0.8);
-        let free = d.solve(&r).unwrap();
-        let worst = free.torques.iter().map(|t| t.amax()).fold(0.0, f64::max);
-        // Limit every joint to 70 % of the largest contact torque: friction then pushes the
-        // feet inward to relieve the femurs.
-        let limit = 0.7 * worst;
-        r.torque_limits = Some([Vector3::repeat(limit); 6]);
-        let s = d.solve(&r).unwrap();
-        assert_eq!(s.method, method);
-        assert_valid(&r, &s, FrictionModel::Cone);
-        let worst_now = s.torques.iter().map(|t| t.amax()).fold(0.0, f64::max);
-        assert!(worst_now <= limit + 1e-8 && worst_now > limit - tolerance);
-        // With the AX-12's own limits the standing tripod is far inside them.
-        r.torque_limits = Some(joint_effort_limits(&robot));
-        let s = d.solve(&r).unwrap();
-        assert!(s.method == SolveMethod::ClosedForm || method == SolveMethod::Conic);
-        assert_valid(&r, &s, FrictionModel::Cone);
+        for stance in std::iter::once(TRIPOD_246).chain(FIVE) {
+            let mut r = standing_request(stance, 0.8);
+            let free = d.solve(&r).unwrap();
+            let worst = free.torques.iter().map(|t| t.amax()).fold(0.0, f64::max);
+            // Limit every joint to 70 % of the largest contact torque: friction then pushes the
+            // feet inward to relieve the femurs.
+            let limit = 0.7 * worst;
+            r.torque_limits = Some([Vector3::repeat(limit); 6]);
+            let s = d.solve(&r).unwrap();
+            assert_eq!(s.method, method);
+            assert_valid(&r, &s, FrictionModel::Cone);
+            let worst_now = s.torques.iter().map(|t| t.amax()).fold(0.0, f64::max);
+            assert!(worst_now <= limit + 1e-8 && worst_now > limit - tolerance);
+            // With the AX-12's own limits the standing tripod is far inside them.
+            r.torque_limits = Some(joint_effort_limits(&robot));
+            let s = d.solve(&r).unwrap();
+            assert!(s.method == SolveMethod::ClosedForm || method == SolveMethod::Conic);
+            assert_valid(&r, &s, FrictionModel::Cone);
+        }
     }
 }
 
