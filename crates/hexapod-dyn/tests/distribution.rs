@@ -1400,3 +1400,93 @@ fn a_call_allocates_nothing_but_in_clarabel() {
     assert!(per_solve <= 2.0, "{per_solve} allocations per conic solve");
     eprintln!("allocations per Clarabel solve (its timers): {per_solve}");
 }
+
+// ---------------------------------------------------------------------------------------------
+// Sloped ground.
+
+/// On a slope the cones are about the ground's normal: the forces meet the wrench of the
+/// weight (gravity still along world -z) and lie in the tilted cones, the least friction a
+/// standing robot needs is the slope's `tan`, and with a cone active the answer meets the
+/// KKT conditions of the problem turned onto the slope.
+#[test]
+fn on_a_slope_the_cones_are_about_the_ground_normal() {
+    let angle: f64 = 0.3;
+    let n = Vector3::new(-angle.sin(), 0.0, angle.cos());
+    for friction in [FrictionModel::Cone, FrictionModel::Pyramid] {
+        for (settings, _, _) in both_methods(DistributorSettings {
+            friction,
+            ..DistributorSettings::default()
+        }) {
+            let mut d = distributor(settings);
+            let mut r = standing_request(ALL, 0.8);
+            r.ground_normal = n;
+            let s = d.solve(&r).unwrap();
+            assert!(s.is_solved(), "{:?}", s.status);
+            let (force, moment) = wrench_residual(&r, &s);
+            assert!(force < 1e-8 && moment < 1e-8, "{force} {moment}");
+            let slack = if friction == FrictionModel::Cone {
+                1.0
+            } else {
+                std::f64::consts::FRAC_1_SQRT_2
+            };
+            // Just above the friction angle (tan 0.3 = 0.309) the tilted cones hold the
+            // weight, each foot at their edge; below, nothing does, though level cones would.
+            r.friction = 0.32 / slack;
+            let s = d.solve(&r).unwrap();
+            assert!(s.is_solved(), "{friction:?} {:?}", s.status);
+            for i in 0..NUM_LEGS {
+                let f = s.forces[i];
+                let normal = n.dot(&f);
+                let tangent = (f - n * normal).norm();
+                assert!(normal > 0.0 && tangent <= r.friction * normal * (1.0 + 1e-6));
+            }
+            r.friction = 0.30 / slack;
+            assert!(!d.solve(&r).unwrap().is_solved(), "{friction:?}");
+            r.ground_normal = Vector3::z();
+            assert!(d.solve(&r).unwrap().is_solved(), "{friction:?}");
+        }
+    }
+    // A cone active on the slope: the active set's answer is optimal by the certificate of
+    // the problem in the slope's frame (the forces turned with it).
+    let mut d = default_distributor();
+    let (r, s) = (0..60)
+        .map(|k| {
+            let mut r = standing_request(ALL, 0.6 - 0.005 * k as f64);
+            r.com_acceleration = Vector3::new(0.0, 1.0, 0.0);
+            r.angular_momentum_rate = Vector3::new(0.0, 0.0, 0.2);
+            r.ground_normal = n;
+            let s = d.solve(&r).unwrap();
+            (r, s)
+        })
+        .find(|(_, s)| s.method == SolveMethod::ActiveSet)
+        .expect("a friction coefficient where a tilted cone is active");
+    let turn = nalgebra::UnitQuaternion::rotation_between(&n, &Vector3::z()).unwrap();
+    let g = Vector3::new(0.0, 0.0, -GRAVITY);
+    let mut level = r.clone();
+    level.ground_normal = Vector3::z();
+    level.feet = r.feet.map(|p| turn * p);
+    level.com = turn * r.com;
+    level.com_acceleration = turn * (r.com_acceleration - g) + g;
+    let mut turned = s;
+    turned.forces = s.forces.map(|f| turn * f);
+    let (residual, nu, active) = cone_kkt_certificate(&level, &turned);
+    assert!(
+        active > 0 && residual < 1e-9 && nu > 0.0,
+        "{residual} {nu} {active}"
+    );
+}
+
+#[test]
+fn a_ground_normal_that_is_not_unit_is_refused() {
+    let mut r = standing_request(ALL, 0.8);
+    r.ground_normal = Vector3::new(0.0, 0.0, 2.0);
+    assert!(matches!(
+        default_distributor().solve(&r),
+        Err(DistributionError::BadGroundNormal { .. })
+    ));
+    r.ground_normal = Vector3::new(f64::NAN, 0.0, 1.0);
+    assert!(matches!(
+        default_distributor().solve(&r),
+        Err(DistributionError::NonFinite { .. })
+    ));
+}

@@ -115,6 +115,7 @@ struct Limits {
     f_max: Option<f64>,
     torque_limits: Option<[Vector3<f64>; NUM_LEGS]>,
     objective: Objective,
+    ground_normal: Vector3<f64>,
 }
 
 impl Limits {
@@ -255,8 +256,12 @@ impl ForceDistributor {
         f_max: Option<f64>,
         torque_limit: Option<&Bound<'_, PyAny>>,
         weights: Option<&Bound<'_, PyAny>>,
+        ground_normal: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Limits> {
         let mut limits = self.defaults;
+        if ground_normal.is_some() {
+            limits.ground_normal = vector_arg(ground_normal, "ground_normal")?;
+        }
         if let Some(mu) = mu {
             limits.mu = mu;
         }
@@ -312,6 +317,7 @@ impl ForceDistributor {
             max_normal_force: limits.f_max,
             torque_limits: limits.torque_limits,
             objective: limits.objective,
+            ground_normal: limits.ground_normal,
         }
     }
 
@@ -488,6 +494,7 @@ impl ForceDistributor {
             f_max,
             torque_limits: torque_limit.map(parse_torque_limits).transpose()?,
             objective,
+            ground_normal: Vector3::z(),
         };
         let settings = DistributorSettings {
             friction,
@@ -643,6 +650,8 @@ impl ForceDistributor {
     ///   world axes (default 0; ``Dynamics.centroidal``'s ``angular_momentum_rate``).
     /// * ``mu``, ``f_min``, ``f_max``, ``torque_limit``, ``weights``: override the
     ///   constructor's for this call (``None``: keep them).
+    /// * ``ground_normal`` (3,): the ground's unit normal under the feet (world, default
+    ///   ``(0, 0, 1)``): the friction cones and normal-force bounds are about it (a slope).
     ///
     /// Returns a dict: ``status`` (``"solved"``, ``"almost_solved"``, ``"infeasible"`` or
     /// ``"failed"``); ``cause`` (``None`` when solved; for ``"infeasible"`` one of
@@ -676,9 +685,10 @@ impl ForceDistributor {
         f_max = None,
         torque_limit = None,
         weights = None,
+        ground_normal = None,
     ), text_signature = "(self, feet, stance, com, mass, jacobians=None, \
         com_acceleration=(0.0, 0.0, 0.0), momentum_rate=(0.0, 0.0, 0.0), mu=None, f_min=None, \
-        f_max=None, torque_limit=None, weights=None)")]
+        f_max=None, torque_limit=None, weights=None, ground_normal=None)")]
     #[allow(clippy::too_many_arguments)]
     fn solve<'py>(
         &self,
@@ -695,8 +705,9 @@ impl ForceDistributor {
         f_max: Option<f64>,
         torque_limit: Option<&Bound<'py, PyAny>>,
         weights: Option<&Bound<'py, PyAny>>,
+        ground_normal: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let limits = self.limits(mu, f_min, f_max, torque_limit, weights)?;
+        let limits = self.limits(mu, f_min, f_max, torque_limit, weights, ground_normal)?;
         let (feet, _) = Input::with_shape(feet, "feet", &[&[Some(NUM_LEGS), Some(3)]])?;
         let (stance, _) = Input::with_shape(stance, "stance", &[&[Some(NUM_LEGS)]])?;
         let stance = stance_row(stance.data()?).map_err(value_error)?;
@@ -737,9 +748,10 @@ impl ForceDistributor {
         f_max = None,
         torque_limit = None,
         weights = None,
+        ground_normal = None,
     ), text_signature = "(self, robot, q, pose, stance, com_acceleration=(0.0, 0.0, 0.0), \
         momentum_rate=(0.0, 0.0, 0.0), mu=None, f_min=None, f_max=None, torque_limit=None, \
-        weights=None)")]
+        weights=None, ground_normal=None)")]
     #[allow(clippy::too_many_arguments)]
     fn solve_robot<'py>(
         &self,
@@ -755,8 +767,9 @@ impl ForceDistributor {
         f_max: Option<f64>,
         torque_limit: Option<&Bound<'py, PyAny>>,
         weights: Option<&Bound<'py, PyAny>>,
+        ground_normal: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let limits = self.limits(mu, f_min, f_max, torque_limit, weights)?;
+        let limits = self.limits(mu, f_min, f_max, torque_limit, weights, ground_normal)?;
         let (q, _) = Input::with_shape(q, "q", &[&[Some(NUM_JOINTS)]])?;
         let q = q.data()?;
         check_joint_vector(q).map_err(kin_error)?;
@@ -818,9 +831,10 @@ impl ForceDistributor {
         f_max = None,
         torque_limit = None,
         weights = None,
+        ground_normal = None,
     ), text_signature = "(self, feet, stance, com, mass, jacobians=None, \
         com_acceleration=(0.0, 0.0, 0.0), momentum_rate=(0.0, 0.0, 0.0), mu=None, f_min=None, \
-        f_max=None, torque_limit=None, weights=None)")]
+        f_max=None, torque_limit=None, weights=None, ground_normal=None)")]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch<'py>(
         &self,
@@ -837,8 +851,9 @@ impl ForceDistributor {
         f_max: Option<f64>,
         torque_limit: Option<&Bound<'py, PyAny>>,
         weights: Option<&Bound<'py, PyAny>>,
+        ground_normal: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let limits = self.limits(mu, f_min, f_max, torque_limit, weights)?;
+        let limits = self.limits(mu, f_min, f_max, torque_limit, weights, ground_normal)?;
         let (feet, _) = Input::with_shape(feet, "feet", &[&[N, Some(NUM_LEGS), Some(3)]])?;
         let n = feet.shape()[0];
         let (stance, stance_rows) = batch_arg(stance, "stance", &[NUM_LEGS], n, true)?;

@@ -11,7 +11,7 @@ use hexapod_kin::{GaitSample, JointVector, NUM_LEGS, Robot};
 use nalgebra::Vector3;
 
 use crate::rollout::{FeedforwardFeet, WalkConfig};
-use crate::{Sensors, SimConfig, SimError};
+use crate::{Ground, Sensors, SimConfig, SimError};
 
 /// What a controller asks of the servos for one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -200,6 +200,7 @@ pub(crate) struct Checks {
     data: DynData,
     distributor: ForceDistributor,
     friction: f64,
+    ground: Ground,
     /// The legs counted on, and once one has failed, the joints' torque limits (N.m) the
     /// distributor keeps the others within.
     working: [bool; NUM_LEGS],
@@ -219,6 +220,7 @@ impl Checks {
             data,
             distributor,
             friction: config.friction,
+            ground: Ground::new(&config.terrain)?,
             working: [true; NUM_LEGS],
             torque_limits: None,
         })
@@ -239,11 +241,20 @@ impl Checks {
         std::array::from_fn(|i| s.feet[i].in_contact && self.working[i])
     }
 
-    /// The quasi-static request of the state `s` with the feet down of the legs counted on.
+    /// The quasi-static request of the state `s` with the feet down of the legs counted on,
+    /// the friction cones about the ground's normal under them (their mean).
     pub(crate) fn request(&self, s: &Sensors) -> ForceRequest {
         let robot = self.model.robot();
+        let down = self.feet_down(s);
+        let normal: Vector3<f64> = (0..NUM_LEGS)
+            .filter(|&i| down[i])
+            .map(|i| {
+                self.ground
+                    .normal(s.feet[i].position.x, s.feet[i].position.y)
+            })
+            .sum();
         let mut request = ForceRequest::quasi_static(
-            self.feet_down(s),
+            down,
             s.feet.map(|f| f.position),
             leg_jacobians(robot, &s.q, &s.base_pose()),
             s.com,
@@ -251,6 +262,7 @@ impl Checks {
             self.friction.max(1e-3),
         );
         request.torque_limits = self.torque_limits;
+        request.ground_normal = normal.try_normalize(1e-9).unwrap_or_else(Vector3::z);
         request
     }
 

@@ -1,20 +1,19 @@
-//! What both engines build the world from: the robot's collision shapes from its URDF, the
-//! ground of a [`Terrain`] and where the robot stands on it, and the conversions between
-//! nalgebra (the workspace's types) and glam (Rapier's and parry's).
+//! What both engines build the world from: the robot's collision shapes from its URDF and
+//! where the robot stands, and the conversions between nalgebra (the workspace's types) and
+//! glam (Rapier's and parry's).
 
 use hexapod_kin::{Frame, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
-use rapier3d_f64::parry::utils::Array2;
 use rapier3d_f64::prelude::*;
 
-use crate::config::{SimError, Terrain};
+use crate::config::SimError;
 
 /// Clearance (m) between the feet and the ground when the robot is placed.
 const PLACEMENT_CLEARANCE: f64 = 1e-4;
 
 /// The quarter turn about x that takes a parry shape's y axis (its cylinders', capsules' and
 /// heightfields' up) to z.
-fn y_to_z() -> Pose {
+pub(crate) fn y_to_z() -> Pose {
     Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2))
 }
 
@@ -106,49 +105,6 @@ pub(crate) fn link_shapes(
             Ok((pose, shape))
         })
         .collect()
-}
-
-/// A small, fixed pseudo-random generator (SplitMix64) for the terrain's heights: the same
-/// seed gives the same ground on every platform.
-fn split_mix(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
-}
-
-/// The ground's shape for `terrain` and its pose in the world, and the highest ground (m)
-/// under a disc of `radius` about the origin, where the robot is placed.
-pub(crate) fn ground_shape(terrain: &Terrain, radius: f64) -> (SharedShape, Pose, f64) {
-    match *terrain {
-        Terrain::Flat => (SharedShape::halfspace(Vector::Z), Pose::IDENTITY, 0.0),
-        Terrain::Slope { angle } => (
-            SharedShape::halfspace(Vector::new(-angle.sin(), 0.0, angle.cos())),
-            Pose::IDENTITY,
-            radius * angle.abs().tan(),
-        ),
-        Terrain::Rough {
-            amplitude,
-            cell,
-            size,
-            seed,
-        } => {
-            let n = (size / cell).round() as usize + 1;
-            let mut state = seed;
-            let heights: Vec<f64> = (0..n * n)
-                .map(|_| amplitude * (2.0 * split_mix(&mut state) - 1.0))
-                .collect();
-            let side = (n - 1) as f64 * cell;
-            // Parry's heightfields are y-up: turn y into world z.
-            (
-                SharedShape::heightfield(Array2::new(n, n, heights), Vector::new(side, 1.0, side)),
-                y_to_z(),
-                amplitude,
-            )
-        }
-    }
 }
 
 /// The robot's collision shapes, read from its URDF once for both engines.

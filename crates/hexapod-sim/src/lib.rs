@@ -4,7 +4,8 @@
 //!   servos ([`servo`]) and the [`Sensors`] read after every step, on one of two engines
 //!   ([`Engine`]): Rapier (module `rapier`: multibodies, [`Articulation`]) or the native one
 //!   (module `native`: hexapod-dyn's dynamics and soft contacts solved by Newton's method,
-//!   [`ContactModel`]); module `geometry` holds what both build from.
+//!   [`ContactModel`]); module `geometry` holds what both build from, and [`Ground`] the one
+//!   model of the ground that the colliders, the walk's distributor and its report read.
 //! - [`fault`]: servos that go limp, stick or weaken, and legs lost, on either engine.
 //! - [`recovery`]: how a walk answers faults: detection, re-planning on the working legs.
 //! - [`control`]: who drives the servos in a walk ([`control::Controller`]; the walk's own,
@@ -19,6 +20,7 @@ mod config;
 pub mod control;
 pub mod fault;
 mod geometry;
+mod ground;
 pub mod log;
 pub mod log_reader;
 mod native;
@@ -32,6 +34,7 @@ mod state;
 mod world;
 
 pub use config::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};
+pub use ground::Ground;
 pub use servo::{Drive, Servo, ServoModel};
 pub use state::{ActiveWrench, RobotBody, SimState, Wrench, WrenchFrame};
 pub use world::{FootContact, MAX_WRENCHES, Sensors, Simulation};

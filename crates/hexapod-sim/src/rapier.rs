@@ -8,9 +8,8 @@ use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Articulation, SimConfig, SimError};
-use crate::geometry::{
-    RobotShapes, from_pose, from_rotation, from_vec, geometry, ground_shape, to_pose, to_vec,
-};
+use crate::geometry::{RobotShapes, from_pose, from_rotation, from_vec, geometry, to_pose, to_vec};
+use crate::ground::Ground;
 use crate::servo::{Drive, Servo};
 use crate::state::{RobotBody, WorldWrench};
 use crate::world::{FootContact, Sensors};
@@ -114,6 +113,7 @@ impl RapierWorld {
         robot: &Robot,
         config: &SimConfig,
         shapes: &RobotShapes,
+        ground: &Ground,
         servos: &[Servo; NUM_JOINTS],
         q: &Configuration,
         v: &Tangent,
@@ -129,9 +129,9 @@ impl RapierWorld {
         // 70 % and 130 % of its share from one step to the next (BENCHMARKS.md).
         params.num_internal_stabilization_iterations = 0;
 
-        let (ground_shape, ground_pose, _) = ground_shape(&config.terrain, shapes.reach);
-        let ground_collider = ground_contact(ColliderBuilder::new(ground_shape), config)
-            .position(ground_pose)
+        let (ground_shape, ground_pose) = ground.shape();
+        let ground_collider = ground_contact(ColliderBuilder::new(ground_shape.clone()), config)
+            .position(*ground_pose)
             .collision_groups(InteractionGroups::new(
                 GROUND,
                 FEET | BODY,

@@ -598,8 +598,9 @@ pub struct WalkSummary {
     /// See `roll_range`.
     pub pitch_range: (f64, f64),
     /// RMS difference (N) between the distributor's and the measured normal forces of the
-    /// stance feet, over the matched steps with a prediction (three feet down for a tripod:
-    /// statically determinate), and the number of those steps.
+    /// stance feet (along each contact's normal: world z on flat ground), over the matched
+    /// steps with a prediction (three feet down for a tripod: statically determinate), and the
+    /// number of those steps.
     pub distributor_normal_rms: f64,
     /// See `distributor_normal_rms`.
     pub distributor_steps: usize,
@@ -683,8 +684,11 @@ impl WalkSeries {
                 dist_steps += 1;
                 for (i, foot) in sensors.feet.iter().enumerate() {
                     if foot.in_contact {
-                        dist_sq += (predicted[i].z - foot.normal_force.z).powi(2);
-                        meas_sq += foot.normal_force.z.powi(2);
+                        // Along the contact's normal (world z on flat ground).
+                        let measured = foot.normal_force.norm();
+                        let normal = foot.normal_force / measured.max(f64::MIN_POSITIVE);
+                        dist_sq += (predicted[i].dot(&normal) - measured).powi(2);
+                        meas_sq += measured.powi(2);
                         dist_n += 1;
                     }
                 }

@@ -8,7 +8,8 @@ use rapier3d_f64::prelude::PhysicsWorld;
 
 use crate::config::{Engine, SimConfig, SimError, check_duration};
 use crate::fault::{Fault, FaultKind, Health, JointHealth, LOST_MASS_FRACTION};
-use crate::geometry::{RobotShapes, geometry, ground_shape};
+use crate::geometry::{RobotShapes, geometry};
+use crate::ground::Ground;
 use crate::native::NativeWorld;
 use crate::rapier::RapierWorld;
 use crate::servo::{Drive, Servo};
@@ -137,15 +138,18 @@ fn build_world(
     robot: &Robot,
     config: &SimConfig,
     shapes: &RobotShapes,
+    ground: &Ground,
     servos: &[Servo; NUM_JOINTS],
     q: &Configuration,
     v: &Tangent,
 ) -> Result<World, SimError> {
     Ok(match config.engine {
         Engine::Rapier => World::Rapier(Box::new(RapierWorld::new(
-            robot, config, shapes, servos, q, v,
+            robot, config, shapes, ground, servos, q, v,
         )?)),
-        Engine::Native => World::Native(Box::new(NativeWorld::new(robot, config, shapes, q, v)?)),
+        Engine::Native => World::Native(Box::new(NativeWorld::new(
+            robot, config, shapes, ground, q, v,
+        )?)),
     })
 }
 
@@ -157,6 +161,7 @@ pub struct Simulation {
     robot: Robot,
     config: SimConfig,
     shapes: RobotShapes,
+    ground: Ground,
     world: World,
     servos: [Servo; NUM_JOINTS],
     /// The joints' and legs' faults, and the servos as they leave them.
@@ -215,7 +220,8 @@ impl Simulation {
                 .servo
                 .servo(&robot.legs()[j / 3].joints[j % 3].limits)
         });
-        let (_, _, ground_top) = ground_shape(&config.terrain, shapes.reach);
+        let ground = Ground::new(&config.terrain)?;
+        let ground_top = ground.top_within(shapes.reach);
         let standing = DynModel::configuration(
             &Vector3::new(0.0, 0.0, ground_top + shapes.standing_height),
             &UnitQuaternion::identity(),
@@ -225,6 +231,7 @@ impl Simulation {
             robot,
             &config,
             &shapes,
+            &ground,
             &servos,
             &standing,
             &Tangent::zeros(),
@@ -233,6 +240,7 @@ impl Simulation {
             robot: robot.clone(),
             config,
             shapes,
+            ground,
             world,
             servos,
             health: Health::default(),
@@ -353,8 +361,15 @@ impl Simulation {
         match &mut self.world {
             World::Native(world) => world.set_state(&q, v, &Tangent::zeros()),
             World::Rapier(_) => {
-                self.world =
-                    build_world(&self.robot, &self.config, &self.shapes, &self.servos, &q, v)?
+                self.world = build_world(
+                    &self.robot,
+                    &self.config,
+                    &self.shapes,
+                    &self.ground,
+                    &self.servos,
+                    &q,
+                    v,
+                )?
             }
         }
         self.set_health(Health::default())?;
@@ -485,6 +500,11 @@ impl Simulation {
     /// The robot simulated.
     pub fn robot(&self) -> &Robot {
         &self.robot
+    }
+
+    /// The ground the robot walks on.
+    pub fn ground(&self) -> &Ground {
+        &self.ground
     }
 
     /// The configuration the world was built with.

@@ -448,3 +448,39 @@ fn errors_carry_their_causes_typed() {
         "{error:?}"
     );
 }
+
+/// On the 0.2 rad slope the distributor, its friction cones about the ground's normal and
+/// its forces compared along each contact's normal, predicts the measured normal forces
+/// within 10 % of its RMS error on flat ground, on both engines (it was 0.49 N against
+/// 0.34 N with the cones about world z and the forces compared along it).
+#[test]
+fn on_the_slope_the_distributor_predicts_as_well_as_on_flat_ground() {
+    let robot = Robot::phantomx();
+    for engine in [Engine::Rapier, Engine::Native] {
+        let rms = |terrain: Terrain| {
+            let mut config = WalkConfig::paper();
+            config.sim.engine = engine;
+            config.sim.terrain = terrain;
+            let summary = rollout(&robot, &config, |_| ControlFlow::Continue(()))
+                .unwrap()
+                .summary();
+            assert!(
+                summary.distributor_steps > 5000,
+                "{}",
+                summary.distributor_steps
+            );
+            summary.distributor_normal_rms
+        };
+        let flat = rms(Terrain::Flat);
+        let slope = rms(Terrain::Slope { angle: 0.2 });
+        println!(
+            "{}: {slope:.3} N RMS on the slope, {flat:.3} N on flat ground",
+            engine.name()
+        );
+        assert!(
+            slope <= 1.1 * flat,
+            "{}: {slope} against {flat}",
+            engine.name()
+        );
+    }
+}

@@ -15,11 +15,11 @@
 //!   `sum_i |J_i^T f_i|^2 + eps |f_i|^2` ([`Objective::JointTorque`]);
 //! * balance gravity (`GRAVITY` along world -z) and the acceleration:
 //!   `sum_i f_i = m (a + g e_z)`, `sum_i (p_i - c) x f_i = dL/dt`;
-//! * lie in their friction cones about the world z axis (flat, horizontal ground):
-//!   `|(f_x, f_y)| <= mu f_z`, a true second-order cone ([`FrictionModel::Cone`]) or the
-//!   inscribed four-sided pyramid `|f_x|, |f_y| <= mu f_z / sqrt 2`
-//!   ([`FrictionModel::Pyramid`]);
-//! * keep `f_min <= f_z` and optionally `f_z <= f_max`;
+//! * lie in their friction cones about the ground's normal `n` ([`ForceRequest::ground_normal`],
+//!   world z on flat ground): with `f_n = n . f` and `f_t` the rest,
+//!   `|f_t| <= mu f_n`, a true second-order cone ([`FrictionModel::Cone`]) or the
+//!   inscribed four-sided pyramid ([`FrictionModel::Pyramid`]);
+//! * keep `f_min <= f_n` and optionally `f_n <= f_max`;
 //! * optionally keep each joint's contact torque within its limit, `|(J_i^T f_i)_k| <= L_ik`.
 //!
 //! Swing feet carry exactly zero force. Each leg's joint torques are returned as
@@ -84,9 +84,10 @@ use std::time::{Duration, Instant};
 
 use clarabel::solver::SolverStatus;
 use hexapod_kin::{BodyPose, Frame, JointVector, LegId, NUM_LEGS, Robot};
-use nalgebra::{Isometry3, Matrix3, Vector2, Vector3};
+use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector2, Vector3};
 use thiserror::Error;
 
+use crate::GRAVITY;
 use closed_form::Prepared;
 use problem::{ConicProblem, FootData};
 
@@ -300,6 +301,11 @@ pub struct ForceRequest {
     pub torque_limits: Option<[Vector3<f64>; NUM_LEGS]>,
     /// What to minimize. Default: [`Objective::ForceNorm`] with unit weights.
     pub objective: Objective,
+    /// The ground's unit normal under the stance feet (world frame, out of the ground): the
+    /// friction cones and the normal-force bounds are about it. Default: world z, flat ground.
+    /// Exact for flat ground and slopes; on uneven ground, the normal of the plane the stance
+    /// feet stand on.
+    pub ground_normal: Vector3<f64>,
 }
 
 impl ForceRequest {
@@ -326,6 +332,23 @@ impl ForceRequest {
             max_normal_force: None,
             torque_limits: None,
             objective: Objective::default(),
+            ground_normal: Vector3::z(),
+        }
+    }
+
+    /// This request seen in a world frame turned by `turn`, in which its ground normal is z:
+    /// positions, Jacobians, the acceleration and the momentum rate turned, the acceleration
+    /// corrected so that `a - g` turns with them (gravity stays along -z in every frame).
+    fn turned(&self, turn: &UnitQuaternion<f64>) -> ForceRequest {
+        let g = Vector3::new(0.0, 0.0, -GRAVITY);
+        ForceRequest {
+            feet: self.feet.map(|p| turn * p),
+            jacobians: self.jacobians.map(|j| turn.to_rotation_matrix() * j),
+            com: turn * self.com,
+            com_acceleration: turn * (self.com_acceleration - g) + g,
+            angular_momentum_rate: turn * self.angular_momentum_rate,
+            ground_normal: Vector3::z(),
+            ..self.clone()
         }
     }
 
@@ -347,6 +370,12 @@ impl ForceRequest {
             return Err(DistributionError::NonPositiveMass { mass: r.mass });
         }
         finite("the centre of mass", None, r.com.as_slice())?;
+        finite("the ground normal", None, r.ground_normal.as_slice())?;
+        if (r.ground_normal.norm() - 1.0).abs() > 1e-6 {
+            return Err(DistributionError::BadGroundNormal {
+                norm: r.ground_normal.norm(),
+            });
+        }
         finite(
             "the centre-of-mass acceleration",
             None,
@@ -678,6 +707,12 @@ pub enum DistributionError {
         /// The maximum given (N).
         max: f64,
     },
+    /// The ground normal is not a unit vector.
+    #[error("the ground normal must be a unit vector (norm within 1e-6 of 1), got norm {norm}")]
+    BadGroundNormal {
+        /// Its norm.
+        norm: f64,
+    },
     /// A joint-torque limit is not positive.
     #[error("the torque limit of joint {joint} of {leg} must be positive, got {value} N.m")]
     BadTorqueLimit {
@@ -774,8 +809,23 @@ impl ForceDistributor {
     /// [`ForceSolution`] whose status says what happened. Allocates nothing itself (Clarabel's
     /// solve keeps internal timers, which make one small allocation per conic solve).
     pub fn solve(&mut self, request: &ForceRequest) -> Result<ForceSolution, DistributionError> {
-        let start = Instant::now();
         request.validate(&self.settings)?;
+        if (request.ground_normal - Vector3::z()).norm() > 1e-12 {
+            // Solved in a frame whose z is the ground normal, the forces turned back.
+            let turn = UnitQuaternion::rotation_between(&request.ground_normal, &Vector3::z())
+                .unwrap_or_else(|| {
+                    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+                });
+            let mut solution = self.solve_level(&request.turned(&turn))?;
+            solution.forces = solution.forces.map(|f| turn.inverse() * f);
+            return Ok(solution);
+        }
+        self.solve_level(request)
+    }
+
+    /// [`ForceDistributor::solve`] of a checked request on level ground.
+    fn solve_level(&mut self, request: &ForceRequest) -> Result<ForceSolution, DistributionError> {
+        let start = Instant::now();
         let mut prepared = Prepared::new(request);
         let mut forces = [Vector3::zeros(); NUM_LEGS];
         if !prepared.min_norm(&mut forces) {

@@ -1,103 +1,10 @@
-//! The native engine's contacts: where a sphere touches the ground, and the regularized
-//! Coulomb law of one contact (its impulse, the Hessian of its cost and the cost).
+//! The native engine's contacts: the regularized Coulomb law of one contact (its impulse,
+//! the Hessian of its cost and the cost), at the points where [`crate::Ground::touch`] finds
+//! the robot's spheres on the ground.
 
 use nalgebra::{Matrix3, Matrix3x6, Vector2, Vector3};
-use rapier3d_f64::parry::query;
-use rapier3d_f64::parry::shape::{Ball, HeightField};
-use rapier3d_f64::prelude::{Pose, SharedShape};
 
-use crate::config::{ContactModel, SimError, Terrain};
-use crate::geometry::{from_vec, geometry, ground_shape, to_vec};
-
-/// Where a sphere touches the ground.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Touch {
-    /// The ground's normal there (unit, world frame, out of the ground).
-    pub(crate) normal: Vector3<f64>,
-    /// The sphere's deepest point in the ground (m, world frame).
-    pub(crate) point: Vector3<f64>,
-    /// Signed distance (m) from the sphere to the ground, negative when they overlap.
-    pub(crate) distance: f64,
-}
-
-/// The ground as the native engine queries it.
-#[derive(Clone)]
-pub(crate) enum Ground {
-    /// The plane `normal . p = 0` (flat ground and slopes): answered in closed form.
-    Plane {
-        /// Unit normal, out of the ground.
-        normal: Vector3<f64>,
-    },
-    /// A heightfield, queried through parry.
-    Field {
-        /// The heightfield (y-up in its own frame).
-        shape: SharedShape,
-        /// Its pose in the world.
-        pose: Pose,
-        /// Its highest point (m, world z): nothing above it can touch.
-        top: f64,
-    },
-}
-
-impl Ground {
-    /// The ground of `terrain`, and its highest point (m) under a disc of `reach` (m) about the
-    /// origin (for a heightfield, its highest point anywhere).
-    pub(crate) fn new(terrain: &Terrain, reach: f64) -> Result<(Ground, f64), SimError> {
-        let (shape, pose, top) = ground_shape(terrain, reach);
-        let ground = if let Some(plane) = shape.as_halfspace() {
-            Ground::Plane {
-                normal: from_vec(pose.rotation * plane.normal),
-            }
-        } else if shape.as_heightfield().is_some() {
-            let Terrain::Rough { amplitude, .. } = *terrain else {
-                return Err(geometry(None, "a heightfield for a plane terrain"));
-            };
-            Ground::Field {
-                shape,
-                pose,
-                top: amplitude,
-            }
-        } else {
-            return Err(geometry(None, "an unknown ground shape"));
-        };
-        Ok((ground, top))
-    }
-
-    /// Where the sphere of `radius` (m, 0 for a point) centred at `centre` (m, world)
-    /// comes within `margin` (m) of the ground; `None` if it does not.
-    pub(crate) fn touch(&self, centre: &Vector3<f64>, radius: f64, margin: f64) -> Option<Touch> {
-        match self {
-            Ground::Plane { normal } => {
-                let distance = normal.dot(centre) - radius;
-                (distance < margin).then(|| Touch {
-                    normal: *normal,
-                    point: centre - normal * radius,
-                    distance,
-                })
-            }
-            Ground::Field { shape, pose, top } => {
-                if centre.z - radius > *top + margin {
-                    return None;
-                }
-                let field: &HeightField = shape.as_heightfield()?;
-                let contact = query::contact(
-                    pose,
-                    field,
-                    &Pose::from_translation(to_vec(centre)),
-                    &Ball::new(radius),
-                    margin,
-                )
-                .ok()
-                .flatten()?;
-                (contact.dist < margin).then(|| Touch {
-                    normal: from_vec(contact.normal1),
-                    point: from_vec(contact.point2),
-                    distance: contact.dist,
-                })
-            }
-        }
-    }
-}
+use crate::config::ContactModel;
 
 /// One contact of a step: a point of a body (the base or a tibia) in the ground, its
 /// Jacobian in the contact frame, and its law's constants.

@@ -11,7 +11,7 @@
 //!    ([`crate::servo`]): `A = M + armature + dt D + dt^2 K` on the joint diagonal, and the
 //!    velocity without contacts `v* = v + A^-1 (dt (tau_0 - h) - dt (D + dt K) v)`.
 //! 3. The contacts at `q`: each foot sphere and each corner of the body's boxes against the
-//!    ground ([`contact::Ground`]), with the point's Jacobian in the contact frame.
+//!    ground ([`crate::Ground::touch`]), with the point's Jacobian in the contact frame.
 //! 4. `v'` from the contact problem ([`solver`]), and `q' = q (+) dt v'`
 //!    ([`hexapod_dyn::integrate`]).
 
@@ -27,10 +27,11 @@ use nalgebra::{Isometry3, Matrix3, Matrix3x6, Vector3};
 
 use crate::config::{ContactModel, SimConfig, SimError};
 use crate::geometry::{RobotShapes, from_vec, geometry};
+use crate::ground::Ground;
 use crate::servo::{Drive, Servo};
 use crate::state::{RobotBody, WorldWrench};
 use crate::world::{FootContact, Sensors};
-use contact::{Contact, Ground, contact_frame};
+use contact::{Contact, contact_frame};
 use solver::{Problem, Solver};
 
 /// Where the points of one leg are, at one configuration (base frame).
@@ -89,6 +90,7 @@ impl NativeWorld {
         robot: &Robot,
         config: &SimConfig,
         shapes: &RobotShapes,
+        ground: &Ground,
         q: &Configuration,
         v: &Tangent,
     ) -> Result<Self, SimError> {
@@ -127,7 +129,6 @@ impl NativeWorld {
                 ));
             }
         }
-        let (ground, _) = Ground::new(&config.terrain, shapes.reach)?;
         let capacity = NUM_LEGS + body.len();
         let mut world = Self {
             data: DynData::new(&model),
@@ -138,7 +139,7 @@ impl NativeWorld {
             legs: [LegPlacement::default(); NUM_LEGS],
             feet,
             body,
-            ground,
+            ground: ground.clone(),
             contact: config.contact,
             friction: config.friction,
             armature: config.servo.armature,
@@ -395,7 +396,9 @@ mod tests {
             &UnitQuaternion::identity(),
             &robot.standing_pose(),
         );
-        let world = NativeWorld::new(&robot, &config, &shapes, &q, &Tangent::zeros()).unwrap();
+        let ground = Ground::new(&config.terrain).unwrap();
+        let world =
+            NativeWorld::new(&robot, &config, &shapes, &ground, &q, &Tangent::zeros()).unwrap();
         let mut servos = [config.servo.servo(&robot.legs()[0].joints[0].limits); NUM_JOINTS];
         if !damped {
             for s in &mut servos {
