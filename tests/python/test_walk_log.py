@@ -42,7 +42,10 @@ TOPICS = {
     "/base_twist": ("hexapod.Twist", "data"),
     "/gait": ("hexapod.GaitPhase", "data"),
     "/external_force": ("hexapod.ExternalForce", "data"),
+    "/events": ("foxglove.Log", "events"),
 }
+# A fault in the walk: its /events are the fault, its detection and the re-plan.
+FAULT = "0.5,6,tibia,weak:0.5"
 METADATA = {"config", "robot", "summary"}
 # Fields of Foxglove's SceneEntity its JSON may leave out (its primitive lists: absent is
 # empty); everything else a schema declares must be in every message.
@@ -77,10 +80,10 @@ def walk_command(binary, out, duration):
 
 @pytest.fixture(scope="module")
 def run(walk_binary, tmp_path_factory):
-    """A finished 1 s walk: its folder, exit code and output."""
+    """A finished 1 s walk with a fault: its folder, exit code and output."""
     out = tmp_path_factory.mktemp("walk")
     done = subprocess.run(
-        walk_command(walk_binary, out, DURATION),
+        walk_command(walk_binary, out, DURATION) + ["--fault", FAULT],
         cwd=out,
         capture_output=True,
         text=True,
@@ -260,6 +263,7 @@ def test_message_counts_follow_the_rates(log):
         # The robot's geometry once at 0, then the force arrows.
         "scene": STEPS // scene,
         "once": 1,
+        "events": 3,
     }
     counts = {topic: len(m) for topic, m in log["messages"].items()}
     for topic, (_, rate) in TOPICS.items():
@@ -298,6 +302,21 @@ def test_every_message_has_its_schema_fields(log):
         schema = json.loads(log["schemas"][topic].data)
         for t, _, message in messages:
             check_schema(message, schema, f"{topic} at {t} ns")
+
+
+def test_events_are_logged_at_their_times(log):
+    events = log["messages"]["/events"]
+    # Foxglove's Log levels: 3 a warning (the fault), 2 information.
+    assert [(t, m["level"]) for t, _, m in events] == [
+        (500_000_000, 3),
+        (600_000_000, 2),
+        (600_000_000, 2),
+    ]
+    assert "leg 6 (RF) tibia weak (0.5)" in events[0][2]["message"]
+    assert "re-planned on legs 1, 2, 3, 4, 5" in events[2][2]["message"]
+    summary = json.loads(dict(log["metadata"])["summary"]["json"])
+    assert [e["kind"] for e in summary["events"]] == ["fault", "detected", "replanned"]
+    assert [e["description"] for e in summary["events"]] == [m["message"] for _, _, m in events]
 
 
 def test_metadata_and_attachment(log):

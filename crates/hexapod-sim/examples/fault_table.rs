@@ -81,27 +81,29 @@ fn main() -> Result<(), SimError> {
     };
     let robot = Robot::phantomx();
     let mut cases: Vec<(String, Vec<ScheduledFault>)> = Vec::new();
-    for (kind, joint) in [
-        ("limp", "femur"),
-        ("stuck", "femur"),
-        ("weak:0.3", "femur"),
-        ("lost", "all"),
+    for (kind, joint, name) in [
+        ("limp", "femur", "limp femur"),
+        ("stuck", "femur", "stuck femur"),
+        ("weak:0.3", "femur", "weak femur (30 % of stall)"),
+        ("lost", "all", "lost leg"),
     ] {
         for (leg, place) in [(1, "corner"), (2, "middle")] {
             let text = format!("{FAULT_TIME},{leg},{joint},{kind}");
             cases.push((
-                format!("{kind} {joint}, leg {leg} ({place})"),
+                format!("{name}, leg {leg} ({place})"),
                 vec![ScheduledFault::parse(&text)?],
             ));
         }
     }
-    cases.push((
-        "lost legs 2 and 5 (both middles)".into(),
-        vec![
-            ScheduledFault::parse(&format!("{FAULT_TIME},2,all,lost"))?,
-            ScheduledFault::parse(&format!("{FAULT_TIME},5,all,lost"))?,
-        ],
-    ));
+    for (legs, name) in [((2, 5), "both middles"), ((1, 4), "a diagonal pair")] {
+        cases.push((
+            format!("lost legs {} and {} ({name})", legs.0, legs.1),
+            vec![
+                ScheduledFault::parse(&format!("{FAULT_TIME},{},all,lost", legs.0))?,
+                ScheduledFault::parse(&format!("{FAULT_TIME},{},all,lost", legs.1))?,
+            ],
+        ));
+    }
     let mut configs = Vec::new();
     for (case, faults) in &cases {
         for replan in [false, true] {

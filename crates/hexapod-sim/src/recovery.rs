@@ -106,6 +106,8 @@ pub enum WalkEventKind {
         working: [bool; NUM_LEGS],
         /// How far the body moved over its feet (m, body frame x and y).
         body_shift: Vector2<f64>,
+        /// Whether the body sways over each support triangle instead (four legs).
+        sways: bool,
         /// The plan's least static stability margin (m).
         margin: f64,
         /// The command it walks (scaled to the slower gait).
@@ -126,8 +128,9 @@ pub struct WalkEvent {
 
 impl WalkEvent {
     /// The event as the report (and Python) has it: `time` (s), `kind` (`fault`, `detected`,
-    /// `replanned`, `replan-failed`), `leg` (1..=6, for a fault or a detection) or `working`
-    /// (the legs walked on, for a re-plan), and `description`, the sentence the summary prints.
+    /// `replanned`, `replan-failed`), `leg` (1..=6, for a fault or a detection) or, for a
+    /// re-plan, `working` (the legs walked on), `body_shift` (m), `sways` and `margin` (m);
+    /// and `description`, the sentence the summary prints.
     pub fn to_json(&self) -> Value {
         let mut value = json!({
             "time": self.time,
@@ -139,6 +142,7 @@ impl WalkEvent {
             WalkEventKind::Replanned {
                 working,
                 body_shift,
+                sways,
                 margin,
                 ..
             } => (
@@ -146,6 +150,7 @@ impl WalkEvent {
                 json!({
                     "working": LegId::ALL.iter().filter(|l| working[l.index()]).map(|l| l.number()).collect::<Vec<_>>(),
                     "body_shift": [body_shift.x, body_shift.y],
+                    "sways": sways,
                     "margin": margin,
                 }),
             ),
@@ -178,18 +183,27 @@ impl std::fmt::Display for WalkEvent {
             WalkEventKind::Replanned {
                 working,
                 body_shift,
+                sways,
                 margin,
                 command,
-            } => write!(
-                f,
-                "re-planned on legs {}: wave, body shifted ({:.3}, {:.3}) m, stability margin \
-                 {:.1} mm, forward {:.4} m/s",
-                leg_numbers(working),
-                body_shift.x,
-                body_shift.y,
-                1e3 * margin,
-                command.forward
-            ),
+            } => {
+                write!(f, "re-planned on legs {}: wave, ", leg_numbers(working))?;
+                if *sways {
+                    write!(f, "body swaying over each support triangle")?;
+                } else {
+                    write!(
+                        f,
+                        "body shifted ({:.3}, {:.3}) m",
+                        body_shift.x, body_shift.y
+                    )?;
+                }
+                write!(
+                    f,
+                    ", stability margin {:.1} mm, forward {:.4} m/s",
+                    1e3 * margin,
+                    command.forward
+                )
+            }
             WalkEventKind::ReplanFailed(reason) => write!(f, "no re-plan: {reason}"),
         }
     }

@@ -451,6 +451,7 @@ pub fn rollout_controlled(
                         let kind = WalkEventKind::Replanned {
                             working,
                             body_shift: new.body_shift,
+                            sways: new.sways,
                             margin: new.margin,
                             command: new.command,
                         };

@@ -486,3 +486,70 @@ fn a_walk_that_does_not_fit_in_memory_is_refused() {
     );
     assert_nothing_written(&dir, "walk --duration 1999");
 }
+
+#[test]
+fn faults_from_the_command_line_reach_the_report_and_the_log() {
+    assert_refused(&["--fault", "3,7,femur,limp"], "the legs are 1 to 6");
+    assert_refused(&["--fault", "3,2,femur"], "T,LEG,JOINT,KIND");
+    assert_refused(&["--detection", "psychic"], "not one of: delay, tracking");
+    let dir = scratch("fault");
+    let out = walk(
+        &dir,
+        &[
+            "--duration",
+            "1",
+            "--engine",
+            "native",
+            "--fault",
+            "0.2,2,femur,limp",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("0.200 s: fault: leg 2 (LM) femur limp"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("re-planned on legs 1, 3, 4, 5, 6"),
+        "{stdout}"
+    );
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("walk-report/report.json")).unwrap(),
+    )
+    .unwrap();
+    let kinds: Vec<&str> = report["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds, ["fault", "detected", "replanned"]);
+    assert_eq!(
+        report["events"][2]["working"],
+        serde_json::json!([1, 3, 4, 5, 6])
+    );
+    // The log holds them on /events as Foxglove's Log messages, at their times.
+    let bytes = std::fs::read(dir.join("walk.mcap")).unwrap();
+    let mut events = Vec::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        if message.channel.topic == "/events" {
+            assert_eq!(
+                message.channel.schema.as_ref().unwrap().name,
+                "foxglove.Log"
+            );
+            let log: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
+            events.push((message.log_time, log["level"].as_i64().unwrap()));
+        }
+    }
+    assert_eq!(
+        events,
+        [(200_000_000, 3), (300_000_000, 2), (300_000_000, 2)]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

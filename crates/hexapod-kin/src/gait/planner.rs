@@ -256,6 +256,8 @@ pub struct GaitPlanner {
     /// frame) each of them is held at, lifted clear of the ground.
     pub(crate) retired: [bool; NUM_LEGS],
     pub(crate) retired_feet: [Vector3<f64>; NUM_LEGS],
+    /// The body's sway over the cycle, if any ([`crate::GaitPlanner::for_working_legs`]).
+    pub(crate) sway: Option<super::working_legs::Sway>,
 }
 
 /// Samples of the normalized swing for the envelope factor.
@@ -342,6 +344,7 @@ impl GaitPlanner {
             stance_time: beta * params.step_time,
             retired: [false; NUM_LEGS],
             retired_feet: neutral_hip,
+            sway: None,
         };
         planner.check_envelope()?;
         Ok(planner)

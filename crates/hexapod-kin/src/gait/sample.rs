@@ -119,6 +119,8 @@ impl GaitPlanner {
         let to_body = |p: &Vector2<f64>| Vector2::new(c * p.x + s * p.y, -s * p.x + c * p.y);
         let h = self.body_height;
         let height = self.params.step_height;
+        // The body's sway (body frame): every foot seen from the swayed body moves by minus it.
+        let (sway, sway_v, sway_a) = self.sway_at(state);
 
         let mut hip_p = [Vector3::zeros(); NUM_LEGS];
         let mut hip_v = [Vector3::zeros(); NUM_LEGS];
@@ -160,6 +162,7 @@ impl GaitPlanner {
                     (p, dp, ddp)
                 }
             };
+            let (p, dp, ddp) = (p - sway, dp - sway_v, ddp - sway_a);
             let hip = &self.hips[i];
             let (mut hp, mut hv, mut ha) = (
                 hip.vector_to_hip(&(p - hip.position)),
@@ -191,7 +194,9 @@ impl GaitPlanner {
             out.feet_body[i] = p;
             out.feet_body_velocity[i] = dp;
             out.feet_body_acceleration[i] = ddp;
-            // World: P = c + R p, dP = R u, ddP = R (w z x u + du), u = v + w z x p + dp.
+            // World, from the body's nominal origin: P = c + R p, dP = R u,
+            // ddP = R (w z x u + du), u = v + w z x p + dp, with p the foot seen from there.
+            let (p, dp, ddp) = (p + sway, dp + sway_v, ddp + sway_a);
             let u = vb + yaw_cross(wb, &p) + dp;
             let du = dv + yaw_cross(dw, &p) + yaw_cross(wb, &dp) + ddp;
             let a = yaw_cross(wb, &u) + du;
@@ -204,6 +209,8 @@ impl GaitPlanner {
         out.cycle_phase = state.cycle_phase();
         out.walking = state.walking;
         out.body_pose = state.body_pose();
+        out.body_pose.position +=
+            Vector3::new(c * sway.x - s * sway.y, s * sway.x + c * sway.y, 0.0);
         out.body_twist = WalkCommand::from_twist(&xi);
         out.body_twist_rate = WalkCommand::from_twist(&dxi);
         Ok(())
