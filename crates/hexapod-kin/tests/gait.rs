@@ -1373,3 +1373,93 @@ fn full_reversals_at_any_instant_stay_in_the_workspace() {
         );
     }
 }
+
+/// A slope rising `tan(angle)` per metre along world x, as `hexapod_sim::Ground` gives it.
+#[derive(Debug)]
+struct Slope(f64);
+
+impl hexapod_kin::GroundHeight for Slope {
+    fn height(&self, x: f64, _: f64) -> f64 {
+        self.0.tan() * x
+    }
+
+    fn plane(&self) -> (f64, nalgebra::Vector2<f64>) {
+        (0.0, nalgebra::Vector2::new(self.0.tan(), 0.0))
+    }
+}
+
+/// On a slope every stance foot stands on the ground, every swing foot clears it, the body
+/// keeps its height above it (level), and the joints' rates are their angles' derivatives;
+/// on level "ground" the plan is the level plan.
+#[test]
+fn on_a_slope_the_feet_stand_on_the_ground_and_the_body_rides_above_it() {
+    let angle = 0.2;
+    for support in SupportMode::ALL {
+        let level = planner(Gait::tripod(), support);
+        let sloped =
+            planner(Gait::tripod(), support).with_ground(std::sync::Arc::new(Slope(angle)));
+        let command = WalkCommand::forward(level.max_forward_speed());
+        sloped.check_joint_rates(&command).unwrap();
+        // In `Paper` support a stance foot slides off its foothold along the coxa's arc (up to
+        // about 10 mm), at the foothold's height.
+        let on_ground = match support {
+            SupportMode::Straight => 1e-9,
+            SupportMode::Paper => 0.012 * angle.tan(),
+        };
+        let (mut a, mut b) = (GaitSample::default(), GaitSample::default());
+        let h = 1e-6;
+        let mut lowest_clearance = f64::INFINITY;
+        for k in 0..4000 {
+            let t = 4.0 * k as f64 / 4000.0;
+            sloped.evaluate_steady(command, t, &mut a).unwrap();
+            sloped.evaluate_steady(command, t + h, &mut b).unwrap();
+            let body = a.body_pose.position;
+            let expected = level.body_height() + angle.tan() * body.x;
+            assert!(
+                (body.z - expected).abs() < 1e-12,
+                "{} against {expected}",
+                body.z
+            );
+            for leg in LegId::ALL {
+                let i = leg.index();
+                let foot = a.feet_world[i];
+                let ground = angle.tan() * foot.x;
+                match a.phases[i] {
+                    LegPhase::Stance => {
+                        assert!(
+                            (foot.z - ground).abs() < on_ground,
+                            "{support:?} {leg} at {t} s: {}",
+                            foot.z - ground
+                        )
+                    }
+                    LegPhase::Swing => lowest_clearance = lowest_clearance.min(foot.z - ground),
+                }
+            }
+            let rate_error = ((b.q - a.q) / h - a.dq).amax();
+            assert!(rate_error < 1e-2, "at {t} s: {rate_error}");
+            let foot_rate =
+                ((b.feet_world[0] - a.feet_world[0]) / h - a.feet_world_velocity[0]).norm();
+            assert!(foot_rate < 1e-3, "at {t} s: {foot_rate}");
+        }
+        // A swing foot leaves and meets the ground, and is above it in between.
+        assert!(
+            lowest_clearance > -on_ground,
+            "{support:?}: {lowest_clearance}"
+        );
+    }
+    let (mut a, mut b) = (GaitSample::default(), GaitSample::default());
+    let level = paper();
+    let command = WalkCommand::forward(level.max_forward_speed());
+    // Level ground planned as a ground is the level plan.
+    #[derive(Debug)]
+    struct Level;
+    impl hexapod_kin::GroundHeight for Level {
+        fn height(&self, _: f64, _: f64) -> f64 {
+            0.0
+        }
+    }
+    let flat = paper().with_ground(std::sync::Arc::new(Level));
+    level.evaluate_steady(command, 0.37, &mut a).unwrap();
+    flat.evaluate_steady(command, 0.37, &mut b).unwrap();
+    assert_eq!(a, b);
+}

@@ -195,6 +195,20 @@ impl Ground {
     }
 }
 
+impl hexapod_kin::GroundHeight for Ground {
+    fn height(&self, x: f64, y: f64) -> f64 {
+        Ground::height(self, x, y)
+    }
+
+    /// A plane's own; level at 0 for a heightfield (its mean).
+    fn plane(&self) -> (f64, nalgebra::Vector2<f64>) {
+        match self.plane {
+            Some(n) => (0.0, -n.xy() / n.z),
+            None => (0.0, nalgebra::Vector2::zeros()),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

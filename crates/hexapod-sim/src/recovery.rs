@@ -4,9 +4,11 @@
 //! and has the distributor split the load over the working legs within their torque limits.
 //! What happened is kept as [`WalkEvent`]s.
 
+use std::sync::Arc;
+
 use hexapod_kin::{
-    GaitPlanner, GaitSample, GaitState, JointVector, LegId, NUM_JOINTS, NUM_LEGS, Quoted,
-    WalkCommand, WorkingLegsPlan, smoothstep5,
+    GaitPlanner, GaitSample, GaitState, GroundHeight, JointVector, LegId, NUM_JOINTS, NUM_LEGS,
+    Quoted, WalkCommand, WorkingLegsPlan, smoothstep5,
 };
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 use serde_json::{Value, json};
@@ -310,13 +312,57 @@ impl Reference {
         let (_, _, yaw) = last.body_pose.rpy();
         let mut offset = last.body_pose.position;
         offset.z = 0.0;
-        self.state = plan.planner.standing();
-        self.planner = plan.planner;
+        let mut planner = plan.planner;
+        if let Some(ground) = self.planner.ground() {
+            // The old plan's ground, seen from the new plan's frame.
+            planner = planner.with_ground(Arc::new(Placed {
+                ground: ground.clone(),
+                offset: offset.xy(),
+                yaw,
+            }));
+        }
+        self.state = planner.standing();
+        self.planner = planner;
         self.command = plan.command;
         self.start = time;
         self.origin = (offset, yaw);
         self.blend = Some((last.q, duration));
         self.commanded = false;
+    }
+}
+
+/// A ground in a frame placed at `offset` (m) turned by `yaw` (rad) in its own.
+#[derive(Debug)]
+struct Placed {
+    ground: Arc<dyn GroundHeight>,
+    offset: Vector2<f64>,
+    yaw: f64,
+}
+
+impl Placed {
+    /// A point of the placed frame in the ground's.
+    fn outer(&self, x: f64, y: f64) -> Vector2<f64> {
+        let (s, c) = self.yaw.sin_cos();
+        self.offset + Vector2::new(c * x - s * y, s * x + c * y)
+    }
+}
+
+impl GroundHeight for Placed {
+    fn height(&self, x: f64, y: f64) -> f64 {
+        let p = self.outer(x, y);
+        self.ground.height(p.x, p.y)
+    }
+
+    fn plane(&self) -> (f64, Vector2<f64>) {
+        let (z0, gradient) = self.ground.plane();
+        let (s, c) = self.yaw.sin_cos();
+        (
+            z0 + gradient.dot(&self.offset),
+            Vector2::new(
+                c * gradient.x + s * gradient.y,
+                -s * gradient.x + c * gradient.y,
+            ),
+        )
     }
 }
 

@@ -282,7 +282,12 @@ fn planner_and_command(
             max: MAX_STEPS,
         });
     }
-    let planner = GaitPlanner::new(robot, config.gait)?;
+    let mut planner = GaitPlanner::new(robot, config.gait)?;
+    if config.sim.terrain != crate::Terrain::Flat {
+        planner = planner.with_ground(std::sync::Arc::new(crate::Ground::new(
+            &config.sim.terrain,
+        )?));
+    }
     let command = config
         .command
         .unwrap_or_else(|| WalkCommand::forward(planner.max_forward_speed()));

@@ -449,10 +449,11 @@ fn errors_carry_their_causes_typed() {
     );
 }
 
-/// On the 0.2 rad slope the distributor, its friction cones about the ground's normal and
-/// its forces compared along each contact's normal, predicts the measured normal forces
-/// within 10 % of its RMS error on flat ground, on both engines (it was 0.49 N against
-/// 0.34 N with the cones about world z and the forces compared along it).
+/// On the 0.2 rad slope, with the footholds planned on the ground and the body level, the
+/// distributor, its friction cones about the ground's normal and its forces compared along
+/// each contact's normal, predicts the measured normal forces within 10 % of its RMS error on
+/// flat ground, on both engines (it was 0.49 N against 0.34 N with the cones about world z,
+/// the forces compared along it and the legs planned for level ground).
 #[test]
 fn on_the_slope_the_distributor_predicts_as_well_as_on_flat_ground() {
     let robot = Robot::phantomx();
@@ -468,6 +469,14 @@ fn on_the_slope_the_distributor_predicts_as_well_as_on_flat_ground() {
                 summary.distributor_steps > 5000,
                 "{}",
                 summary.distributor_steps
+            );
+            // The planner puts the footholds on the ground: the body stays level (on the
+            // slope it pitched 12.8 degrees with the legs planned for level ground).
+            let pitch = summary.pitch_range.0.abs().max(summary.pitch_range.1.abs());
+            assert!(
+                pitch < 3f64.to_radians(),
+                "{terrain:?}: {}",
+                pitch.to_degrees()
             );
             summary.distributor_normal_rms
         };

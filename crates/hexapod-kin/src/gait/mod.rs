@@ -17,7 +17,7 @@ mod working_legs;
 pub use error::{GaitError, Interval, Quoted};
 pub use motion::smoothstep5;
 pub use pattern::{Gait, GaitKind, LegPhase, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE};
-pub use planner::{GaitParams, GaitPlanner, MAX_STEP_TIME, SupportMode, WalkCommand};
+pub use planner::{GaitParams, GaitPlanner, GroundHeight, MAX_STEP_TIME, SupportMode, WalkCommand};
 pub use sample::GaitSample;
 pub use stability::StabilityMargin;
 pub use table::GaitTable;

@@ -1,6 +1,8 @@
 //! The gait planner (the model): parameters, walking commands, validation of both, and the
 //! walking envelope each foot must be able to reach.
 
+use std::sync::Arc;
+
 use nalgebra::{Vector2, Vector3};
 
 use super::motion::smoothstep5;
@@ -258,6 +260,23 @@ pub struct GaitPlanner {
     pub(crate) retired_feet: [Vector3<f64>; NUM_LEGS],
     /// The body's sway over the cycle, if any ([`crate::GaitPlanner::for_working_legs`]).
     pub(crate) sway: Option<super::working_legs::Sway>,
+    /// The ground walked on, if not level ([`GaitPlanner::with_ground`]).
+    pub(crate) ground: Option<Arc<dyn GroundHeight>>,
+}
+
+/// The ground a walk is planned on ([`GaitPlanner::with_ground`]), in the planner's world
+/// frame (z up): its height under any point, for the footholds and the swings, and the plane
+/// the body keeps its height above.
+pub trait GroundHeight: Send + Sync + std::fmt::Debug {
+    /// Height (m, world z) of the ground under `(x, y)` (m, world).
+    fn height(&self, x: f64, y: f64) -> f64;
+
+    /// The plane the body rides at [`GaitPlanner::body_height`] above: its height (m) at the
+    /// origin and its gradient (dz/dx, dz/dy). Default: level at 0 (uneven ground whose mean
+    /// is level).
+    fn plane(&self) -> (f64, Vector2<f64>) {
+        (0.0, Vector2::zeros())
+    }
 }
 
 /// Samples of the normalized swing for the envelope factor.
@@ -345,9 +364,43 @@ impl GaitPlanner {
             retired: [false; NUM_LEGS],
             retired_feet: neutral_hip,
             sway: None,
+            ground: None,
         };
         planner.check_envelope()?;
         Ok(planner)
+    }
+
+    /// This planner on `ground` instead of level ground: each foothold at the ground's height
+    /// there, each swing from one to the next (the rest-to-rest quintic carries the height
+    /// too) with the step height above it, and the body, level, at the body height above the
+    /// ground's plane ([`GroundHeight::plane`]), so that the legs take up the slope (in `Paper`
+    /// support a stance foot keeps its foothold's height while it slides along the coxa's arc,
+    /// up to about 10 mm: 2 mm of height on a 0.2 rad slope). Check the
+    /// walk with [`GaitPlanner::check_joint_rates`]: it evaluates a steady cycle, where a foot
+    /// the slope puts out of reach is a [`GaitError::Kinematics`].
+    pub fn with_ground(mut self, ground: Arc<dyn GroundHeight>) -> GaitPlanner {
+        self.ground = Some(ground);
+        self
+    }
+
+    /// The ground walked on, if not level.
+    pub fn ground(&self) -> Option<&Arc<dyn GroundHeight>> {
+        self.ground.as_ref()
+    }
+
+    /// The body's height (m, world z) over the point `(x, y)` of the ground's plane, and the
+    /// plane's gradient.
+    pub(crate) fn body_height_over(&self, x: f64, y: f64) -> (f64, Vector2<f64>) {
+        match &self.ground {
+            None => (self.body_height, Vector2::zeros()),
+            Some(g) => {
+                let (z0, gradient) = g.plane();
+                (
+                    self.body_height + z0 + gradient.dot(&Vector2::new(x, y)),
+                    gradient,
+                )
+            }
+        }
     }
 
     /// The robot model.

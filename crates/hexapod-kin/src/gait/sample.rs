@@ -111,13 +111,21 @@ impl GaitPlanner {
     pub fn evaluate(&self, state: &GaitState, out: &mut GaitSample) -> Result<(), GaitError> {
         let t = state.time;
         let (xi, dxi, _) = state.twist.eval(t);
-        let v = Vector3::new(xi.x, xi.y, 0.0);
-        let dv = Vector3::new(dxi.x, dxi.y, 0.0);
         let (w, dw) = (xi.z, dxi.z);
         let (s, c) = (state.body.sin, state.body.cos);
         let origin = Vector2::new(state.body.x, state.body.y);
         let to_body = |p: &Vector2<f64>| Vector2::new(c * p.x + s * p.y, -s * p.x + c * p.y);
-        let h = self.body_height;
+        // The body's height over the ground's plane, and its vertical velocity and acceleration
+        // as it moves along it (the body frame's z is the world's: the body stays level).
+        let (h, gradient) = self.body_height_over(origin.x, origin.y);
+        let world_velocity = Vector2::new(c * xi.x - s * xi.y, s * xi.x + c * xi.y);
+        let body_acceleration = Vector2::new(dxi.x - w * xi.y, dxi.y + w * xi.x);
+        let world_acceleration = Vector2::new(
+            c * body_acceleration.x - s * body_acceleration.y,
+            s * body_acceleration.x + c * body_acceleration.y,
+        );
+        let v = Vector3::new(xi.x, xi.y, gradient.dot(&world_velocity));
+        let dv = Vector3::new(dxi.x, dxi.y, gradient.dot(&world_acceleration));
         let height = self.params.step_height;
         // The body's sway (body frame): every foot seen from the swayed body moves by minus it.
         let (sway, sway_v, sway_a) = self.sway_at(state);
@@ -140,7 +148,7 @@ impl GaitPlanner {
                     out.phases[i] = LegPhase::Stance;
                     out.swing_progress[i] = 0.0;
                     let d = to_body(&(foot - origin));
-                    let p = Vector3::new(d.x, d.y, -h);
+                    let p = Vector3::new(d.x, d.y, self.ground_point(&foot).z - h);
                     let dp = -v - yaw_cross(w, &p);
                     let ddp = -dv - yaw_cross(dw, &p) - yaw_cross(w, &dp);
                     (p, dp, ddp)
@@ -152,11 +160,13 @@ impl GaitPlanner {
                     let (g, dg, ddg) = path.eval(t);
                     let (z, dz, ddz) = lift(u, self.swing_time, height);
                     let d = to_body(&(g.xy() - origin));
-                    let p = Vector3::new(d.x, d.y, z - h);
+                    // The path's z runs from the ground at lift-off to the ground at the
+                    // foothold; the lift is above it.
+                    let p = Vector3::new(d.x, d.y, g.z + z - h);
                     let gv = to_body(&dg.xy());
-                    let gv = Vector3::new(gv.x, gv.y, dz);
+                    let gv = Vector3::new(gv.x, gv.y, dg.z + dz);
                     let ga = to_body(&ddg.xy());
-                    let ga = Vector3::new(ga.x, ga.y, ddz);
+                    let ga = Vector3::new(ga.x, ga.y, ddg.z + ddz);
                     let dp = gv - v - yaw_cross(w, &p);
                     let ddp = ga - yaw_cross(w, &gv) - dv - yaw_cross(dw, &p) - yaw_cross(w, &dp);
                     (p, dp, ddp)
@@ -209,6 +219,7 @@ impl GaitPlanner {
         out.cycle_phase = state.cycle_phase();
         out.walking = state.walking;
         out.body_pose = state.body_pose();
+        out.body_pose.position.z = h;
         out.body_pose.position +=
             Vector3::new(c * sway.x - s * sway.y, s * sway.x + c * sway.y, 0.0);
         out.body_twist = WalkCommand::from_twist(&xi);

@@ -163,10 +163,10 @@ impl GaitPlanner {
                     path: Quintic::to_rest(
                         lift_off,
                         self.swing_time,
-                        ground(&from),
+                        self.ground_point(&from),
                         Vector3::zeros(),
                         Vector3::zeros(),
-                        ground(&to),
+                        self.ground_point(&to),
                     ),
                     lift_off,
                 };
@@ -242,7 +242,14 @@ impl GaitPlanner {
                 let (p, v, a) = path.eval(now);
                 let target = self.foothold(state, i, touch_down);
                 state.legs[i] = LegMotion::Swing {
-                    path: Quintic::to_rest(now, touch_down - now, p, v, a, ground(&target)),
+                    path: Quintic::to_rest(
+                        now,
+                        touch_down - now,
+                        p,
+                        v,
+                        a,
+                        self.ground_point(&target),
+                    ),
                     lift_off,
                 };
             }
@@ -360,10 +367,10 @@ impl GaitPlanner {
             path: Quintic::to_rest(
                 now,
                 self.swing_time,
-                ground(&foot),
+                self.ground_point(&foot),
                 Vector3::zeros(),
                 Vector3::zeros(),
-                ground(&target),
+                self.ground_point(&target),
             ),
             lift_off: now,
         };
@@ -380,7 +387,10 @@ impl GaitPlanner {
     }
 }
 
-/// A ground point (x, y) as a 3-vector with z = 0.
-fn ground(p: &Vector2<f64>) -> Vector3<f64> {
-    Vector3::new(p.x, p.y, 0.0)
+impl GaitPlanner {
+    /// A ground point (x, y) as a 3-vector at the ground's height there (0 on level ground).
+    pub(crate) fn ground_point(&self, p: &Vector2<f64>) -> Vector3<f64> {
+        let z = self.ground.as_ref().map_or(0.0, |g| g.height(p.x, p.y));
+        Vector3::new(p.x, p.y, z)
+    }
 }
