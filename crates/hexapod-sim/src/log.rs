@@ -724,7 +724,9 @@ impl WalkLog {
     pub fn write_event(&mut self, event: &WalkEvent) -> Result<(), LogError> {
         let t = (event.time * 1e9).round() as u64;
         let level = match event.kind {
-            WalkEventKind::Fault(_) | WalkEventKind::ReplanFailed(_) => 3,
+            WalkEventKind::Fault(_)
+            | WalkEventKind::ReplanFailed(_)
+            | WalkEventKind::LevelPlan(_) => 3,
             _ => 2,
         };
         let message = json!({"timestamp": Time::from_nanos(t), "level": level,

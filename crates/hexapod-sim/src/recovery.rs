@@ -117,6 +117,9 @@ pub enum WalkEventKind {
     },
     /// No gait could be planned for the working legs: the walk goes on as it was.
     ReplanFailed(String),
+    /// The legs cannot take up the ground (why): the gait is planned for level ground, and the
+    /// body tilts with the ground.
+    LevelPlan(String),
 }
 
 /// Something that happened during a walk, and when.
@@ -130,7 +133,7 @@ pub struct WalkEvent {
 
 impl WalkEvent {
     /// The event as the report (and Python) has it: `time` (s), `kind` (`fault`, `detected`,
-    /// `replanned`, `replan-failed`), `leg` (1..=6, for a fault or a detection) or, for a
+    /// `replanned`, `replan-failed`, `level-plan`), `leg` (1..=6, for a fault or a detection) or, for a
     /// re-plan, `working` (the legs walked on), `body_shift` (m), `sways` and `margin` (m);
     /// and `description`, the sentence the summary prints.
     pub fn to_json(&self) -> Value {
@@ -157,6 +160,7 @@ impl WalkEvent {
                 }),
             ),
             WalkEventKind::ReplanFailed(_) => ("replan-failed", json!({})),
+            WalkEventKind::LevelPlan(_) => ("level-plan", json!({})),
         };
         value["kind"] = kind.into();
         if let (Value::Object(all), Value::Object(extra)) = (&mut value, extra) {
@@ -207,6 +211,11 @@ impl std::fmt::Display for WalkEvent {
                 )
             }
             WalkEventKind::ReplanFailed(reason) => write!(f, "no re-plan: {reason}"),
+            WalkEventKind::LevelPlan(reason) => write!(
+                f,
+                "the legs cannot take up this ground ({reason}): the gait is planned for level \
+                 ground, the body tilting with it"
+            ),
         }
     }
 }

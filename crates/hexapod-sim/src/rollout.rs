@@ -244,15 +244,17 @@ pub struct Progress<'a> {
 /// and its build from the robot's geometry, the gait and the command. Returns the command it
 /// resolves to.
 pub fn check(robot: &Robot, config: &WalkConfig) -> Result<WalkCommand, SimError> {
-    let (_, command) = planner_and_command(robot, config)?;
+    let (_, command, _) = planner_and_command(robot, config)?;
     Simulation::new(robot, config.sim)?;
     Ok(command)
 }
 
+/// The walk's planner and command, checked, and on a ground the legs cannot take up, why the
+/// planner plans for level ground instead.
 fn planner_and_command(
     robot: &Robot,
     config: &WalkConfig,
-) -> Result<(GaitPlanner, WalkCommand), SimError> {
+) -> Result<(GaitPlanner, WalkCommand, Option<String>), SimError> {
     config.sim.validate()?;
     let longest = MAX_STEPS as f64 * config.sim.time_step;
     let walk_range = Interval::closed(config.sim.time_step, longest);
@@ -282,17 +284,26 @@ fn planner_and_command(
             max: MAX_STEPS,
         });
     }
-    let mut planner = GaitPlanner::new(robot, config.gait)?;
-    if config.sim.terrain != crate::Terrain::Flat {
-        planner = planner.with_ground(std::sync::Arc::new(crate::Ground::new(
-            &config.sim.terrain,
-        )?));
-    }
+    let planner = GaitPlanner::new(robot, config.gait)?;
     let command = config
         .command
         .unwrap_or_else(|| WalkCommand::forward(planner.max_forward_speed()));
     planner.check_joint_rates(&command)?;
-    Ok((planner, command))
+    if config.sim.terrain == crate::Terrain::Flat {
+        return Ok((planner, command, None));
+    }
+    // Footholds on the ground, the body level above it; where the legs cannot reach that (a
+    // slope over about 0.28 rad for the PhantomX), the level plan, the body tilting with the
+    // ground.
+    let ground = std::sync::Arc::new(crate::Ground::new(&config.sim.terrain)?);
+    let on_ground = planner.clone().with_ground(ground);
+    match on_ground.check_joint_rates(&command) {
+        Ok(()) => Ok((on_ground, command, None)),
+        Err(error @ hexapod_kin::GaitError::Kinematics { .. }) => {
+            Ok((planner, command, Some(error.to_string())))
+        }
+        Err(error) => Err(error.into()),
+    }
 }
 
 /// Runs the walk `config` on `robot`: builds the world, settles the robot standing for
@@ -336,7 +347,7 @@ pub fn rollout_controlled(
     controller: &mut dyn Controller,
     mut observe: impl FnMut(Progress<'_>) -> ControlFlow<()>,
 ) -> Result<(WalkSeries, Option<SimError>), SimError> {
-    let (planner, command) = planner_and_command(robot, config)?;
+    let (planner, command, level_plan) = planner_and_command(robot, config)?;
     let mut sim = Simulation::new(robot, config.sim)?;
     let mut checks = if config.cross_checks {
         Some(Checks::new(robot, &config.sim)?)
@@ -370,7 +381,13 @@ pub fn rollout_controlled(
     let at_step = |time: f64| (time / dt).round() as usize;
     let mut detector = Detector::new(config.recovery);
     let mut found = Vec::new();
-    let mut events = Vec::new();
+    let mut events: Vec<WalkEvent> = level_plan
+        .map(|reason| WalkEvent {
+            time: 0.0,
+            kind: WalkEventKind::LevelPlan(reason),
+        })
+        .into_iter()
+        .collect();
     let mut reported = 0;
     let mut working = [true; NUM_LEGS];
     let mut interrupted = false;

@@ -223,6 +223,16 @@ fn a_diverging_walk_exits_1_with_its_log_and_report_written() {
     .unwrap();
     assert!(report["error"].as_str().unwrap().contains("diverged"));
     assert!(report["steps"].as_u64().unwrap() < 10_000);
+    // The legs cannot take up a 0.5 rad slope: the walk says it plans for level ground.
+    assert_eq!(report["events"][0]["kind"], "level-plan");
+    assert!(
+        report["events"][0]["description"]
+            .as_str()
+            .unwrap()
+            .contains("the legs cannot take up this ground"),
+        "{}",
+        report["events"][0]
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
