@@ -1190,6 +1190,7 @@ class ForceDistributor:
         f_max: Optional[float] = None,
         torque_limit: Optional[_ArrayLike] = None,
         weights: Optional[_ArrayLike] = None,
+        ground_normal: Optional[_ArrayLike] = None,
     ) -> _ForceSolution:
         """Distributes one request over its stance feet.
 
@@ -1223,6 +1224,7 @@ class ForceDistributor:
         f_max: Optional[float] = None,
         torque_limit: Optional[_ArrayLike] = None,
         weights: Optional[_ArrayLike] = None,
+        ground_normal: Optional[_ArrayLike] = None,
     ) -> _RobotForceSolution:
         """``solve`` for ``robot`` at joint angles ``q`` (18,), rad, with the body at ``pose``
         = [x, y, z, roll, pitch, yaw] (m, rad): feet, world-frame Jacobians, centre of mass
@@ -1243,6 +1245,7 @@ class ForceDistributor:
         f_max: Optional[float] = None,
         torque_limit: Optional[_ArrayLike] = None,
         weights: Optional[_ArrayLike] = None,
+        ground_normal: Optional[_ArrayLike] = None,
     ) -> _ForceBatch:
         """N requests in one Rust loop without the GIL, row r as ``solve`` would give it.
 
@@ -1638,6 +1641,25 @@ class Simulation:
     def external_force(self) -> _Array:
         """The sum of the external forces acting in the next step (3,) (N, world axes)."""
 
+    def apply_fault(
+        self,
+        leg: int,
+        joint: Literal["coxa", "femur", "tibia", "all"],
+        kind: Literal["limp", "stuck", "weak", "lost"],
+        *,
+        fraction: Optional[float] = None,
+    ) -> None:
+        """Makes a fault happen now, from the next step on: ``joint`` of ``leg`` (1-6) goes
+        limp (no torque), stuck (locked at its angle), weak (``fraction`` in (0, 1) of its stall
+        torque kept), or, with ``joint="all"``, the leg is lost (out of the contact and the
+        load). Raises ``ValueError`` naming what is wrong."""
+
+    @property
+    def health(self) -> dict[str, Any]:
+        """The faults in effect: ``joints`` (18 str: ``"working"``, ``"limp"``, ``"stuck"``,
+        ``"weak"``), ``stuck_angle`` (18,) (rad, NaN where not stuck), ``strength`` (18,)
+        (fraction of stall torque kept) and ``lost`` (6,) bool."""
+
     def __copy__(self) -> "Simulation": ...
     def __deepcopy__(self, memo: Any) -> "Simulation": ...
     def __reduce__(self) -> Any: ...
@@ -1719,6 +1741,8 @@ def rollout(
     feedforward_feet: _FeedforwardFeet = "down",
     cross_checks: bool = True,
     pushes: Optional[Sequence[_Push]] = None,
+    faults: Optional[Sequence[Union[str, dict[str, Any]]]] = None,
+    recovery: Optional[dict[str, Any]] = None,
     time_step: float = 1e-3,
     gravity: float = 9.81,
     friction: float = 0.8,

@@ -69,6 +69,7 @@ SUMMARY_FIELDS = {
     "newton_euler_rms",
     "applied_torque_rms",
     "pushes",
+    "events",
 }
 DEFAULT_CONFIG = {
     "time_step": 1e-3,

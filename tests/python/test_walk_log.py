@@ -46,6 +46,7 @@ TOPICS = {
 }
 # A fault in the walk: its /events are the fault, its detection and the re-plan.
 FAULT = "0.5,6,tibia,weak:0.5"
+FAULT_TOML = '[[faults]]\ntime = 0.5\nleg = 6\njoint = "tibia"\nkind = "weak"\nfraction = 0.5\n'
 METADATA = {"config", "robot", "summary"}
 # Fields of Foxglove's SceneEntity its JSON may leave out (its primitive lists: absent is
 # empty); everything else a schema declares must be in every message.
@@ -577,7 +578,7 @@ def test_rollout_config_equals_the_keywords():
 def test_rollout_config_is_the_walk_that_walk_logs(run):
     out, _ = run
     logged = hexapod.read_log(out / "walk.mcap")
-    walked = hexapod.rollout(config=f"duration = {DURATION}\n")
+    walked = hexapod.rollout(config=f"duration = {DURATION}\n" + FAULT_TOML)
     data = every(logged["config"]["output"]["log_rate"])
     # The log records the end of each interval of `data` steps.
     rows = slice(data - 1, None, data)

@@ -226,6 +226,12 @@ impl Checks {
         })
     }
 
+    /// Takes the masses of `robot` (the simulation's [`crate::Simulation::loaded_robot`] once
+    /// a leg is lost).
+    pub(crate) fn set_robot(&mut self, robot: &Robot) {
+        self.model = DynModel::new(robot).with_gravity(self.model.gravity());
+    }
+
     /// Counts on the legs of `working` only: the others carry nothing, and with any leg out
     /// the distributor keeps the joints within their stall torques.
     pub(crate) fn count_on(&mut self, working: [bool; NUM_LEGS]) {

@@ -19,7 +19,7 @@ use nalgebra::Vector3;
 
 use crate::config::check_duration;
 use crate::control::{Checks, Command, ControlInput, Controller, GaitController};
-use crate::fault::ScheduledFault;
+use crate::fault::{FaultKind, ScheduledFault};
 use crate::recovery::{Detector, Recovery, Reference, WalkEvent, WalkEventKind};
 use crate::{Engine, RobotBody, Sensors, SimConfig, SimError, Simulation, Wrench, WrenchFrame};
 
@@ -399,6 +399,9 @@ pub fn rollout_controlled(
             }
             for fault in config.faults.iter().filter(|f| at_step(f.time) == step - 1) {
                 sim.apply_fault(&fault.fault)?;
+                if let (FaultKind::Lost, Some(checks)) = (fault.fault.kind, checks.as_mut()) {
+                    checks.set_robot(sim.loaded_robot());
+                }
                 detector.fault(time, fault.fault.leg);
                 events.push(WalkEvent {
                     time,

@@ -164,9 +164,11 @@ pub struct Simulation {
     ground: Ground,
     world: World,
     servos: [Servo; NUM_JOINTS],
-    /// The joints' and legs' faults, and the servos as they leave them.
+    /// The joints' and legs' faults, the servos as they leave them, and the robot as the
+    /// dynamics see it (a lost leg's links all but massless).
     health: Health,
     effective: [Servo; NUM_JOINTS],
+    loaded: Robot,
     /// The configuration [`Simulation::new`] starts from: standing, level, at rest.
     standing: Configuration,
     /// Drives of the step in progress, and the joint state it started from.
@@ -245,6 +247,7 @@ impl Simulation {
             servos,
             health: Health::default(),
             effective: servos,
+            loaded: robot.clone(),
             standing,
             drives: [Drive::Constant { torque: 0.0 }; NUM_JOINTS],
             start_q: robot.standing_pose(),
@@ -435,6 +438,12 @@ impl Simulation {
         self.set_health(health)
     }
 
+    /// The robot as the dynamics see it now: [`Simulation::robot`] with each lost leg's links at
+    /// [`crate::fault::LOST_MASS_FRACTION`] of their mass.
+    pub fn loaded_robot(&self) -> &Robot {
+        &self.loaded
+    }
+
     /// The joints' and legs' faults ([`Simulation::apply_fault`]).
     pub fn health(&self) -> &Health {
         &self.health
@@ -463,6 +472,7 @@ impl Simulation {
                     }
                 }
             }
+            self.loaded = robot;
         }
         Ok(())
     }
@@ -731,7 +741,7 @@ impl Simulation {
                 w.read_sensors(s, after_step, dt);
                 // From the model at the sensed pose (Rapier has the bodies' mass properties
                 // only once it has stepped).
-                s.com = hexapod_dyn::robot_com(&self.robot, &s.q, &s.base_pose());
+                s.com = hexapod_dyn::robot_com(&self.loaded, &s.q, &s.base_pose());
             }
             World::Native(w) => w.read_sensors(s, after_step),
         }

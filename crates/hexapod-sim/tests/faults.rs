@@ -318,3 +318,33 @@ fn a_limp_middle_leg_with_replanning_keeps_the_body_up_and_walks_forward() {
         assert!(end - late > 0.05, "{}", end - late);
     }
 }
+
+/// Once a leg is lost, the walk's distributor predicts the weight of the robot that is left:
+/// its forces sum to it exactly (the leg's 0.216 kg is 8 % of the robot).
+#[test]
+fn after_a_lost_leg_the_distributor_carries_the_robot_that_is_left() {
+    use hexapod_sim::rollout::{WalkConfig, rollout};
+    let robot = Robot::phantomx();
+    let mut config = WalkConfig::paper();
+    config.sim.engine = hexapod_sim::Engine::Native;
+    config.duration = 4.0;
+    config.faults = vec![hexapod_sim::fault::ScheduledFault::parse("1,1,all,lost").unwrap()];
+    let series = rollout(&robot, &config, |_| std::ops::ControlFlow::Continue(())).unwrap();
+    let leg: f64 = robot
+        .leg(LegId::LeftFront)
+        .links
+        .iter()
+        .map(|l| l.inertial.mass)
+        .sum();
+    let left = (robot.total_mass() - (1.0 - hexapod_sim::fault::LOST_MASS_FRACTION) * leg)
+        * config.sim.gravity;
+    let mut checked = 0;
+    for s in series.samples.iter().filter(|s| s.sensors.time > 1.01) {
+        if let Some(forces) = &s.predicted_forces {
+            let sum: f64 = forces.iter().map(|f| f.z).sum();
+            assert!((sum - left).abs() < 1e-6 * left, "{sum} against {left}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+}
