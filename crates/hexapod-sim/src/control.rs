@@ -44,6 +44,9 @@ pub struct ControlInput<'a> {
     /// The legs the walk counts on, in [`hexapod_kin::LegId::ALL`] order: all but those known
     /// to have failed ([`crate::recovery`]).
     pub working: [bool; NUM_LEGS],
+    /// The robot as the dynamics see it now ([`crate::Simulation::loaded_robot`]: a lost leg's
+    /// links all but massless).
+    pub robot: &'a Robot,
 }
 
 /// A controller of the walk: called once per step, before it.
@@ -154,6 +157,9 @@ impl Controller for GaitController {
             });
         };
         checks.count_on(input.working);
+        if checks.model.robot().total_mass() != input.robot.total_mass() {
+            checks.set_robot(input.robot);
+        }
         let down = checks.feet_down(input.sensors);
         let feet = match self.feet {
             FeedforwardFeet::Down => down,

@@ -419,6 +419,7 @@ pub fn rollout_controlled(
                 gait: &plan,
                 predicted_forces: predicted.as_ref(),
                 working,
+                robot: sim.loaded_robot(),
             };
             let command = controller.control(&input)?;
             let external_force = sim.external_force();

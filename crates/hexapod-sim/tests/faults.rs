@@ -348,3 +348,43 @@ fn after_a_lost_leg_the_distributor_carries_the_robot_that_is_left() {
     }
     assert!(checked > 1000, "{checked}");
 }
+
+/// The walk's own controller, told of the robot that is left after a lost leg, plans its
+/// feed-forward for it: the same command as a controller built on that robot, not the
+/// intact one's.
+#[test]
+fn the_walks_feedforward_takes_the_robot_that_is_left() {
+    use hexapod_kin::{GaitPlanner, GaitSample};
+    use hexapod_sim::control::{ControlInput, Controller, GaitController};
+    use hexapod_sim::rollout::WalkConfig;
+    let robot = Robot::phantomx();
+    let mut config = WalkConfig::paper();
+    config.sim.engine = hexapod_sim::Engine::Native;
+    let mut sim = Simulation::new(&robot, config.sim).unwrap();
+    sim.hold(&robot.standing_pose(), 0.3).unwrap();
+    sim.apply_fault(&fault(LegId::LeftFront, None, FaultKind::Lost))
+        .unwrap();
+    sim.hold(&robot.standing_pose(), 0.05).unwrap();
+    let loaded = sim.loaded_robot().clone();
+    assert!(loaded.total_mass() < robot.total_mass() - 0.2);
+    let planner = GaitPlanner::new(&robot, config.gait).unwrap();
+    let mut plan = GaitSample::default();
+    planner.evaluate(&planner.standing(), &mut plan).unwrap();
+    let command = |built_on: &Robot, told: &Robot| {
+        let input = ControlInput {
+            sensors: sim.sensors(),
+            time: 0.0,
+            gait: &plan,
+            predicted_forces: None,
+            working: [false, true, true, true, true, true],
+            robot: told,
+        };
+        GaitController::new(built_on, &config)
+            .unwrap()
+            .control(&input)
+            .unwrap()
+    };
+    let told = command(&robot, &loaded);
+    assert_eq!(told, command(&loaded, &loaded));
+    assert_ne!(told, command(&robot, &robot));
+}
