@@ -1534,14 +1534,11 @@ fn parse_recovery<'py>(py: Python<'py>, value: &Bound<'py, PyAny>) -> PyResult<R
         recovery.replan = replan;
     }
     if let Some(name) = options.string("detection")? {
-        recovery.detection = Detection::ALL
-            .into_iter()
-            .find(|d| d.name() == name)
-            .ok_or_else(|| {
-                value_error(format!(
-                    "recovery.detection must be 'delay' or 'tracking', got '{name}'"
-                ))
-            })?;
+        recovery.detection = Detection::from_name(&name).ok_or_else(|| {
+            value_error(format!(
+                "recovery.detection must be 'delay' or 'tracking', got '{name}'"
+            ))
+        })?;
     }
     for (key, field) in [
         ("delay", &mut recovery.delay),

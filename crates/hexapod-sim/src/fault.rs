@@ -287,13 +287,6 @@ impl Health {
     pub fn is_intact(&self) -> bool {
         *self == Health::default()
     }
-
-    /// Whether each leg has a fault, in [`LegId::ALL`] order.
-    pub fn faulty_legs(&self) -> [bool; hexapod_kin::NUM_LEGS] {
-        std::array::from_fn(|i| {
-            self.lost[i] || (0..3).any(|k| self.joints[3 * i + k] != JointHealth::Working)
-        })
-    }
 }
 
 impl Health {

@@ -41,6 +41,11 @@ impl Detection {
             Detection::Tracking => "tracking",
         }
     }
+
+    /// The choice of this [`Detection::name`].
+    pub fn from_name(name: &str) -> Option<Detection> {
+        Self::ALL.into_iter().find(|d| d.name() == name)
+    }
 }
 
 /// How a walk answers faults. Serialized with its field names; a missing field is the
@@ -291,6 +296,10 @@ impl Reference {
                 out.ddq[j] = dds * gap + 2.0 * ds * out.dq[j] + s * out.ddq[j];
                 out.dq[j] = ds * gap + s * out.dq[j];
                 out.q[j] = from[j] + s * gap;
+            }
+            if u >= 1.0 && self.commanded {
+                // Blended in: the new plan alone from now on.
+                self.blend = None;
             }
         }
         let (offset, yaw) = self.origin;

@@ -453,9 +453,7 @@ impl Simulation {
     fn set_health(&mut self, health: Health) -> Result<(), SimError> {
         health.validate()?;
         let lost_changed = health.lost != self.health.lost;
-        self.health = health;
-        self.effective = health.servos(&self.servos);
-        if lost_changed || !health.is_intact() {
+        if lost_changed {
             // The robot's mass as the dynamics see it: a lost leg's links all but massless.
             let mut robot = self.robot.clone();
             for leg in LegId::ALL.into_iter().filter(|l| health.lost[l.index()]) {
@@ -464,15 +462,14 @@ impl Simulation {
                         .with_link_mass(&link.name, link.inertial.mass * LOST_MASS_FRACTION)?;
                 }
             }
-            match &mut self.world {
-                World::Rapier(w) => w.set_health(&robot, &health.lost, &self.effective),
-                World::Native(w) => {
-                    if lost_changed {
-                        w.set_lost_legs(&robot, health.lost)
-                    }
-                }
-            }
             self.loaded = robot;
+        }
+        self.health = health;
+        self.effective = health.servos(&self.servos);
+        match &mut self.world {
+            World::Rapier(w) => w.set_health(&self.loaded, &health.lost, &self.effective),
+            World::Native(w) if lost_changed => w.set_lost_legs(&self.loaded, health.lost),
+            World::Native(_) => {}
         }
         Ok(())
     }

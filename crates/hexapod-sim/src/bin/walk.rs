@@ -181,9 +181,7 @@ impl Args {
             c.recovery.replan = false;
         }
         if let Some(how) = &self.detection {
-            c.recovery.detection = Detection::ALL
-                .into_iter()
-                .find(|d| d.name() == how)
+            c.recovery.detection = Detection::from_name(how)
                 .ok_or_else(|| format!("--detection {how:?} is not one of: delay, tracking"))?;
         }
         Ok(c)
