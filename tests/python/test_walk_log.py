@@ -1,5 +1,6 @@
 """Tests of the MCAP log of the `walk` program (target/release/walk), read with the Python
-`mcap` package, independently of the Rust `mcap` crate that writes it: its topics, schemas and
+`mcap` package and decoded by Google's protobuf runtime from the schemas the log carries,
+independently of the Rust `mcap` and `prost` crates that write it: its topics, schemas and
 encodings, message counts at the log's rates, time stamps, every message against its schema,
 the metadata records, the URDF attachment and the report; `hexapod.read_log` (the Rust reader)
 against the `mcap` package; a run stopped by Ctrl-C (exit 130, log and report finished) and
@@ -16,19 +17,21 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from foxglove_form import as_foxglove, read_decoded
 from mcap.exceptions import EndOfFile, RecordLengthLimitExceeded
 from mcap.reader import make_reader
-from mcap.records import Channel, Message
+from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import Writer
+from mcap_protobuf.decoder import DecoderFactory
 
 import hexapod
 
 ROOT = Path(__file__).resolve().parents[2]
 WALK = ROOT / "target" / "release" / "walk"
-DURATION = 1.0
+DURATION = 4.0
 TIME_STEP = 1e-3
-STEPS = 1000
+STEPS = 4000
 # Topic: (schema name, rate: "data" at output.log_rate, "scene" at output.scene_rate, "once").
 TOPICS = {
     "/tf": ("foxglove.FrameTransforms", "scene"),
@@ -48,8 +51,6 @@ TOPICS = {
 FAULT = "0.5,6,tibia,weak:0.5"
 FAULT_TOML = '[[faults]]\ntime = 0.5\nleg = 6\njoint = "tibia"\nkind = "weak"\nfraction = 0.5\n'
 METADATA = {"config", "robot", "summary"}
-# Fields of Foxglove's SceneEntity its JSON may leave out (its primitive lists: absent is
-# empty); everything else a schema declares must be in every message.
 # How long a run may take to write what a test waits for (s).
 TIMEOUT = 60.0
 
@@ -81,7 +82,7 @@ def walk_command(binary, out, duration):
 
 @pytest.fixture(scope="module")
 def run(walk_binary, tmp_path_factory):
-    """A finished 1 s walk with a fault: its folder, exit code and output."""
+    """A finished 4 s walk (a few chunks of the log) with a fault: its folder, exit code and output."""
     out = tmp_path_factory.mktemp("walk")
     done = subprocess.run(
         walk_command(walk_binary, out, DURATION) + ["--fault", FAULT],
@@ -103,19 +104,9 @@ def log(run):
 
 def read_with_mcap(path):
     """A log through the `mcap` package: its summary, messages per topic (log time, publish
-    time, JSON) in file order, schemas per topic, metadata and attachments."""
-    with open(path, "rb") as f:
-        reader = make_reader(f)
-        summary = reader.get_summary()
-        messages = {}
-        schemas = {}
-        for schema, channel, message in reader.iter_messages(log_time_order=False):
-            messages.setdefault(channel.topic, []).append(
-                (message.log_time, message.publish_time, json.loads(message.data))
-            )
-            schemas[channel.topic] = schema
-        metadata = [(m.name, dict(m.metadata)) for m in reader.iter_metadata()]
-        attachments = [(a.name, a.media_type, bytes(a.data)) for a in reader.iter_attachments()]
+    time, the message decoded from the log's own schema) in file order, schemas per topic,
+    metadata and attachments."""
+    summary, messages, schemas, metadata, attachments = read_decoded(path)
     return {
         "summary": summary,
         "messages": messages,
@@ -127,18 +118,23 @@ def read_with_mcap(path):
 
 def whole_records(path):
     """The messages of a cut-off log that the `mcap` package reads from its start, by topic
-    ((log time, JSON) in file order), and the error that stopped it: `EndOfFile` in a record
-    cut short, `RecordLengthLimitExceeded` at the placeholder header (lengths of 2^64 - 1)
-    of the chunk a killed run was writing."""
-    topics, messages = {}, {}
+    ((log time, decoded message) in file order), and the error that stopped it: `EndOfFile` in
+    a record cut short, `RecordLengthLimitExceeded` at the placeholder header (lengths of
+    2^64 - 1) of the chunk a killed run was writing."""
+    schemas, channels, messages = {}, {}, {}
+    factory = DecoderFactory()
     with open(path, "rb") as f:
         try:
             for record in StreamReader(f, validate_crcs=True).records:
-                if isinstance(record, Channel):
-                    topics[record.id] = record.topic
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    decoder = factory.decoder_for(record.message_encoding, schemas[record.schema_id])
+                    channels[record.id] = (record.topic, decoder)
                 elif isinstance(record, Message):
-                    messages.setdefault(topics[record.channel_id], []).append(
-                        (record.log_time, json.loads(record.data))
+                    topic, decoder = channels[record.channel_id]
+                    messages.setdefault(topic, []).append(
+                        (record.log_time, as_foxglove(decoder(record.data)))
                     )
         except (EndOfFile, RecordLengthLimitExceeded) as error:
             return messages, error
@@ -172,30 +168,16 @@ def every(rate):
     return max(1, round(1.0 / rate / TIME_STEP))
 
 
-def check_schema(value, schema, path):
-    """`value` has every field `schema` (a JSON Schema of the log) declares, of its type."""
-    kind = schema.get("type")
-    if kind == "object":
-        assert isinstance(value, dict), f"{path}: not an object: {value!r}"
-        for key, field in schema.get("properties", {}).items():
-            assert key in value, f"{path}: no field {key!r} (schema {schema.get('title')})"
-            check_schema(value[key], field, f"{path}.{key}")
-    elif kind == "array":
-        assert isinstance(value, list), f"{path}: not an array"
+def check_numbers(value, path):
+    """Every number in a decoded message is finite."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            check_numbers(item, f"{path}.{key}")
+    elif isinstance(value, list):
         for i, item in enumerate(value):
-            check_schema(item, schema["items"], f"{path}[{i}]")
-    elif kind == "number":
-        assert isinstance(value, (int, float)) and not isinstance(value, bool), path
+            check_numbers(item, f"{path}[{i}]")
+    elif isinstance(value, float):
         assert math.isfinite(value), path
-    elif kind == "integer":
-        assert isinstance(value, int) and not isinstance(value, bool), path
-        assert schema.get("minimum", value) <= value <= schema.get("maximum", value), path
-    elif kind == "string":
-        assert isinstance(value, str), path
-    elif kind == "boolean":
-        assert isinstance(value, bool), path
-    else:
-        raise AssertionError(f"{path}: unknown type {kind!r} in the schema")
 
 
 def stamps(value):
@@ -250,10 +232,9 @@ def test_topics_schemas_and_encodings(log):
     for topic, (name, _) in TOPICS.items():
         channel = channels[topic]
         schema = summary.schemas[channel.schema_id]
-        assert channel.message_encoding == "json", topic
+        assert channel.message_encoding == "protobuf", topic
         assert schema.name == name, topic
-        assert schema.encoding == "jsonschema", topic
-        assert json.loads(schema.data)["title"] == name, topic
+        assert schema.encoding == "protobuf", topic
 
 
 def test_message_counts_follow_the_rates(log):
@@ -261,15 +242,14 @@ def test_message_counts_follow_the_rates(log):
     data, scene = every(output["log_rate"]), every(output["scene_rate"])
     expected = {
         "data": STEPS // data,
-        # The robot's geometry once at 0, then the force arrows.
-        "scene": STEPS // scene,
+        # At 0 (the state the walk starts from), then at the end of each interval.
+        "scene": STEPS // scene + 1,
         "once": 1,
         "events": 3,
     }
     counts = {topic: len(m) for topic, m in log["messages"].items()}
     for topic, (_, rate) in TOPICS.items():
-        extra = 1 if topic == "/scene" else 0
-        assert counts.get(topic) == expected[rate] + extra, topic
+        assert counts.get(topic) == expected[rate], topic
     stats = log["summary"].statistics
     channels = {c.id: c.topic for c in log["summary"].channels.values()}
     assert {channels[i]: n for i, n in stats.channel_message_counts.items()} == counts
@@ -298,11 +278,10 @@ def test_time_stamps(log):
             assert np.all(np.diff(times) == data * step_ns), topic
 
 
-def test_every_message_has_its_schema_fields(log):
+def test_every_message_decodes_with_its_own_schema(log):
     for topic, messages in log["messages"].items():
-        schema = json.loads(log["schemas"][topic].data)
         for t, _, message in messages:
-            check_schema(message, schema, f"{topic} at {t} ns")
+            check_numbers(message, f"{topic} at {t} ns")
 
 
 def test_events_are_logged_at_their_times(log):

@@ -15,17 +15,20 @@ use std::fs::File;
 use std::io::{ErrorKind, Read, Seek, SeekFrom};
 use std::path::Path;
 
+use foxglove::messages::{PoseInFrame, Vector3};
 use hexapod_kin::{NUM_JOINTS, NUM_LEGS};
 use mcap::McapError;
 use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
-use serde_json::Value;
 
+use crate::log::messages::{
+    FootForces, GaitPhase, JointState, JointTorques, PredictedForces, Twist,
+};
 use crate::log::topics;
 
 /// How a message of a topic becomes a row: its fields of [`FIELDS`], in their order there,
 /// appended as numbers (bools as 0 and 1).
-type Parse = fn(&Value, &mut Vec<f64>) -> Result<(), String>;
+type Parse = fn(&[u8], &mut Vec<f64>) -> Result<(), String>;
 
 /// The per-step topics read, with whether every logged step has one (`/newton_euler` is
 /// missing at the steps without the check).
@@ -72,132 +75,97 @@ fn size(shape: &[usize]) -> usize {
 
 // ------------------------------------------------------------------------------- messages
 
-/// `key` of the JSON object `value`.
-fn get<'a>(value: &'a Value, key: &str) -> Result<&'a Value, String> {
-    value.get(key).ok_or_else(|| format!("no field `{key}`"))
+/// The protobuf message `data`.
+fn decode<M: prost::Message + Default>(data: &[u8]) -> Result<M, String> {
+    M::decode(data).map_err(|e| format!("not a {}: {e}", std::any::type_name::<M>()))
 }
 
-/// A number as the log writes it: a float32 (exactly, in a float64), `null` for NaN.
-fn number(value: &Value, name: &str) -> Result<f64, String> {
-    number_named(value, || name.to_owned())
-}
-
-/// [`number`] with the field's name built only for the error message.
-fn number_named(value: &Value, name: impl FnOnce() -> String) -> Result<f64, String> {
-    match value {
-        Value::Null => Ok(f64::NAN),
-        Value::Number(n) => n
-            .as_f64()
-            .map(|x| f64::from(x as f32))
-            .ok_or_else(|| format!("`{}` is not a number", name())),
-        _ => Err(format!("`{}` is not a number: {value}", name())),
-    }
-}
-
-/// A JSON bool as 0 or 1.
-fn flag(value: &Value, name: &str) -> Result<f64, String> {
-    value
-        .as_bool()
-        .map(f64::from)
-        .ok_or_else(|| format!("`{name}` is not a bool: {value}"))
-}
-
-/// The `n` items of the array `key`.
-fn items<'a>(value: &'a Value, key: &str, n: usize) -> Result<&'a [Value], String> {
-    match get(value, key)? {
-        Value::Array(items) if items.len() == n => Ok(items),
-        other => Err(format!("`{key}` is not an array of {n}: {other}")),
+/// The `n` values of the array `key`.
+fn exactly<'a, T>(values: &'a [T], key: &str, n: usize) -> Result<&'a [T], String> {
+    if values.len() == n {
+        Ok(values)
+    } else {
+        Err(format!("`{key}` has {} values, not {n}", values.len()))
     }
 }
 
 /// The array of `n` numbers `key`.
-fn numbers(value: &Value, key: &str, n: usize, out: &mut Vec<f64>) -> Result<(), String> {
-    for item in items(value, key, n)? {
-        out.push(number(item, key)?);
-    }
+fn numbers(values: &[f32], key: &str, n: usize, out: &mut Vec<f64>) -> Result<(), String> {
+    out.extend(exactly(values, key, n)?.iter().map(|&x| f64::from(x)));
     Ok(())
 }
 
-/// The fields of a `foxglove.Vector3`.
-const XYZ: &[&str] = &["x", "y", "z"];
-
-/// The fields of a `foxglove.Quaternion`.
-const XYZW: &[&str] = &["x", "y", "z", "w"];
-
-/// The numbers `axes` of the object `key`.
-fn vector(value: &Value, key: &str, axes: &[&str], out: &mut Vec<f64>) -> Result<(), String> {
-    let object = get(value, key)?;
-    for axis in axes {
-        out.push(number_named(get(object, axis)?, || {
-            format!("{key}.{axis}")
-        })?);
-    }
-    Ok(())
+/// A vector's x, y, z (all zero when the message leaves it out, as protobuf does for zeros).
+fn vector(v: &Option<Vector3>, out: &mut Vec<f64>) {
+    let v = v.unwrap_or_default();
+    out.extend([v.x, v.y, v.z]);
 }
 
 /// `hexapod.JointState`: position, velocity, effort (the torque), target, feedforward.
-fn joint_state(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
-    for key in ["position", "velocity", "effort", "target", "feedforward"] {
-        numbers(message, key, NUM_JOINTS, out)?;
-    }
-    Ok(())
+fn joint_state(data: &[u8], out: &mut Vec<f64>) -> Result<(), String> {
+    let m: JointState = decode(data)?;
+    numbers(&m.position, "position", NUM_JOINTS, out)?;
+    numbers(&m.velocity, "velocity", NUM_JOINTS, out)?;
+    numbers(&m.effort, "effort", NUM_JOINTS, out)?;
+    numbers(&m.target, "target", NUM_JOINTS, out)?;
+    numbers(&m.feedforward, "feedforward", NUM_JOINTS, out)
 }
 
 /// `hexapod.JointTorques`: the Newton-Euler torques.
-fn joint_torques(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
-    numbers(message, "effort", NUM_JOINTS, out)
+fn joint_torques(data: &[u8], out: &mut Vec<f64>) -> Result<(), String> {
+    let m: JointTorques = decode(data)?;
+    numbers(&m.effort, "effort", NUM_JOINTS, out)
 }
 
 /// `hexapod.FootForces`: the normal forces, the friction forces, the contacts.
-fn foot_forces(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
-    let feet = items(message, "feet", NUM_LEGS)?;
-    for key in ["normal", "friction"] {
-        for foot in feet {
-            vector(foot, key, XYZ, out)?;
-        }
-    }
-    for foot in feet {
-        out.push(flag(get(foot, "contact")?, "contact")?);
-    }
+fn foot_forces(data: &[u8], out: &mut Vec<f64>) -> Result<(), String> {
+    let m: FootForces = decode(data)?;
+    let feet = exactly(&m.feet, "feet", NUM_LEGS)?;
+    feet.iter().for_each(|f| vector(&f.normal, out));
+    feet.iter().for_each(|f| vector(&f.friction, out));
+    out.extend(feet.iter().map(|f| f64::from(u8::from(f.contact))));
     Ok(())
 }
 
 /// `foxglove.PoseInFrame`: the base position and orientation (x, y, z, w).
-fn base_pose(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
-    let pose = get(message, "pose")?;
-    vector(pose, "position", XYZ, out)?;
-    vector(pose, "orientation", XYZW, out)
+fn base_pose(data: &[u8], out: &mut Vec<f64>) -> Result<(), String> {
+    let m: PoseInFrame = decode(data)?;
+    let pose = m.pose.unwrap_or_default();
+    vector(&pose.position, out);
+    let q = pose.orientation.unwrap_or_default();
+    out.extend([q.x, q.y, q.z, q.w]);
+    Ok(())
 }
 
 /// `hexapod.Twist`: the base velocity and angular velocity.
-fn base_twist(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
-    vector(message, "linear", XYZ, out)?;
-    vector(message, "angular", XYZ, out)
+fn base_twist(data: &[u8], out: &mut Vec<f64>) -> Result<(), String> {
+    let m: Twist = decode(data)?;
+    vector(&m.linear, out);
+    vector(&m.angular, out);
+    Ok(())
 }
 
 /// `hexapod.PredictedForces`: the predicted forces, NaN when not `available`.
-fn predicted_forces(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
-    let start = out.len();
-    for force in items(message, "forces", NUM_LEGS)? {
-        for axis in XYZ {
-            out.push(number_named(get(force, axis)?, || {
-                format!("forces.{axis}")
-            })?);
+fn predicted_forces(data: &[u8], out: &mut Vec<f64>) -> Result<(), String> {
+    let m: PredictedForces = decode(data)?;
+    for force in exactly(&m.forces, "forces", NUM_LEGS)? {
+        if m.available {
+            out.extend([force.x, force.y, force.z]);
+        } else {
+            out.extend([f64::NAN; 3]);
         }
-    }
-    if flag(get(message, "available")?, "available")? == 0.0 {
-        out[start..].fill(f64::NAN);
     }
     Ok(())
 }
 
 /// `hexapod.GaitPhase`: the stance legs, the cycle phase, the planned position.
-fn gait_phase(message: &Value, out: &mut Vec<f64>) -> Result<(), String> {
-    for leg in items(message, "stance", NUM_LEGS)? {
-        out.push(flag(leg, "stance")?);
-    }
-    out.push(number(get(message, "cycle_phase")?, "cycle_phase")?);
-    vector(message, "planned_position", XYZ, out)
+fn gait_phase(data: &[u8], out: &mut Vec<f64>) -> Result<(), String> {
+    let m: GaitPhase = decode(data)?;
+    let stance = exactly(&m.stance, "stance", NUM_LEGS)?;
+    out.extend(stance.iter().map(|&s| f64::from(u8::from(s))));
+    out.push(f64::from(m.cycle_phase));
+    vector(&m.planned_position, out);
+    Ok(())
 }
 
 // ------------------------------------------------------------------------------- reading
@@ -244,16 +212,14 @@ impl LogContents {
                 };
                 let t = header.log_time;
                 let at = || format!("{topic} at {} s", t as f64 / 1e9);
-                if encoding != "json" {
+                if encoding != "protobuf" {
                     return Err(format!(
-                        "{}: message encoding '{encoding}', not 'json'",
+                        "{}: message encoding '{encoding}', not 'protobuf'",
                         at()
                     ));
                 }
-                let message: Value = serde_json::from_slice(&data)
-                    .map_err(|e| format!("{}: not JSON ({e})", at()))?;
                 let mut row = Vec::new();
-                (TOPICS[k].2)(&message, &mut row).map_err(|e| format!("{}: {e}", at()))?;
+                (TOPICS[k].2)(&data, &mut row).map_err(|e| format!("{}: {e}", at()))?;
                 self.rows[k].insert(t, row);
             }
             Record::Metadata(record) if METADATA.contains(&record.name.as_str()) => {

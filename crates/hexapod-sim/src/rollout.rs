@@ -230,6 +230,8 @@ pub struct WalkSeries {
 /// What a rollout tells its observer after each step.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress<'a> {
+    /// The state the walk started from (at time 0, after the settling).
+    pub start: &'a Sensors,
     /// The step just done.
     pub sample: &'a WalkSample,
     /// Steps done and steps in all.
@@ -504,6 +506,7 @@ pub fn rollout_controlled(
             }
         }
         let progress = Progress {
+            start: &start,
             sample: samples.last().expect("a sample was just pushed"),
             step,
             steps,

@@ -553,8 +553,8 @@ fn faults_from_the_command_line_reach_the_report_and_the_log() {
                 message.channel.schema.as_ref().unwrap().name,
                 "foxglove.Log"
             );
-            let log: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
-            events.push((message.log_time, log["level"].as_i64().unwrap()));
+            let log = <foxglove::messages::Log as prost::Message>::decode(&message.data[..]);
+            events.push((message.log_time, log.unwrap().level));
         }
     }
     assert_eq!(

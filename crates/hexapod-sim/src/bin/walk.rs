@@ -302,6 +302,9 @@ fn main() -> ExitCode {
     let started = Instant::now();
     let mut log_failed = false;
     let result = rollout_keeping_partial(&robot, &walk, |p| {
+        if p.step == 1 {
+            log_failed |= !log.start(p.start);
+        }
         for event in p.events {
             bar.suspend(|| say!("{event}"));
             log_failed |= !log.event(event);
