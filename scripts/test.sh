@@ -16,6 +16,9 @@ mkdir -p target/walk
 cargo run --release --locked --bin walk -- --output target/walk/walk.mcap \
     --report target/walk/report --plots target/walk/plots > /dev/null
 
+echo "== walk with its live view (the live feature), for tests/python/test_live.py"
+cargo build --release --locked -p hexapod-sim --features live --bin walk
+
 echo "== Python package into a fresh .venv (the project's own; rebuilt on every run)"
 python3 -m venv --clear .venv
 .venv/bin/python -m pip install --quiet --disable-pip-version-check "./crates/hexapod-py[test]"

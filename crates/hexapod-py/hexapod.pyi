@@ -15,6 +15,7 @@ servos and ground contact (stepped from Python, or whole walks of the gait engin
 """
 
 import os
+import pathlib
 from typing import Any, Callable, Literal, Optional, Sequence, TypedDict, Union, final
 
 import numpy
@@ -33,6 +34,7 @@ __all__ = [
     "GaitState",
     "HexapodError",
     "JointLimitError",
+    "LogWriter",
     "Robot",
     "SimState",
     "Simulation",
@@ -1805,7 +1807,8 @@ def rollout(
     (N,); ``planned_position`` (N, 3): the planned body position (m, world frame; its ground
     is the start height, so compare x and y). Besides: ``summary``, the walk's figures of
     merit (a dict of ``int``, ``float``, ``(low, high)`` tuples and arrays), ``weight`` (N),
-    ``command`` (the command walked), ``start`` (the sensors at the end of the settling).
+    ``command`` (the command walked), ``start`` (the sensors at the end of the settling,
+    at time 0: the walk's times count from there).
 
     Raises ``ValueError`` with the Rust message for a bad setting (durations negative or
     not finite, the world's ranges, the planner's parameters, a command it does not allow),
@@ -1894,5 +1897,60 @@ def read_log(path: Union[str, os.PathLike[str]]) -> _WalkLog:
     file, the last steps may lack some). Raises ``ValueError`` with a message naming the
     file when it cannot be opened or read, is not an MCAP file, has no ``/joint_states``
     topic, or holds a record or message that does not parse (a chunk whose CRC does not
-    match, a message that is not JSON or lacks a field).
+    match, a message that does not decode or lacks a field).
     """
+
+class LogWriter:
+    """Writes the MCAP log ``walk`` writes (the same topics, schemas, layout and reader)
+    from a simulation stepped in Python, so that a controller of one's own gives a log that
+    opens in Foxglove and Rerun as ``walk``'s does::
+
+        with hexapod.LogWriter("mine.mcap") as log:
+            sim = hexapod.Simulation()
+            log.record(sim)                      # the start: /tf and /scene at time 0
+            for _ in range(2000):
+                sim.step(targets)
+                log.record(sim, targets=targets)  # after each step
+
+    ``path`` is written as ``<path>.partial`` and renamed when the writer is closed (by
+    ``close``, the ``with`` block, or when it is garbage-collected). ``robot``: the robot
+    simulated (the built-in PhantomX by default). ``time_step`` (s): the simulation's.
+    ``log_rate`` and ``scene_rate`` (Hz): how often the numeric topics and ``/tf`` with
+    ``/scene`` are recorded. ``config``: a dict of JSON values kept as the ``config``
+    metadata record, with ``output`` (the rates) and ``sim`` (``time_step``) added.
+    ``ValueError`` for rates or a time step that are not positive, or a path that cannot be
+    written; ``TypeError`` for a ``config`` that is not JSON."""
+
+    def __init__(
+        self,
+        path: Union[str, os.PathLike[str]],
+        robot: Optional[Robot] = None,
+        *,
+        time_step: float = 0.001,
+        log_rate: float = 250.0,
+        scene_rate: float = 50.0,
+        config: Optional[dict[str, Any]] = None,
+    ) -> None: ...
+    def record(
+        self,
+        sim: Simulation,
+        targets: Optional[_ArrayLike] = None,
+        feedforward: Optional[_ArrayLike] = None,
+        *,
+        stance: Optional[Sequence[bool]] = None,
+        cycle_phase: float = 0.0,
+        planned_position: Optional[_ArrayLike] = None,
+        predicted_forces: Optional[_ArrayLike] = None,
+    ) -> None:
+        """Records the simulation's state after a step (the topics due at it by the rates);
+        before the first step, or the first time it is called, also the state the log starts
+        from (``/tf`` and ``/scene`` at that time). Defaults for what the simulation does not
+        know: ``targets`` the joint angles, ``feedforward`` zeros, ``stance`` the feet in
+        contact, ``cycle_phase`` 0, ``planned_position`` the base's, ``predicted_forces``
+        none (``/distributor`` not ``available``). ``ValueError`` for a simulation of another
+        robot or time step than the writer's, wrong shapes, or a closed writer."""
+    def close(self, summary: Optional[dict[str, Any]] = None) -> Optional[pathlib.Path]:
+        """Finishes the log (``summary``, by default the steps recorded, as its ``summary``
+        record) and renames it into place; its path, or ``None`` if already closed."""
+    def __enter__(self) -> "LogWriter": ...
+    def __exit__(self, *exc: Any) -> bool: ...

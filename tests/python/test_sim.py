@@ -270,7 +270,8 @@ def test_rollout_shapes_and_dtypes(walk, robot):
     np.testing.assert_allclose(walk["time"], np.arange(1, n + 1) * 1e-3, rtol=1e-12)
     assert set(walk["summary"]) == SUMMARY_FIELDS
     check_fields(walk["start"], SENSOR_SHAPES)
-    assert walk["start"]["time"] == pytest.approx(0.5)
+    # The end of the 0.5 s settling, where the walk's times start.
+    assert walk["start"]["time"] == 0.0
     assert walk["weight"] == pytest.approx(robot.total_mass * G)
     speed = hexapod.GaitPlanner().max_forward_speed
     assert walk["command"] == (speed, 0.0, 0.0)

@@ -630,6 +630,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::rollout_batch, m)?)?;
     m.add_function(wrap_pyfunction!(control::rollout_sequence, m)?)?;
     m.add_function(wrap_pyfunction!(walklog::read_log, m)?)?;
+    m.add_class::<walklog::LogWriter>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("NUM_LEGS", NUM_LEGS)?;
     m.add("NUM_JOINTS", NUM_JOINTS)?;
@@ -649,6 +650,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "GaitState",
             "HexapodError",
             "JointLimitError",
+            "LogWriter",
             "Robot",
             "SimState",
             "Simulation",

@@ -1085,7 +1085,7 @@ impl Recorded {
 /// another thread raises ``RuntimeError`` (already borrowed).
 #[pyclass(module = "hexapod", name = "Simulation")]
 pub(crate) struct Simulation {
-    inner: SimSimulation,
+    pub(crate) inner: SimSimulation,
 }
 
 #[pymethods]
@@ -1653,7 +1653,8 @@ fn parse_body(name: &str) -> PyResult<RobotBody> {
 /// ``planned_position`` (N, 3): the planned body position (m, world frame; its ground is the
 /// start height, so compare x and y). Besides: ``summary``, the walk's figures of merit (a
 /// dict of ``int``, ``float``, ``(low, high)`` tuples and arrays), ``weight`` (N),
-/// ``command`` (the command walked), ``start`` (the sensors at the end of the settling).
+/// ``command`` (the command walked), ``start`` (the sensors at the end of the settling,
+/// at time 0: the walk's times count from there).
 ///
 /// Raises ``ValueError`` with the Rust message for a bad setting (durations negative or not
 /// finite, the world's ranges, the planner's parameters, a command it does not allow), for

@@ -1,15 +1,22 @@
 //! `read_log`: the MCAP log of `walk`, read by [`hexapod_sim::log_reader`], as numpy arrays in
-//! the layout of `rollout`'s, with its metadata records and its URDF.
+//! the layout of `rollout`'s, with its metadata records and its URDF; and `LogWriter`, the same
+//! log written from a simulation stepped in Python.
 
 use std::path::PathBuf;
+use std::sync::Mutex;
 
+use hexapod_kin::{JointVector, NUM_LEGS, Robot as KinRobot};
+use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
 use hexapod_sim::log_reader::{FIELDS, LogContents, LogSeries, METADATA};
+use hexapod_sim::rollout::WalkSample;
+use nalgebra::Vector3;
 use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::value_error;
-use crate::sim::array;
+use crate::Robot;
+use crate::convert::{Input, six_vectors, value_error};
+use crate::sim::{Simulation, array, joint_vector, robot_or_default};
 
 /// The result dict of `read_log`.
 fn into_dict<'py>(
@@ -77,7 +84,7 @@ fn into_dict<'py>(
 /// file, the last steps may lack some). Raises ``ValueError`` with a message naming the file
 /// when it cannot be opened or read, is not an MCAP file, has no ``/joint_states`` topic, or
 /// holds a record or message that does not parse (a chunk whose CRC does not match, a
-/// message that is not JSON or lacks a field).
+/// message that does not decode or lacks a field).
 #[pyfunction]
 pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     let (log, series) = py
@@ -88,4 +95,253 @@ pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDi
         })
         .map_err(value_error)?;
     into_dict(py, log, series)
+}
+
+/// Writes the MCAP log ``walk`` writes (the same topics, schemas, layout and reader) from a
+/// simulation stepped in Python, so that a controller of one's own gives a log that opens in
+/// Foxglove and Rerun as ``walk``'s does::
+///
+///     with hexapod.LogWriter("mine.mcap") as log:
+///         sim = hexapod.Simulation()
+///         log.record(sim)                      # the start: /tf and /scene at time 0
+///         for _ in range(2000):
+///             sim.step(targets)
+///             log.record(sim, targets=targets)  # after each step
+///
+/// ``path``: ``str`` or ``os.PathLike``, written as ``<path>.partial`` and renamed when the
+/// writer is closed (by ``close``, the ``with`` block, or when it is garbage-collected), so
+/// that an existing file is never half-overwritten. ``robot``: the robot simulated (the
+/// built-in PhantomX by default; its URDF goes into the log). ``time_step`` (s): the
+/// simulation's. ``log_rate`` and ``scene_rate`` (Hz): how often the numeric topics and
+/// ``/tf`` with ``/scene`` are recorded, as ``walk --log-rate`` and ``--scene-rate``.
+/// ``config``: a dict of JSON values kept as the log's ``config`` metadata record, with
+/// ``output`` (the rates) and ``sim`` (``time_step``) added.
+///
+/// Raises ``ValueError`` for rates or a time step that are not positive, or a path that
+/// cannot be written (naming the OS error); ``TypeError`` for a ``config`` that is not JSON.
+#[pyclass(module = "hexapod", name = "LogWriter")]
+pub(crate) struct LogWriter {
+    /// The log, `None` once closed (in a mutex: a Python object may move between threads).
+    log: Mutex<Option<BackgroundLog>>,
+    robot: KinRobot,
+    time_step: f64,
+    /// Whether the state the log starts from is written.
+    started: bool,
+    steps: u64,
+}
+
+impl LogWriter {
+    /// Hands `write` the open log; its answer (false: the log's thread stopped).
+    fn with_log(&mut self, write: impl FnOnce(&mut BackgroundLog) -> bool) -> PyResult<bool> {
+        let log = self.log.get_mut().unwrap_or_else(|e| e.into_inner());
+        log.as_mut()
+            .map(write)
+            .ok_or_else(|| value_error("the log writer is closed"))
+    }
+
+    /// Ends the log with `summary` as its `summary` record; the error that stopped its
+    /// thread, if one did.
+    fn finish(&mut self, summary: serde_json::Value) -> PyResult<Option<PathBuf>> {
+        let log = self.log.get_mut().unwrap_or_else(|e| e.into_inner());
+        match log.take() {
+            Some(log) => log.finish(&summary).map(Some).map_err(value_error),
+            None => Ok(None),
+        }
+    }
+
+    /// Fails with the log thread's error after a write it refused.
+    fn written(&mut self, ok: bool) -> PyResult<()> {
+        if ok {
+            return Ok(());
+        }
+        let steps = self.steps;
+        self.finish(serde_json::json!({"steps": steps, "error": "the log stopped"}))?;
+        Err(value_error("the log stopped writing"))
+    }
+}
+
+/// Six 3-vectors from a (6, 3) argument.
+fn six(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[Vector3<f64>; NUM_LEGS]> {
+    let (input, _) = Input::with_shape(obj, name, &[&[Some(NUM_LEGS), Some(3)]])?;
+    Ok(six_vectors(input.data()?))
+}
+
+#[pymethods]
+impl LogWriter {
+    #[new]
+    #[pyo3(signature = (path, robot = None, *, time_step = 0.001, log_rate = 250.0, scene_rate = 50.0, config = None))]
+    fn new(
+        py: Python<'_>,
+        path: PathBuf,
+        robot: Option<PyRef<'_, Robot>>,
+        time_step: f64,
+        log_rate: f64,
+        scene_rate: f64,
+        config: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        if !(time_step.is_finite() && time_step > 0.0) {
+            return Err(value_error(format!(
+                "time_step must be a positive number of seconds, not {time_step}"
+            )));
+        }
+        let rates = LogRates::from_hz(time_step, log_rate, scene_rate).map_err(value_error)?;
+        let mut metadata = match config {
+            Some(config) => {
+                let text: String = py
+                    .import("json")?
+                    .getattr("dumps")?
+                    .call1((config,))?
+                    .extract()?;
+                serde_json::from_str(&text).map_err(value_error)?
+            }
+            None => serde_json::json!({}),
+        };
+        metadata["output"] = serde_json::json!({"log_rate": log_rate, "scene_rate": scene_rate});
+        metadata["sim"] = serde_json::json!({"time_step": time_step});
+        let robot = robot_or_default(robot);
+        let log = py
+            .detach(|| WalkLog::create(&path, &robot, &metadata, rates))
+            .map_err(value_error)?;
+        Ok(Self {
+            log: Mutex::new(Some(BackgroundLog::spawn(log))),
+            robot,
+            time_step,
+            started: false,
+            steps: 0,
+        })
+    }
+
+    /// Records the simulation's state after a step (the topics due at this step by the
+    /// rates); before the first step, or the first time it is called, it also records the
+    /// state the log starts from (``/tf`` and ``/scene`` at that time).
+    ///
+    /// What the simulation does not know is given, or takes a default: ``targets`` (18,) rad,
+    /// the servos' targets (default: the joint angles); ``feedforward`` (18,) N.m (default
+    /// zeros); ``stance`` (6,) bool, the legs the controller has down (default: the feet in
+    /// contact); ``cycle_phase`` (default 0); ``planned_position`` (3,) m (default: the base's
+    /// position); ``predicted_forces`` (6, 3) N, a force distributor's (default: none, so
+    /// ``/distributor`` is not ``available``).
+    ///
+    /// Raises ``ValueError`` for a simulation of another robot or time step than the
+    /// writer's, wrong shapes, or a closed writer.
+    #[pyo3(signature = (sim, targets = None, feedforward = None, *, stance = None, cycle_phase = 0.0, planned_position = None, predicted_forces = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        sim: PyRef<'_, Simulation>,
+        targets: Option<&Bound<'_, PyAny>>,
+        feedforward: Option<&Bound<'_, PyAny>>,
+        stance: Option<&Bound<'_, PyAny>>,
+        cycle_phase: f64,
+        planned_position: Option<&Bound<'_, PyAny>>,
+        predicted_forces: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let inner = &sim.inner;
+        if inner.robot().name() != self.robot.name() || inner.config().time_step != self.time_step {
+            return Err(value_error(format!(
+                "the writer logs {} at a time step of {} s; this simulation is of {} at {} s",
+                self.robot.name(),
+                self.time_step,
+                inner.robot().name(),
+                inner.config().time_step
+            )));
+        }
+        let sensors = *inner.sensors();
+        let contacts = sensors.feet.map(|f| f.in_contact);
+        let stance = match stance {
+            Some(s) => s.extract::<[bool; NUM_LEGS]>()?,
+            None => contacts,
+        };
+        let planned_position = match planned_position {
+            Some(p) => {
+                let (input, _) = Input::with_shape(p, "planned_position", &[&[Some(3)]])?;
+                Vector3::from_column_slice(input.data()?)
+            }
+            None => sensors.base_position,
+        };
+        let sample = WalkSample {
+            sensors,
+            target: targets
+                .map(|t| joint_vector(t, "targets"))
+                .transpose()?
+                .unwrap_or(sensors.q),
+            feedforward: feedforward
+                .map(|f| joint_vector(f, "feedforward"))
+                .transpose()?
+                .unwrap_or_else(JointVector::zeros),
+            external_force: inner.external_force(),
+            stance,
+            cycle_phase,
+            planned_position,
+            predicted_forces: predicted_forces
+                .map(|p| six(p, "predicted_forces"))
+                .transpose()?,
+            newton_euler_torque: None,
+        };
+        let at_rest = inner.steps() == 0;
+        if !self.started {
+            self.started = true;
+            let ok = self.with_log(|log| log.start(&sample.sensors))?;
+            self.written(ok)?;
+        }
+        if !at_rest {
+            self.steps += 1;
+            let ok = self.with_log(|log| log.write(&sample))?;
+            self.written(ok)?;
+        }
+        Ok(())
+    }
+
+    /// Finishes the log: waits for what is queued, writes ``summary`` (a dict of JSON values;
+    /// by default the steps recorded) as its ``summary`` metadata record and renames the file
+    /// into place. Returns its path (``pathlib.Path``); ``None`` if it was already closed.
+    #[pyo3(signature = (summary = None))]
+    fn close(
+        &mut self,
+        py: Python<'_>,
+        summary: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Option<PathBuf>> {
+        let summary = match summary {
+            Some(summary) => {
+                let text: String = py
+                    .import("json")?
+                    .getattr("dumps")?
+                    .call1((summary,))?
+                    .extract()?;
+                serde_json::from_str(&text).map_err(value_error)?
+            }
+            None => serde_json::json!({"steps": self.steps}),
+        };
+        py.detach(|| self.finish(summary))
+    }
+
+    fn __enter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    /// Closes the log (with an ``error`` in its summary when the block raised).
+    fn __exit__(
+        &mut self,
+        py: Python<'_>,
+        kind: Option<&Bound<'_, PyAny>>,
+        value: Option<&Bound<'_, PyAny>>,
+        _traceback: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<bool> {
+        let summary = match (kind, value) {
+            (Some(_), Some(value)) => {
+                serde_json::json!({"steps": self.steps, "error": value.str()?.to_string()})
+            }
+            _ => serde_json::json!({"steps": self.steps}),
+        };
+        py.detach(|| self.finish(summary))?;
+        Ok(false)
+    }
+}
+
+impl Drop for LogWriter {
+    /// A writer dropped open still finishes its file, so that it is always a readable log.
+    fn drop(&mut self) {
+        let steps = self.steps;
+        let _ = self.finish(serde_json::json!({"steps": steps}));
+    }
 }

@@ -1,6 +1,6 @@
 //! Steps per second of the simulation on the paper's walk (10 s of 1 ms steps), on both engines,
-//! alone and with the sensors' cross-checks, on level and rough ground, and one step of the
-//! standing robot. MuJoCo's time for the same walks comes from `scripts/bench_mujoco.py`, in
+//! alone, with the sensors' cross-checks and with the MCAP log, on level and rough ground; the
+//! log's own cost; and one step of the standing robot. MuJoCo's time for the same walks comes from `scripts/bench_mujoco.py`, in
 //! the same sitting (`scripts/bench.sh`).
 
 use std::hint::black_box;
@@ -84,29 +84,63 @@ fn walks(c: &mut Criterion) {
             })
         });
     }
-    // The default walk again, logging every step to an MCAP file as `walk` does.
-    let config = WalkConfig {
-        settle_time: 0.0,
-        ..WalkConfig::paper()
-    };
+    // The walk `walk` runs (both engines), logging to an MCAP file as `walk` does.
     let path = std::env::temp_dir().join("hexapod-bench-walk.mcap");
-    group.bench_function("with_cross_checks_feedforward_and_log", |b| {
-        b.iter(|| {
-            let rates = LogRates::from_hz(1e-3, 250.0, 50.0).unwrap();
-            let log = WalkLog::create(&path, &robot, &serde_json::json!({}), rates).unwrap();
-            let mut log = BackgroundLog::spawn(log);
-            let series = rollout(&robot, &config, |p| {
-                assert!(log.write(p.sample));
-                ControlFlow::Continue(())
+    let rates = LogRates::from_hz(1e-3, 250.0, 50.0).unwrap();
+    for (name, sim) in [
+        (
+            "with_cross_checks_feedforward_and_log",
+            SimConfig::default(),
+        ),
+        ("native_with_cross_checks_feedforward_and_log", native),
+    ] {
+        let config = WalkConfig {
+            sim,
+            settle_time: 0.0,
+            ..WalkConfig::paper()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let log = WalkLog::create(&path, &robot, &serde_json::json!({}), rates).unwrap();
+                let mut log = BackgroundLog::spawn(log);
+                let series = rollout(&robot, &config, |p| {
+                    if p.step == 1 {
+                        assert!(log.start(p.start));
+                    }
+                    assert!(log.write(p.sample));
+                    ControlFlow::Continue(())
+                })
+                .unwrap();
+                black_box(log.finish(&serde_json::json!({})).unwrap());
+                black_box(series.samples.len())
             })
-            .unwrap();
-            black_box(log.finish(&serde_json::json!({})).unwrap());
-            black_box(series.samples.len())
-        })
-    });
+        });
+    }
     if let Ok(meta) = std::fs::metadata(&path) {
         eprintln!("log of the 10 s walk: {} bytes", meta.len());
     }
+    group.finish();
+
+    // What the log's thread does for that walk: its 10 000 steps encoded, compressed and
+    // written, on the calling thread.
+    let config = WalkConfig {
+        sim: native,
+        settle_time: 0.0,
+        ..WalkConfig::paper()
+    };
+    let series = rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap();
+    let mut group = c.benchmark_group("walk_log");
+    group.sample_size(10);
+    group.bench_function("write_10s_walk", |b| {
+        b.iter(|| {
+            let mut log = WalkLog::create(&path, &robot, &serde_json::json!({}), rates).unwrap();
+            log.write_start(&series.start).unwrap();
+            for sample in &series.samples {
+                log.write(sample).unwrap();
+            }
+            black_box(log.finish(&serde_json::json!({})).unwrap())
+        })
+    });
     group.finish();
 }
 

@@ -217,7 +217,7 @@ pub struct WalkSeries {
     pub weight: f64,
     /// Each joint's stall torque (N.m, leg-major): its URDF effort limit.
     pub stall_torque: JointVector,
-    /// The sensors at the end of the settling, where the walk starts.
+    /// The sensors at the end of the settling, where the walk starts (time 0).
     pub start: Sensors,
     /// One sample per step of the walk.
     pub samples: Vec<WalkSample>,
@@ -375,7 +375,11 @@ pub fn rollout_controlled(
     reference.evaluate(0.0, &mut plan)?;
     // A divergence while settling ends the walk before its first step, as one during it does.
     let mut failure = sim.hold(&plan.q, config.settle_time).err();
-    let start = *sim.sensors();
+    // Times are from the start of the walk, the end of the settling.
+    let start = Sensors {
+        time: 0.0,
+        ..*sim.sensors()
+    };
     let settle_steps = sim.steps();
     reference.walk()?;
 

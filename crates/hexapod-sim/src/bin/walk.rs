@@ -136,6 +136,18 @@ struct Args {
     /// Print the standing pose and its static joint torques, and exit.
     #[arg(long)]
     statics: bool,
+    /// Also serve the log's topics over Foxglove's WebSocket protocol on 127.0.0.1 while the
+    /// walk runs (open the connection in Foxglove); needs a build with the `live` feature:
+    /// cargo run --release -p hexapod-sim --features live --bin walk -- --live.
+    #[arg(long)]
+    live: bool,
+    /// Port of --live (0: any free port, printed) [default: 8765].
+    #[arg(long, value_name = "PORT", requires = "live")]
+    live_port: Option<u16>,
+    /// Pace the walk to the wall clock (one simulated second a second) instead of running
+    /// as fast as it goes, as one watching it live wants.
+    #[arg(long)]
+    real_time: bool,
 }
 
 impl Args {
@@ -228,6 +240,25 @@ fn print_text(text: &str) {
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
+/// The port `walk --live` serves on by default (Foxglove's WebSocket default).
+const LIVE_PORT: u16 = 8765;
+
+/// Starts the live view of `log` on `port`; its address.
+#[cfg(feature = "live")]
+fn serve_live(log: &mut WalkLog, port: u16) -> Result<String, String> {
+    log.serve_live(port).map_err(|e| e.to_string())
+}
+
+/// Without the `live` feature, `--live` is refused, saying how to build it.
+#[cfg(not(feature = "live"))]
+fn serve_live(_log: &mut WalkLog, _port: u16) -> Result<String, String> {
+    Err(
+        "--live needs the `live` feature: cargo run --release -p hexapod-sim --features live \
+         --bin walk -- --live"
+            .into(),
+    )
+}
+
 fn fail(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("walk: {message}");
     ExitCode::from(BAD_INPUT)
@@ -287,9 +318,19 @@ fn main() -> ExitCode {
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
     let mut log = match WalkLog::create(&config.output.log, &robot, &config.to_json(), rates) {
-        Ok(log) => BackgroundLog::spawn(log),
+        Ok(log) => log,
         Err(e) => return fail(e),
     };
+    if args.live {
+        match serve_live(&mut log, args.live_port.unwrap_or(LIVE_PORT)) {
+            Ok(url) => say!("live: {url} (Foxglove: Open connection, Foxglove WebSocket)"),
+            Err(e) => {
+                BackgroundLog::spawn(log).abandon();
+                return fail(e);
+            }
+        }
+    }
+    let mut log = BackgroundLog::spawn(log);
 
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::new((walk.duration / walk.sim.time_step).round() as u64)
@@ -322,6 +363,12 @@ fn main() -> ExitCode {
                 walk.duration,
                 t / started.elapsed().as_secs_f64().max(1e-9)
             ));
+        }
+        if args.real_time {
+            let ahead = p.sample.sensors.time - started.elapsed().as_secs_f64();
+            if ahead > 0.0 {
+                std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
+            }
         }
         if stop.load(Ordering::SeqCst) {
             ControlFlow::Break(())

@@ -38,6 +38,8 @@
 //! The writer is the `mcap` crate's (as under Foxglove's own `McapWriter`, whose sink reports a
 //! failed write only as a `tracing` warning): a full disk is an error that names the OS's.
 
+#[cfg(feature = "live")]
+pub mod live;
 pub mod messages;
 
 use std::collections::BTreeMap;
@@ -111,6 +113,10 @@ pub enum LogError {
         /// The cause.
         source: mcap::McapError,
     },
+    /// The live view's server could not start (`walk --live`).
+    #[cfg(feature = "live")]
+    #[error("live view: {0}")]
+    Live(String),
     /// Another walk is writing the same log now (it holds the lock on `<path>.partial`).
     #[error(
         "log {path}: being written by another walk now (wait for it, or give another --output)"
@@ -393,19 +399,21 @@ impl Messages {
     }
 }
 
-/// Adds the channel `topic` of messages `T` (and its schema) to `writer`.
+/// A channel of the log: its MCAP id, topic, schema and message encoding.
+type ChannelSpec = (u16, &'static str, foxglove::Schema, String);
+
+/// Adds the channel `topic` of messages `T` (and its schema) to `writer`, and to `specs`.
 fn add_channel<T: Encode>(
     writer: &mut mcap::Writer<BufWriter<File>>,
-    topic: &str,
+    specs: &mut Vec<ChannelSpec>,
+    topic: &'static str,
 ) -> Result<u16, mcap::McapError> {
     let schema = T::get_schema().expect("every message of the log has a schema");
+    let encoding = T::get_message_encoding();
     let schema_id = writer.add_schema(&schema.name, &schema.encoding, &schema.data)?;
-    writer.add_channel(
-        schema_id,
-        topic,
-        &T::get_message_encoding(),
-        &BTreeMap::new(),
-    )
+    let id = writer.add_channel(schema_id, topic, &encoding, &BTreeMap::new())?;
+    specs.push((id, topic, schema, encoding));
+    Ok(id)
 }
 
 /// The MCAP writer and what each message written needs.
@@ -415,6 +423,9 @@ struct Output {
     sequence: u32,
     /// The encoded message, reused.
     buffer: Vec<u8>,
+    /// The live view the messages are also served to (`walk --live`).
+    #[cfg(feature = "live")]
+    live: Option<live::LiveView>,
 }
 
 impl Output {
@@ -436,6 +447,10 @@ impl Output {
         message
             .encode(&mut self.buffer)
             .expect("a Vec grows to fit any message");
+        #[cfg(feature = "live")]
+        if let Some(live) = &mut self.live {
+            live.publish(channel_id, log_time, &self.buffer);
+        }
         self.sequence += 1;
         let header = MessageHeader {
             channel_id,
@@ -492,6 +507,9 @@ pub struct WalkLog {
     steps: usize,
     robot: Robot,
     messages: Messages,
+    /// The log's channels, for a live view.
+    #[cfg(feature = "live")]
+    specs: Vec<ChannelSpec>,
 }
 
 impl std::fmt::Debug for WalkLog {
@@ -551,21 +569,26 @@ impl WalkLog {
             .profile("")
             .create(BufWriter::new(file))
             .map_err(mcap_error)?;
-        let w = &mut writer;
+        let (w, mut specs) = (&mut writer, Vec::new());
+        let s = &mut specs;
         let channels = (|| {
             Ok::<_, mcap::McapError>(Channels {
-                tf: add_channel::<FrameTransforms>(w, topics::TF)?,
-                scene: add_channel::<SceneUpdate>(w, topics::SCENE)?,
-                robot_description: add_channel::<RobotDescription>(w, topics::ROBOT_DESCRIPTION)?,
-                joint_states: add_channel::<JointState>(w, topics::JOINT_STATES)?,
-                foot_forces: add_channel::<FootForces>(w, topics::FOOT_FORCES)?,
-                distributor: add_channel::<PredictedForces>(w, topics::DISTRIBUTOR)?,
-                newton_euler: add_channel::<JointTorques>(w, topics::NEWTON_EULER)?,
-                base: add_channel::<PoseInFrame>(w, topics::BASE)?,
-                base_twist: add_channel::<Twist>(w, topics::BASE_TWIST)?,
-                gait: add_channel::<GaitPhase>(w, topics::GAIT)?,
-                external_force: add_channel::<ExternalForce>(w, topics::EXTERNAL_FORCE)?,
-                events: add_channel::<Log>(w, topics::EVENTS)?,
+                tf: add_channel::<FrameTransforms>(w, s, topics::TF)?,
+                scene: add_channel::<SceneUpdate>(w, s, topics::SCENE)?,
+                robot_description: add_channel::<RobotDescription>(
+                    w,
+                    s,
+                    topics::ROBOT_DESCRIPTION,
+                )?,
+                joint_states: add_channel::<JointState>(w, s, topics::JOINT_STATES)?,
+                foot_forces: add_channel::<FootForces>(w, s, topics::FOOT_FORCES)?,
+                distributor: add_channel::<PredictedForces>(w, s, topics::DISTRIBUTOR)?,
+                newton_euler: add_channel::<JointTorques>(w, s, topics::NEWTON_EULER)?,
+                base: add_channel::<PoseInFrame>(w, s, topics::BASE)?,
+                base_twist: add_channel::<Twist>(w, s, topics::BASE_TWIST)?,
+                gait: add_channel::<GaitPhase>(w, s, topics::GAIT)?,
+                external_force: add_channel::<ExternalForce>(w, s, topics::EXTERNAL_FORCE)?,
+                events: add_channel::<Log>(w, s, topics::EVENTS)?,
             })
         })()
         .map_err(mcap_error)?;
@@ -590,6 +613,8 @@ impl WalkLog {
                 partial,
                 sequence: 0,
                 buffer: Vec::with_capacity(4096),
+                #[cfg(feature = "live")]
+                live: None,
             },
             path: path.to_path_buf(),
             lock,
@@ -598,6 +623,8 @@ impl WalkLog {
             steps: 0,
             robot: robot.clone(),
             messages: Messages::new(robot),
+            #[cfg(feature = "live")]
+            specs,
         };
         let description = RobotDescription {
             data: robot.urdf().to_string(),
@@ -607,15 +634,33 @@ impl WalkLog {
         Ok(log)
     }
 
+    /// Serves the log's topics over Foxglove's WebSocket protocol on 127.0.0.1:`port` (0 for
+    /// any free port) from now on, as they are written; returns the server's address.
+    #[cfg(feature = "live")]
+    pub fn serve_live(&mut self, port: u16) -> Result<String, LogError> {
+        let mut view = live::LiveView::serve(port, &self.specs, self.channels.robot_description)?;
+        let description = RobotDescription {
+            data: self.robot.urdf().to_string(),
+        };
+        view.publish(
+            self.channels.robot_description,
+            0,
+            &prost::Message::encode_to_vec(&description),
+        );
+        let url = view.url();
+        self.out.live = Some(view);
+        Ok(url)
+    }
+
     /// The file the log is written to now (`<path>.partial`).
     pub fn partial(&self) -> &Path {
         &self.out.partial
     }
 
-    /// Writes `/tf` and `/scene` of the state the walk starts from, at time 0, so that every
-    /// frame is known from the log's first instant.
+    /// Writes `/tf` and `/scene` of the state the walk starts from (at its time, 0 for a
+    /// walk), so that every frame is known from the log's first instant.
     pub fn write_start(&mut self, start: &Sensors) -> Result<(), LogError> {
-        self.write_scene(start, 0)
+        self.write_scene(start, nanos(start.time))
     }
 
     /// Writes an event of the walk on `/events`, at its time: a fault, a failed re-plan and a
