@@ -160,6 +160,14 @@ impl LogWriter {
     }
 }
 
+/// A dict of JSON values as JSON (through Python's `json`: `TypeError` for what it cannot
+/// serialize).
+fn json_value(py: Python<'_>, dict: &Bound<'_, PyDict>) -> PyResult<serde_json::Value> {
+    let dumps = py.import("json")?.getattr("dumps")?;
+    let text: String = dumps.call1((dict,))?.extract()?;
+    serde_json::from_str(&text).map_err(value_error)
+}
+
 /// Six 3-vectors from a (6, 3) argument.
 fn six(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[Vector3<f64>; NUM_LEGS]> {
     let (input, _) = Input::with_shape(obj, name, &[&[Some(NUM_LEGS), Some(3)]])?;
@@ -186,14 +194,7 @@ impl LogWriter {
         }
         let rates = LogRates::from_hz(time_step, log_rate, scene_rate).map_err(value_error)?;
         let mut metadata = match config {
-            Some(config) => {
-                let text: String = py
-                    .import("json")?
-                    .getattr("dumps")?
-                    .call1((config,))?
-                    .extract()?;
-                serde_json::from_str(&text).map_err(value_error)?
-            }
+            Some(config) => json_value(py, config)?,
             None => serde_json::json!({}),
         };
         metadata["output"] = serde_json::json!({"log_rate": log_rate, "scene_rate": scene_rate});
@@ -302,14 +303,7 @@ impl LogWriter {
         summary: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Option<PathBuf>> {
         let summary = match summary {
-            Some(summary) => {
-                let text: String = py
-                    .import("json")?
-                    .getattr("dumps")?
-                    .call1((summary,))?
-                    .extract()?;
-                serde_json::from_str(&text).map_err(value_error)?
-            }
+            Some(summary) => json_value(py, summary)?,
             None => serde_json::json!({"steps": self.steps}),
         };
         py.detach(|| self.finish(summary))
