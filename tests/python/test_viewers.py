@@ -18,6 +18,7 @@ import collections
 import json
 import math
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -254,3 +255,26 @@ def test_rerun_decodes_the_numbers_read_log_reads(log_path):
         [np.array(b.column("Transform3D:translation").to_pylist()).reshape(-1, 3) for b in batches["/tf"]]
     )
     assert np.isfinite(translations).all() and len(translations) == 25 * 101
+
+
+def test_the_screenshot_script_draws_the_robot_and_its_force_arrows(log_path, tmp_path):
+    """`scripts/render_log.py`, which makes the README's picture, renders the log's robot and
+    its arrows from the layout's camera: orange arrow pixels and grey robot pixels in the 3D
+    view (the left part of the figure; the plots on the right have orange lines too)."""
+    import matplotlib.image
+
+    png = tmp_path / "walk-log.png"
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "render_log.py"), str(log_path), str(png),
+         "--time", "1.5", "--width", "320", "--height", "300"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "at 1.50 s, 3 force arrows" in done.stdout, done.stdout
+    image = matplotlib.image.imread(png)[:, :, :3]
+    view = image[:, : int(0.48 * image.shape[1])]
+    r, g, b = view[..., 0], view[..., 1], view[..., 2]
+    arrows = (r > 0.4) & (g > 0.22) & (b < 0.2) & (r > 1.5 * g)
+    grey = (np.abs(r - g) < 0.03) & (np.abs(g - b) < 0.03) & (r > 0.25)
+    assert arrows.sum() > 100, arrows.sum()
+    assert grey.sum() > 4000, grey.sum()
