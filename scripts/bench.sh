@@ -39,3 +39,5 @@ env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "$PY" scripts/bench_qp_reference.py
     --instances target/qp-instances.json
 echo "### MuJoCo reference for the simulation: the paper's walk, 10 s of 1 ms steps"
 "$PY" scripts/bench_mujoco.py --json target/mujoco-reference.json
+echo "### The walk's log: its overhead on both engines, its size and its own work"
+bash scripts/bench_log.sh

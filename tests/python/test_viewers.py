@@ -234,6 +234,22 @@ def test_rerun_imports_every_topic_as_entities_with_every_message(log_path, mess
         assert f"{schema}:message" in columns[topic], topic
 
 
+def test_rerun_finds_no_structural_or_timeline_issue(log_path, messages):
+    """`rerun mcap check --full`: no topic out of order on any timeline, every topic ok."""
+    rerun = Path(sys.executable).with_name("rerun")
+    done = subprocess.run(
+        [str(rerun), "mcap", "check", "--full", str(log_path)],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    status = {
+        fields[3]: fields[0]
+        for fields in (line.split() for line in done.stdout.splitlines())
+        if len(fields) >= 4 and fields[3].startswith("/")
+    }
+    assert status == {topic: "ok" for topic in messages}, done.stdout
+
+
 def test_rerun_decodes_the_numbers_read_log_reads(log_path):
     _, _, batches = rerun_rows(log_path)
     got = hexapod.read_log(log_path)
