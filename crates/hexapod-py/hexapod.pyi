@@ -1907,7 +1907,7 @@ class LogWriter:
 
         with hexapod.LogWriter("mine.mcap") as log:
             sim = hexapod.Simulation()
-            log.record(sim)                      # the start: /tf and /scene at time 0
+            log.record(sim)                      # the start: /tf and /scene at its time
             for _ in range(2000):
                 sim.step(targets)
                 log.record(sim, targets=targets)  # after each step
@@ -1916,10 +1916,11 @@ class LogWriter:
     ``close``, the ``with`` block, or when it is garbage-collected). ``robot``: the robot
     simulated (the built-in PhantomX by default). ``time_step`` (s): the simulation's.
     ``log_rate`` and ``scene_rate`` (Hz): how often the numeric topics and ``/tf`` with
-    ``/scene`` are recorded. ``config``: a dict of JSON values kept as the ``config``
-    metadata record, with ``output`` (the rates) and ``sim`` (``time_step``) added.
-    ``ValueError`` for rates or a time step that are not positive, or a path that cannot be
-    written; ``TypeError`` for a ``config`` that is not JSON."""
+    ``/scene`` are recorded, in the simulation's steps. ``config``: a dict of JSON values
+    kept as the ``config`` metadata record, with ``output`` (the rates) and ``sim``
+    (``time_step``) added (replacing any of its own). ``ValueError`` for rates or a time step
+    that are not positive, a path that cannot be written, or a ``config`` with NaN or
+    infinity; ``TypeError`` for a ``config`` that is not JSON."""
 
     def __init__(
         self,
@@ -1942,13 +1943,16 @@ class LogWriter:
         planned_position: Optional[_ArrayLike] = None,
         predicted_forces: Optional[_ArrayLike] = None,
     ) -> None:
-        """Records the simulation's state after a step (the topics due at it by the rates);
-        before the first step, or the first time it is called, also the state the log starts
-        from (``/tf`` and ``/scene`` at that time). Defaults for what the simulation does not
-        know: ``targets`` the joint angles, ``feedforward`` zeros, ``stance`` the feet in
-        contact, ``cycle_phase`` 0, ``planned_position`` the base's, ``predicted_forces``
-        none (``/distributor`` not ``available``). ``ValueError`` for a simulation of another
-        robot or time step than the writer's, wrong shapes, or a closed writer."""
+        """Records the simulation's state after a step: the topics due at its step by the
+        rates (counted in the simulation's steps from the first record, so that recording only
+        some steps keeps the rates). The first call records the state the log starts from
+        (``/tf`` and ``/scene`` at the simulation's time). Defaults for what the simulation
+        does not know: ``targets`` the joint angles, ``feedforward`` zeros, ``stance`` (6,)
+        bools, the feet in contact, ``cycle_phase`` 0, ``planned_position`` the base's,
+        ``predicted_forces`` none (``/distributor`` not ``available``). ``ValueError`` for a
+        simulation of another robot or time step than the writer's, one that has not stepped
+        since the last record (or was set back), wrong shapes or values, or a closed
+        writer."""
     def close(self, summary: Optional[dict[str, Any]] = None) -> Optional[pathlib.Path]:
         """Finishes the log (``summary``, by default the steps recorded, as its ``summary``
         record) and renames it into place; its path, or ``None`` if already closed."""

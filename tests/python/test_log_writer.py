@@ -86,6 +86,9 @@ def test_writer_errors(tmp_path):
         hexapod.LogWriter(tmp_path / "no" / "such" / "dir" / "a.mcap")
     with pytest.raises(TypeError):
         hexapod.LogWriter(tmp_path / "a.mcap", config={"x": object()})
+    with pytest.raises(ValueError, match="JSON"):
+        hexapod.LogWriter(tmp_path / "a.mcap", config={"x": float("nan")})
+    assert not list(tmp_path.glob("a.mcap*"))
     log = hexapod.LogWriter(tmp_path / "b.mcap")
     with pytest.raises(ValueError, match="time step of 0.001 s; this simulation .* 0.002 s"):
         log.record(hexapod.Simulation(time_step=0.002))
@@ -95,6 +98,13 @@ def test_writer_errors(tmp_path):
         log.record(sim, targets=np.zeros(3))
     with pytest.raises(ValueError, match=r"predicted_forces .* shape \(6, 3\)"):
         log.record(sim, predicted_forces=np.zeros(6))
+    with pytest.raises(ValueError, match=r"stance .* shape \(6,\)"):
+        log.record(sim, stance=[True] * 5)
+    with pytest.raises(ValueError, match="stance must hold booleans"):
+        log.record(sim, stance=[0, 1, 2, 0, 1, 0])
+    log.record(sim, stance=np.array([True, False] * 3))
+    with pytest.raises(ValueError, match="at step 1, and step 1 was recorded"):
+        log.record(sim)
     assert log.close() == tmp_path / "b.mcap"
     assert log.close() is None
     with pytest.raises(ValueError, match="closed"):
@@ -105,6 +115,7 @@ def test_a_writer_dropped_open_still_finishes_its_file(tmp_path):
     path = tmp_path / "dropped.mcap"
     log = hexapod.LogWriter(path)
     sim = hexapod.Simulation(engine="native")
+    log.record(sim)
     for _ in range(8):
         sim.step(sim.sensors()["q"])
         log.record(sim)
@@ -113,3 +124,24 @@ def test_a_writer_dropped_open_still_finishes_its_file(tmp_path):
     got = hexapod.read_log(path)
     assert got["complete"] is True and len(got["time"]) == 2
     assert not Path(f"{path}.partial").exists()
+
+
+def test_the_rates_count_the_simulations_steps_when_some_are_not_recorded(tmp_path):
+    """Recording every other step logs the same rows as recording every step (the rates
+    count the simulation's steps), and the stance given as a numpy array is logged."""
+    robot = hexapod.Robot()
+    logs = {}
+    for every in (1, 2):
+        sim = hexapod.Simulation(robot, engine="native")
+        path = tmp_path / f"every-{every}.mcap"
+        with hexapod.LogWriter(path, robot) as log:
+            log.record(sim)
+            for k in range(1, 41):
+                sim.step(swinging(robot, k))
+                if k % every == 0:
+                    log.record(sim, stance=np.arange(6) % 2 == 0)
+        logs[every] = hexapod.read_log(path)
+    assert len(logs[1]["time"]) == 10
+    for key in ("time", "q", "stance"):
+        assert np.array_equal(logs[1][key], logs[2][key]), key
+    assert (logs[2]["stance"] == (np.arange(6) % 2 == 0)).all()

@@ -250,7 +250,7 @@ def test_rerun_finds_no_structural_or_timeline_issue(log_path, messages):
     assert status == {topic: "ok" for topic in messages}, done.stdout
 
 
-def test_rerun_decodes_the_numbers_read_log_reads(log_path):
+def test_rerun_decodes_the_numbers_read_log_reads(log_path, messages):
     _, _, batches = rerun_rows(log_path)
     got = hexapod.read_log(log_path)
     position = [
@@ -270,7 +270,7 @@ def test_rerun_decodes_the_numbers_read_log_reads(log_path):
     translations = np.concatenate(
         [np.array(b.column("Transform3D:translation").to_pylist()).reshape(-1, 3) for b in batches["/tf"]]
     )
-    assert np.isfinite(translations).all() and len(translations) == 25 * 101
+    assert np.isfinite(translations).all() and len(translations) == 25 * len(messages["/tf"])
 
 
 def test_the_screenshot_script_draws_the_robot_and_its_force_arrows(log_path, tmp_path):

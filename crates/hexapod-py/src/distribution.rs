@@ -150,7 +150,7 @@ fn parse_weights(obj: &Bound<'_, PyAny>) -> PyResult<[f64; NUM_LEGS]> {
 }
 
 /// The stance flags of one row: booleans, or numbers 0 and 1.
-fn stance_row(values: &[f64]) -> Result<[bool; NUM_LEGS], String> {
+pub(crate) fn stance_row(values: &[f64]) -> Result<[bool; NUM_LEGS], String> {
     let mut stance = [false; NUM_LEGS];
     for (leg, (s, &v)) in LegId::ALL.iter().zip(stance.iter_mut().zip(values)) {
         *s = match v {

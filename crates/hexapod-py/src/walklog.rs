@@ -16,6 +16,7 @@ use pyo3::types::PyDict;
 
 use crate::Robot;
 use crate::convert::{Input, six_vectors, value_error};
+use crate::distribution::stance_row;
 use crate::sim::{Simulation, array, joint_vector, robot_or_default};
 
 /// The result dict of `read_log`.
@@ -103,7 +104,7 @@ pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDi
 ///
 ///     with hexapod.LogWriter("mine.mcap") as log:
 ///         sim = hexapod.Simulation()
-///         log.record(sim)                      # the start: /tf and /scene at time 0
+///         log.record(sim)                      # the start: /tf and /scene at its time
 ///         for _ in range(2000):
 ///             sim.step(targets)
 ///             log.record(sim, targets=targets)  # after each step
@@ -113,20 +114,25 @@ pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDi
 /// that an existing file is never half-overwritten. ``robot``: the robot simulated (the
 /// built-in PhantomX by default; its URDF goes into the log). ``time_step`` (s): the
 /// simulation's. ``log_rate`` and ``scene_rate`` (Hz): how often the numeric topics and
-/// ``/tf`` with ``/scene`` are recorded, as ``walk --log-rate`` and ``--scene-rate``.
+/// ``/tf`` with ``/scene`` are recorded (``walk --log-rate``, and ``scene_rate`` in the
+/// ``[output]`` table of its config), counted in the simulation's steps.
 /// ``config``: a dict of JSON values kept as the log's ``config`` metadata record, with
-/// ``output`` (the rates) and ``sim`` (``time_step``) added.
+/// ``output`` (the rates) and ``sim`` (``time_step``) added (replacing any of its own).
 ///
-/// Raises ``ValueError`` for rates or a time step that are not positive, or a path that
-/// cannot be written (naming the OS error); ``TypeError`` for a ``config`` that is not JSON.
+/// Raises ``ValueError`` for rates or a time step that are not positive, a path that cannot
+/// be written (naming the OS error), or a ``config`` holding NaN or infinity; ``TypeError``
+/// for a ``config`` that is not JSON.
 #[pyclass(module = "hexapod", name = "LogWriter")]
 pub(crate) struct LogWriter {
     /// The log, `None` once closed (in a mutex: a Python object may move between threads).
     log: Mutex<Option<BackgroundLog>>,
     robot: KinRobot,
     time_step: f64,
-    /// Whether the state the log starts from is written.
-    started: bool,
+    /// The simulation's step count at the first record (the log's start) and at the last
+    /// (`None` before the first).
+    first_step: u64,
+    last_step: Option<u64>,
+    /// Records of a step so far.
     steps: u64,
 }
 
@@ -161,10 +167,12 @@ impl LogWriter {
 }
 
 /// A dict of JSON values as JSON (through Python's `json`: `TypeError` for what it cannot
-/// serialize).
+/// serialize, `ValueError` for NaN and infinity).
 fn json_value(py: Python<'_>, dict: &Bound<'_, PyDict>) -> PyResult<serde_json::Value> {
     let dumps = py.import("json")?.getattr("dumps")?;
-    let text: String = dumps.call1((dict,))?.extract()?;
+    let options = PyDict::new(py);
+    options.set_item("allow_nan", false)?;
+    let text: String = dumps.call((dict,), Some(&options))?.extract()?;
     serde_json::from_str(&text).map_err(value_error)
 }
 
@@ -207,14 +215,16 @@ impl LogWriter {
             log: Mutex::new(Some(BackgroundLog::spawn(log))),
             robot,
             time_step,
-            started: false,
+            first_step: 0,
+            last_step: None,
             steps: 0,
         })
     }
 
-    /// Records the simulation's state after a step (the topics due at this step by the
-    /// rates); before the first step, or the first time it is called, it also records the
-    /// state the log starts from (``/tf`` and ``/scene`` at that time).
+    /// Records the simulation's state after a step: the topics due at its step by the rates
+    /// (counted in the simulation's steps from the first record, so that recording only
+    /// some steps keeps the rates). The first call records the state the log starts from
+    /// (``/tf`` and ``/scene`` at the simulation's time).
     ///
     /// What the simulation does not know is given, or takes a default: ``targets`` (18,) rad,
     /// the servos' targets (default: the joint angles); ``feedforward`` (18,) N.m (default
@@ -224,7 +234,8 @@ impl LogWriter {
     /// ``/distributor`` is not ``available``).
     ///
     /// Raises ``ValueError`` for a simulation of another robot or time step than the
-    /// writer's, wrong shapes, or a closed writer.
+    /// writer's, one that has not stepped since the last record (or was set back), wrong
+    /// shapes or values, or a closed writer.
     #[pyo3(signature = (sim, targets = None, feedforward = None, *, stance = None, cycle_phase = 0.0, planned_position = None, predicted_forces = None))]
     #[allow(clippy::too_many_arguments)]
     fn record(
@@ -237,6 +248,8 @@ impl LogWriter {
         planned_position: Option<&Bound<'_, PyAny>>,
         predicted_forces: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
+        // A closed writer says so before anything else is checked.
+        self.with_log(|_| true)?;
         let inner = &sim.inner;
         if inner.robot().name() != self.robot.name() || inner.config().time_step != self.time_step {
             return Err(value_error(format!(
@@ -250,7 +263,10 @@ impl LogWriter {
         let sensors = *inner.sensors();
         let contacts = sensors.feet.map(|f| f.in_contact);
         let stance = match stance {
-            Some(s) => s.extract::<[bool; NUM_LEGS]>()?,
+            Some(s) => {
+                let (input, _) = Input::with_shape(s, "stance", &[&[Some(NUM_LEGS)]])?;
+                stance_row(input.data()?).map_err(value_error)?
+            }
             None => contacts,
         };
         let planned_position = match planned_position {
@@ -279,18 +295,27 @@ impl LogWriter {
                 .transpose()?,
             newton_euler_torque: None,
         };
-        let at_rest = inner.steps() == 0;
-        if !self.started {
-            self.started = true;
-            let ok = self.with_log(|log| log.start(&sample.sensors))?;
-            self.written(ok)?;
-        }
-        if !at_rest {
-            self.steps += 1;
-            let ok = self.with_log(|log| log.write(&sample))?;
-            self.written(ok)?;
-        }
-        Ok(())
+        let step = inner.steps();
+        let ok = match self.last_step {
+            None => {
+                self.first_step = step;
+                self.with_log(|log| log.start(&sample.sensors))?
+            }
+            Some(last) if step <= last => {
+                return Err(value_error(format!(
+                    "the simulation is at step {step}, and step {last} was recorded: record \
+                     after each step (a simulation set back needs a new writer)"
+                )));
+            }
+            Some(_) => {
+                self.steps += 1;
+                // The log counts its steps from the first record's.
+                let step = (step - self.first_step) as usize;
+                self.with_log(|log| log.write_at(step, &sample))?
+            }
+        };
+        self.last_step = Some(step);
+        self.written(ok)
     }
 
     /// Finishes the log: waits for what is queued, writes ``summary`` (a dict of JSON values;

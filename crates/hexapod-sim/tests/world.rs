@@ -5,7 +5,7 @@ use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, Robot};
 use hexapod_sim::rollout::{FeedforwardFeet, WalkConfig, rollout};
-use hexapod_sim::{Articulation, Engine, SimConfig, SimError, Simulation, Terrain};
+use hexapod_sim::{Articulation, Engine, Sensors, SimConfig, SimError, Simulation, Terrain};
 use nalgebra::{Isometry3, Vector3};
 
 /// Link poses of the multibody equal the kinematics at the simulated joint angles: zero
@@ -221,7 +221,16 @@ fn leg_multibodies_hold_their_hips_within_a_tenth_of_a_millimetre() {
         .unwrap();
     let mut sim = Simulation::new(&robot, config.sim).unwrap();
     sim.hold(&standing.q, config.settle_time).unwrap();
-    assert_eq!(*sim.sensors(), series.start);
+    // The walk's start is the settled state, with the walk's clock at 0.
+    let settled = *sim.sensors();
+    assert_eq!(series.start.time, 0.0);
+    assert_eq!(
+        Sensors {
+            time: 0.0,
+            ..settled
+        },
+        series.start
+    );
     let mut worst: f64 = 0.0;
     for sample in &series.samples {
         let s = *sim.step(&sample.target, Some(&sample.feedforward)).unwrap();

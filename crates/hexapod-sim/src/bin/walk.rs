@@ -341,9 +341,12 @@ fn main() -> ExitCode {
         ProgressStyle::with_template("{bar:40} {msg}").expect("the progress template is valid"),
     );
     let started = Instant::now();
+    // When the walk proper starts (after the settling), for `--real-time`.
+    let mut walk_started = started;
     let mut log_failed = false;
     let result = rollout_keeping_partial(&robot, &walk, |p| {
         if p.step == 1 {
+            walk_started = Instant::now();
             log_failed |= !log.start(p.start);
         }
         for event in p.events {
@@ -365,7 +368,7 @@ fn main() -> ExitCode {
             ));
         }
         if args.real_time {
-            let ahead = p.sample.sensors.time - started.elapsed().as_secs_f64();
+            let ahead = p.sample.sensors.time - walk_started.elapsed().as_secs_f64();
             if ahead > 0.0 {
                 std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
             }

@@ -17,7 +17,8 @@ const DESCRIPTION_EVERY: u64 = 1_000_000_000;
 pub struct LiveView {
     /// The channels' context: dropped, it would disconnect them from the server.
     _context: Arc<Context>,
-    server: foxglove::WebSocketServerHandle,
+    /// The server, stopped when the view is dropped (`None` after that).
+    server: Option<foxglove::WebSocketServerHandle>,
     /// The served channel of each of the log's channels, by its MCAP channel id.
     channels: Vec<Option<Arc<RawChannel>>>,
     /// The MCAP channel id of `/robot_description`, its last message and when it was sent.
@@ -27,7 +28,7 @@ pub struct LiveView {
 impl std::fmt::Debug for LiveView {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LiveView")
-            .field("port", &self.server.port())
+            .field("port", &self.server.as_ref().map(|s| s.port()))
             .finish_non_exhaustive()
     }
 }
@@ -61,7 +62,7 @@ impl LiveView {
             .map_err(error)?;
         Ok(LiveView {
             _context: context,
-            server,
+            server: Some(server),
             channels: served,
             description: (description, Vec::new(), None),
         })
@@ -69,7 +70,8 @@ impl LiveView {
 
     /// The server's address, `ws://127.0.0.1:PORT`.
     pub fn url(&self) -> String {
-        format!("ws://127.0.0.1:{}", self.server.port())
+        let port = self.server.as_ref().map_or(0, |s| s.port());
+        format!("ws://127.0.0.1:{port}")
     }
 
     /// Publishes `data`, a message of the log's channel `channel_id` at `log_time` ns.
@@ -90,6 +92,16 @@ impl LiveView {
         }
         if let Some(Some(channel)) = self.channels.get(channel_id as usize) {
             channel.log_with_meta(data, meta());
+        }
+    }
+}
+
+impl Drop for LiveView {
+    /// Stops the server (a server whose handle is dropped would run on) and disconnects its
+    /// clients.
+    fn drop(&mut self) {
+        if let Some(server) = self.server.take() {
+            drop(server.stop());
         }
     }
 }

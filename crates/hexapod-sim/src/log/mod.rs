@@ -553,9 +553,42 @@ impl WalkLog {
             .map_err(io)?;
         match file.try_lock() {
             Ok(()) => {}
+            // The file is the other walk's: it stays.
             Err(TryLockError::WouldBlock) => return Err(LogError::Busy { path: partial }),
             Err(TryLockError::Error(e)) => return Err(io(e)),
         }
+        // From here the file is this log's: if the log cannot be started, it goes while its
+        // lock is still held (by `held`, a handle on the same open file), so that nothing
+        // half-written is left.
+        let held = match file.try_clone() {
+            Ok(held) => held,
+            Err(e) => {
+                let _ = std::fs::remove_file(&partial);
+                return Err(io(e));
+            }
+        };
+        let result = Self::start(file, path, partial.clone(), robot, config, rates);
+        if result.is_err() {
+            let _ = std::fs::remove_file(&partial);
+        }
+        drop(held);
+        result
+    }
+
+    /// Starts the log in `file` (the locked `partial` of `path`): its header, channels,
+    /// metadata, the URDF attachment and `/robot_description`.
+    fn start(
+        file: File,
+        path: &Path,
+        partial: PathBuf,
+        robot: &Robot,
+        config: &Value,
+        rates: LogRates,
+    ) -> Result<WalkLog, LogError> {
+        let io = |source| LogError::Io {
+            path: partial.clone(),
+            source,
+        };
         file.set_len(0).map_err(io)?;
         let lock = file.try_clone().map_err(io)?;
         let mcap_error = |source| LogError::Mcap {
@@ -816,6 +849,8 @@ type Batch = Vec<Entry>;
 pub struct BackgroundLog {
     rates: LogRates,
     steps: usize,
+    /// Entries handed over at a time.
+    batch_size: usize,
     batch: Batch,
     sender: Option<std::sync::mpsc::SyncSender<Batch>>,
     recycled: std::sync::mpsc::Receiver<Batch>,
@@ -824,9 +859,14 @@ pub struct BackgroundLog {
 }
 
 impl BackgroundLog {
-    /// Moves `log` to a new thread that writes the steps it is sent.
+    /// Moves `log` to a new thread that writes the steps it is sent: in batches, or one by
+    /// one when it is served live, so that a viewer sees each step as it is simulated.
     pub fn spawn(mut log: WalkLog) -> BackgroundLog {
         let (partial, rates) = (log.out.partial.clone(), log.rates);
+        #[cfg(feature = "live")]
+        let batch_size = if log.out.live.is_some() { 1 } else { BATCH };
+        #[cfg(not(feature = "live"))]
+        let batch_size = BATCH;
         let (sender, receiver) = std::sync::mpsc::sync_channel::<Batch>(QUEUE);
         let (give_back, recycled) = std::sync::mpsc::channel();
         let worker = std::thread::spawn(move || {
@@ -847,7 +887,8 @@ impl BackgroundLog {
         BackgroundLog {
             rates,
             steps: 0,
-            batch: Vec::with_capacity(BATCH),
+            batch_size,
+            batch: Vec::with_capacity(batch_size),
             sender: Some(sender),
             recycled,
             worker: Some(worker),
@@ -859,7 +900,7 @@ impl BackgroundLog {
         let next = self
             .recycled
             .try_recv()
-            .unwrap_or_else(|_| Vec::with_capacity(BATCH));
+            .unwrap_or_else(|_| Vec::with_capacity(self.batch_size));
         let batch = std::mem::replace(&mut self.batch, next);
         self.sender
             .as_ref()
@@ -869,26 +910,34 @@ impl BackgroundLog {
     /// Queues one step for the log. False when the log's thread has stopped on an error,
     /// which [`BackgroundLog::finish`] then returns.
     pub fn write(&mut self, sample: &WalkSample) -> bool {
-        self.steps += 1;
-        if !self.rates.records(self.steps) {
+        self.write_at(self.steps + 1, sample)
+    }
+
+    /// Queues step `step` (from 1, after the last one queued; steps between them are not
+    /// logged, and the rates count them), for a walk logged at some of its steps. False as
+    /// for [`BackgroundLog::write`].
+    pub fn write_at(&mut self, step: usize, sample: &WalkSample) -> bool {
+        debug_assert!(step > self.steps, "steps are queued in order");
+        self.steps = step;
+        if !self.rates.records(step) {
             return true;
         }
-        self.batch.push(Entry::Step(self.steps, *sample));
-        self.batch.len() < BATCH || self.send_batch()
+        self.batch.push(Entry::Step(step, *sample));
+        self.batch.len() < self.batch_size || self.send_batch()
     }
 
     /// Queues the state the walk starts from (written as [`WalkLog::write_start`] does). False
     /// as for [`BackgroundLog::write`].
     pub fn start(&mut self, start: &Sensors) -> bool {
         self.batch.push(Entry::Start(*start));
-        self.batch.len() < BATCH || self.send_batch()
+        self.batch.len() < self.batch_size || self.send_batch()
     }
 
     /// Queues an event of the walk for the log (written with the next batch). False as for
     /// [`BackgroundLog::write`].
     pub fn event(&mut self, event: &WalkEvent) -> bool {
         self.batch.push(Entry::Event(event.clone()));
-        self.batch.len() < BATCH || self.send_batch()
+        self.batch.len() < self.batch_size || self.send_batch()
     }
 
     /// Stops the log and removes its `.partial` file, for a walk that never started: nothing
