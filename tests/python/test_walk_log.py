@@ -278,7 +278,7 @@ def test_time_stamps(log):
             assert np.all(np.diff(times) == data * step_ns), topic
 
 
-def test_every_message_decodes_with_its_own_schema(log):
+def test_every_message_decoded_from_its_own_schema_holds_finite_numbers(log):
     for topic, messages in log["messages"].items():
         for t, _, message in messages:
             check_numbers(message, f"{topic} at {t} ns")
@@ -355,6 +355,23 @@ def test_read_log_matches_the_mcap_package(run, log):
     assert np.array_equal(got["stance"], [m["stance"] for m in gait])
     assert np.array_equal(got["cycle_phase"], f32([m["cycle_phase"] for m in gait]))
     assert got["contact"].dtype == np.bool_ and got["stance"].dtype == np.bool_
+    # Every other column against the field the schema names for it (a schema whose names
+    # were swapped, target for feedforward or linear for angular, fails here).
+    twist = [m for _, _, m in log["messages"]["/base_twist"]]
+    newton_euler = [m["effort"] for _, _, m in log["messages"]["/newton_euler"]]
+    for key, values in [
+        ("target", [m["target"] for _, _, m in joints]),
+        ("feedforward", [m["feedforward"] for _, _, m in joints]),
+        ("newton_euler_torque", newton_euler),
+        ("friction_force", [[vectors(f, "friction") for f in m] for m in feet]),
+        ("base_position", [vectors(p, "position") for p in base]),
+        ("base_linear_velocity", [vectors(m, "linear") for m in twist]),
+        ("base_angular_velocity", [vectors(m, "angular") for m in twist]),
+        ("planned_position", [vectors(m, "planned_position") for m in gait]),
+    ]:
+        assert np.array_equal(got[key], f32(values)), key
+    assert not np.array_equal(got["target"], got["feedforward"])
+    assert not np.array_equal(got["base_linear_velocity"], got["base_angular_velocity"])
     for key, shape in [
         ("target", (18,)),
         ("feedforward", (18,)),
