@@ -1954,7 +1954,7 @@ class LogWriter:
         since the last record (or was set back), wrong shapes or values, or a closed
         writer."""
     def close(self, summary: Optional[dict[str, Any]] = None) -> Optional[pathlib.Path]:
-        """Finishes the log (``summary``, by default the steps recorded, as its ``summary``
-        record) and renames it into place; its path, or ``None`` if already closed."""
+        """Finishes the log (``summary``, by default the simulation steps it covers, as its
+        ``summary`` record) and renames it into place; its path, or ``None`` if already closed."""
     def __enter__(self) -> "LogWriter": ...
     def __exit__(self, *exc: Any) -> bool: ...

@@ -1572,7 +1572,7 @@ type Reduced<'py> = (Bound<'py, PyAny>, (Robot, Bound<'py, PyDict>, SimState));
 pub(crate) type Array<'py> = Bound<'py, PyArray1<f64>>;
 
 /// A (3,) vector argument.
-fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+pub(crate) fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
     let (input, _) = Input::with_shape(obj, name, &[&[Some(3)]])?;
     Ok(Vector3::from_column_slice(input.data()?))
 }

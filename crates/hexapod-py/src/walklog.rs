@@ -17,7 +17,7 @@ use pyo3::types::PyDict;
 use crate::Robot;
 use crate::convert::{Input, six_vectors, value_error};
 use crate::distribution::stance_row;
-use crate::sim::{Simulation, array, joint_vector, robot_or_default};
+use crate::sim::{Simulation, array, joint_vector, robot_or_default, vector3};
 
 /// The result dict of `read_log`.
 fn into_dict<'py>(
@@ -132,11 +132,14 @@ pub(crate) struct LogWriter {
     /// (`None` before the first).
     first_step: u64,
     last_step: Option<u64>,
-    /// Records of a step so far.
-    steps: u64,
 }
 
 impl LogWriter {
+    /// The simulation's steps the log covers so far.
+    fn steps(&self) -> u64 {
+        self.last_step.map_or(0, |last| last - self.first_step)
+    }
+
     /// Hands `write` the open log; its answer (false: the log's thread stopped).
     fn with_log(&mut self, write: impl FnOnce(&mut BackgroundLog) -> bool) -> PyResult<bool> {
         let log = self.log.get_mut().unwrap_or_else(|e| e.into_inner());
@@ -160,7 +163,7 @@ impl LogWriter {
         if ok {
             return Ok(());
         }
-        let steps = self.steps;
+        let steps = self.steps();
         self.finish(serde_json::json!({"steps": steps, "error": "the log stopped"}))?;
         Err(value_error("the log stopped writing"))
     }
@@ -217,7 +220,6 @@ impl LogWriter {
             time_step,
             first_step: 0,
             last_step: None,
-            steps: 0,
         })
     }
 
@@ -269,13 +271,10 @@ impl LogWriter {
             }
             None => contacts,
         };
-        let planned_position = match planned_position {
-            Some(p) => {
-                let (input, _) = Input::with_shape(p, "planned_position", &[&[Some(3)]])?;
-                Vector3::from_column_slice(input.data()?)
-            }
-            None => sensors.base_position,
-        };
+        let planned_position = planned_position
+            .map(|p| vector3(p, "planned_position"))
+            .transpose()?
+            .unwrap_or(sensors.base_position);
         let sample = WalkSample {
             sensors,
             target: targets
@@ -308,7 +307,6 @@ impl LogWriter {
                 )));
             }
             Some(_) => {
-                self.steps += 1;
                 // The log counts its steps from the first record's.
                 let step = (step - self.first_step) as usize;
                 self.with_log(|log| log.write_at(step, &sample))?
@@ -319,8 +317,8 @@ impl LogWriter {
     }
 
     /// Finishes the log: waits for what is queued, writes ``summary`` (a dict of JSON values;
-    /// by default the steps recorded) as its ``summary`` metadata record and renames the file
-    /// into place. Returns its path (``pathlib.Path``); ``None`` if it was already closed.
+    /// by default the simulation steps the log covers) as its ``summary`` metadata record and
+    /// renames the file into place. Returns its path (``pathlib.Path``); ``None`` if it was already closed.
     #[pyo3(signature = (summary = None))]
     fn close(
         &mut self,
@@ -329,7 +327,7 @@ impl LogWriter {
     ) -> PyResult<Option<PathBuf>> {
         let summary = match summary {
             Some(summary) => json_value(py, summary)?,
-            None => serde_json::json!({"steps": self.steps}),
+            None => serde_json::json!({"steps": self.steps()}),
         };
         py.detach(|| self.finish(summary))
     }
@@ -348,9 +346,9 @@ impl LogWriter {
     ) -> PyResult<bool> {
         let summary = match (kind, value) {
             (Some(_), Some(value)) => {
-                serde_json::json!({"steps": self.steps, "error": value.str()?.to_string()})
+                serde_json::json!({"steps": self.steps(), "error": value.str()?.to_string()})
             }
-            _ => serde_json::json!({"steps": self.steps}),
+            _ => serde_json::json!({"steps": self.steps()}),
         };
         py.detach(|| self.finish(summary))?;
         Ok(false)
@@ -360,7 +358,7 @@ impl LogWriter {
 impl Drop for LogWriter {
     /// A writer dropped open still finishes its file, so that it is always a readable log.
     fn drop(&mut self) {
-        let steps = self.steps;
+        let steps = self.steps();
         let _ = self.finish(serde_json::json!({"steps": steps}));
     }
 }

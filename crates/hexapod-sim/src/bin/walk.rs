@@ -325,7 +325,7 @@ fn main() -> ExitCode {
         match serve_live(&mut log, args.live_port.unwrap_or(LIVE_PORT)) {
             Ok(url) => say!("live: {url} (Foxglove: Open connection, Foxglove WebSocket)"),
             Err(e) => {
-                BackgroundLog::spawn(log).abandon();
+                log.abandon();
                 return fail(e);
             }
         }

@@ -185,7 +185,7 @@ fn set_joints(values: &mut Vec<f32>, v: &JointVector) {
 }
 
 /// Shaft length of a force arrow per newton of force (m/N).
-pub const ARROW_LENGTH_PER_NEWTON: f64 = 0.01;
+const ARROW_LENGTH_PER_NEWTON: f64 = 0.01;
 /// Shaft diameter of a force arrow (m).
 const ARROW_SHAFT_DIAMETER: f64 = 0.004;
 /// Head length of a force arrow (m).
@@ -193,12 +193,12 @@ const ARROW_HEAD_LENGTH: f64 = 0.01;
 /// Head diameter of a force arrow (m).
 const ARROW_HEAD_DIAMETER: f64 = 0.008;
 /// The id of the `/scene` entity that holds the force arrows.
-pub const ARROWS_ENTITY: &str = "foot_forces";
+const ARROWS_ENTITY: &str = "foot_forces";
 
 /// The arrow of a loaded foot: drawn from its contact point out of the foot, along the
 /// foot's push on the ground (the reaction of the ground force `force`, N), so that no part of
 /// it is inside the robot; [`ARROW_LENGTH_PER_NEWTON`] long per newton, plus its head.
-pub fn force_arrow(
+fn force_arrow(
     contact_point: &nalgebra::Vector3<f64>,
     force: &nalgebra::Vector3<f64>,
 ) -> ArrowPrimitive {
@@ -659,11 +659,8 @@ impl WalkLog {
             #[cfg(feature = "live")]
             specs,
         };
-        let description = RobotDescription {
-            data: robot.urdf().to_string(),
-        };
         log.out
-            .write(log.channels.robot_description, 0, &description)?;
+            .write(log.channels.robot_description, 0, &robot_description(robot))?;
         Ok(log)
     }
 
@@ -672,13 +669,10 @@ impl WalkLog {
     #[cfg(feature = "live")]
     pub fn serve_live(&mut self, port: u16) -> Result<String, LogError> {
         let mut view = live::LiveView::serve(port, &self.specs, self.channels.robot_description)?;
-        let description = RobotDescription {
-            data: self.robot.urdf().to_string(),
-        };
         view.publish(
             self.channels.robot_description,
             0,
-            &prost::Message::encode_to_vec(&description),
+            &prost::Message::encode_to_vec(&robot_description(&self.robot)),
         );
         let url = view.url();
         self.out.live = Some(view);
@@ -688,6 +682,12 @@ impl WalkLog {
     /// The file the log is written to now (`<path>.partial`).
     pub fn partial(&self) -> &Path {
         &self.out.partial
+    }
+
+    /// Drops the log and removes its `.partial` file while its lock is still held, for a
+    /// walk that never started: nothing of it stays.
+    pub fn abandon(self) {
+        let _ = std::fs::remove_file(&self.out.partial);
     }
 
     /// Writes `/tf` and `/scene` of the state the walk starts from (at its time, 0 for a
@@ -777,6 +777,13 @@ impl WalkLog {
         })?;
         drop(self.lock);
         Ok(self.path)
+    }
+}
+
+/// `/robot_description`: the robot's URDF.
+fn robot_description(robot: &Robot) -> RobotDescription {
+    RobotDescription {
+        data: robot.urdf().to_string(),
     }
 }
 
