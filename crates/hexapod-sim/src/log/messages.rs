@@ -249,9 +249,21 @@ fn field(name: &str, number: i32, kind: Field) -> FieldDescriptorProto {
         } as i32),
         r#type: Some(r#type as i32),
         type_name,
-        json_name: Some(name.into()),
+        json_name: Some(lower_camel_case(name)),
         ..Default::default()
     }
+}
+
+/// A field's JSON name as protoc gives it: `frame_id` becomes `frameId`.
+fn lower_camel_case(name: &str) -> String {
+    let mut words = name.split('_');
+    let first = words.next().unwrap_or_default().to_string();
+    words.fold(first, |mut out, word| {
+        let mut chars = word.chars();
+        out.extend(chars.next().map(|c| c.to_ascii_uppercase()));
+        out.push_str(chars.as_str());
+        out
+    })
 }
 
 /// The files a schema of [`PACKAGE`] needs: Foxglove's own descriptors of
@@ -503,5 +515,41 @@ mod tests {
                 assert!(names.contains(type_name), "{type_name} is not in the set");
             }
         }
+    }
+    /// The JSON names are protoc's: the same as in Foxglove's own descriptors (made by
+    /// protoc) for every field of theirs with an underscore, and ours follow the same rule.
+    #[test]
+    fn json_names_are_protocs_lower_camel_case() {
+        let mut checked = 0;
+        for schema in [
+            foxglove::messages::PoseInFrame::get_schema(),
+            foxglove::messages::SceneUpdate::get_schema(),
+            foxglove::messages::FrameTransforms::get_schema(),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            let set = FileDescriptorSet::decode(&schema.data[..]).unwrap();
+            for field in set
+                .file
+                .iter()
+                .flat_map(|f| &f.message_type)
+                .flat_map(|m| &m.field)
+            {
+                if field.name().contains('_') {
+                    assert_eq!(lower_camel_case(field.name()), field.json_name());
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked >= 3, "{checked} fields with underscores");
+        let set = FileDescriptorSet::decode(DESCRIPTOR_SET.as_slice()).unwrap();
+        let file = set.file.iter().find(|f| f.package() == PACKAGE).unwrap();
+        let twist = file
+            .message_type
+            .iter()
+            .find(|m| m.name() == "Twist")
+            .unwrap();
+        assert_eq!(twist.field[1].json_name(), "frameId");
     }
 }
