@@ -185,7 +185,7 @@ def test_the_stub_names_what_the_module_has():
 
     stub = pathlib.Path(hexapod.__file__).with_name("__init__.pyi")
     if not stub.is_file():
-        stub = pathlib.Path(__file__).parents[2] / "crates/hexapod-py/hexapod.pyi"
+        stub = pathlib.Path(__file__).parents[2] / "crates/hexapod-py/python/hexapod/__init__.pyi"
     tree = ast.parse(stub.read_text())
     top = {n.name for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
     top |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}

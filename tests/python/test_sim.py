@@ -81,6 +81,7 @@ DEFAULT_CONFIG = {
     # The AX-12's default compliance slope: 32 position units of 300 deg / 1023.
     "compliance_slope": 32.0 * (300.0 / 1023.0 * math.pi / 180.0),
     "armature": 0.0,
+    "stall_torque_scale": 1.0,
     "articulation": "multibody",
     "engine": "rapier",
     "contact": {

@@ -45,7 +45,7 @@ pub use gait::{
     Gait, GaitError, GaitKind, GaitParams, GaitPlanner, GaitSample, GaitState, GaitTable,
     GroundHeight, Interval, LegPhase, MAX_STEP_TIME, MIN_LEGS_IN_STANCE, MIN_WORKING_LEGS,
     PHASE_TOLERANCE, Quoted, RETIRED_LIFT, StabilityMargin, SupportMode, TARGET_MARGIN,
-    WalkCommand, WorkingLegsPlan, smoothstep5, working_legs_gait,
+    WalkCommand, WorkingLegsPlan, smoothstep5, support_margin, working_legs_gait,
 };
 pub use jacobian::SINGULARITY_TOLERANCE;
 pub use leg::{JointVector, LegId, LegJoint, NUM_JOINTS, NUM_LEGS, joint_index};

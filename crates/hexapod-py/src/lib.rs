@@ -18,7 +18,8 @@
 //! Every [`KinError`], [`hexapod_dyn::DynError`], [`hexapod_kin::GaitError`],
 //! [`hexapod_dyn::DistributionError`] and [`hexapod_sim::SimError`] becomes a `ValueError`
 //! with the Rust message; wrong shapes, dtypes, legs and frames are `ValueError`s too. The
-//! type stubs are in `hexapod.pyi` beside `Cargo.toml`.
+//! extension is the module `hexapod._hexapod`, re-exported by the package `hexapod`
+//! (`python/hexapod/__init__.py`, with the type stubs in `__init__.pyi` beside it).
 
 mod control;
 mod convert;
@@ -608,6 +609,7 @@ impl Robot {
 /// Kinematics, dynamics and simulation of the PhantomX AX-12 hexapod (Rust, hexapod-kin,
 /// hexapod-dyn and hexapod-sim), with numpy arrays.
 #[pymodule]
+#[pyo3(name = "_hexapod")]
 fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // numpy and its C API are loaded here, with the import (an error is the import's), not on
     // the first array made: loaded lazily they could meet a pending Ctrl-C inside a call and

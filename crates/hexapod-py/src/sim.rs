@@ -48,7 +48,7 @@ use crate::state::{SimState, configuration_and_velocity};
 pub(crate) const MAX_STEPS: usize = 1_000_000;
 
 /// The keyword arguments of the simulated world, in the order of [`SimConfig`]'s fields.
-pub(crate) const SIM_KEYWORDS: [&str; 11] = [
+pub(crate) const SIM_KEYWORDS: [&str; 12] = [
     "time_step",
     "gravity",
     "friction",
@@ -57,6 +57,7 @@ pub(crate) const SIM_KEYWORDS: [&str; 11] = [
     "terrain",
     "compliance_slope",
     "armature",
+    "stall_torque_scale",
     "articulation",
     "engine",
     "contact",
@@ -196,6 +197,7 @@ pub(crate) fn sim_config(options: &Options<'_>) -> PyResult<SimConfig> {
     }
     set(&mut config.servo.compliance_slope, "compliance_slope")?;
     set(&mut config.servo.armature, "armature")?;
+    set(&mut config.servo.stall_torque_scale, "stall_torque_scale")?;
     if let Some(articulation) = options.string("articulation")? {
         config.articulation = parse_articulation(&articulation)?;
     }
@@ -443,10 +445,12 @@ fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, 
         restitution,
         solver_iterations,
         terrain,
-        servo: ServoModel {
-            compliance_slope,
-            armature,
-        },
+        servo:
+            ServoModel {
+                compliance_slope,
+                armature,
+                stall_torque_scale,
+            },
         articulation,
         engine,
         contact,
@@ -466,6 +470,7 @@ fn config_dict<'py>(py: Python<'py>, config: &SimConfig) -> PyResult<Bound<'py, 
             ("terrain", terrain_object(py, &terrain)?),
             ("compliance_slope", float(compliance_slope)?),
             ("armature", float(armature)?),
+            ("stall_torque_scale", float(stall_torque_scale)?),
             (
                 "articulation",
                 Articulation::name(articulation).into_bound_py_any(py)?,
@@ -909,6 +914,8 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
         stance_normal_force,
         peak_torque,
         stall_torque,
+        energy,
+        stability_margin,
         slip_speed,
         height_range,
         roll_range,
@@ -943,6 +950,8 @@ fn summary_dict<'py>(py: Python<'py>, s: &WalkSummary) -> PyResult<Bound<'py, Py
             ("stance_normal_force", vector(stance_normal_force)),
             ("peak_torque", vector(peak_torque.as_slice())),
             ("stall_torque", vector(stall_torque.as_slice())),
+            ("energy", float(energy)?),
+            ("stability_margin", float(stability_margin)?),
             ("slip_speed", float(slip_speed)?),
             ("height_range", range(height_range)?),
             ("roll_range", range(roll_range)?),
@@ -1057,8 +1066,10 @@ impl Recorded {
 ///   heights uniform in [-a, a] m (``a`` in [0, 0.05]) drawn from the int ``seed`` (default
 ///   0), level under the start.
 /// * The servos: ``compliance_slope`` (rad, in [1e-6, 10]: the position error at which the
-///   duty saturates; default the AX-12's 32 position units, 0.1638 rad) and ``armature``
-///   (kg.m^2 added to each joint, in [0, 1]; 0).
+///   duty saturates; default the AX-12's 32 position units, 0.1638 rad), ``armature``
+///   (kg.m^2 added to each joint, in [0, 1]; 0) and ``stall_torque_scale`` (in [0.1, 10]; 1:
+///   the factor on every joint's stall torque, its URDF effort limit, and with it on the
+///   servo's gain and damping).
 /// * ``articulation``: ``"multibody"`` (default: the whole robot one multibody, exact joints,
 ///   every servo implicit) or ``"leg-multibodies"`` (each leg a multibody on an impulse hip
 ///   joint held by the contact solver, its servo explicit: about twice as fast, the hips
@@ -1099,7 +1110,7 @@ impl Simulation {
         signature = (robot = None, **config),
         text_signature = "(robot=None, *, time_step=0.001, gravity=9.81, friction=0.8, \
                           restitution=0.0, solver_iterations=2, terrain='flat', \
-                          compliance_slope=0.16378456323700455, armature=0.0, \
+                          compliance_slope=0.16378456323700455, armature=0.0, stall_torque_scale=1.0, \
                           articulation='multibody', engine='rapier', contact=None)"
     )]
     fn new(
@@ -1672,7 +1683,7 @@ fn parse_body(name: &str) -> PyResult<RobotBody> {
                       feedforward=True, feedforward_feet='down', cross_checks=True, \
                       pushes=None, faults=None, recovery=None, time_step=0.001, gravity=9.81, \
                       friction=0.8, restitution=0.0, solver_iterations=2, terrain='flat', \
-                      compliance_slope=0.16378456323700455, armature=0.0, \
+                      compliance_slope=0.16378456323700455, armature=0.0, stall_torque_scale=1.0, \
                       articulation='multibody', engine='rapier', contact=None)"
 )]
 #[allow(clippy::too_many_arguments)]

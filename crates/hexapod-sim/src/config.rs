@@ -523,7 +523,7 @@ mod tests {
         let message = bad(SimConfig {
             servo: ServoModel {
                 compliance_slope: -1.0,
-                armature: 0.0,
+                ..ServoModel::default()
             },
             ..SimConfig::default()
         });

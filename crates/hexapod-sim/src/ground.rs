@@ -45,9 +45,10 @@ impl std::fmt::Debug for Ground {
     }
 }
 
-/// A small, fixed pseudo-random generator (SplitMix64) for the terrain's heights: the same
-/// seed gives the same ground on every platform.
-fn split_mix(state: &mut u64) -> f64 {
+/// A small, fixed pseudo-random generator (SplitMix64), uniform in `[0, 1)`: the terrain's
+/// heights and the batch's sensor noise. The same seed gives the same numbers on every
+/// platform.
+pub(crate) fn split_mix(state: &mut u64) -> f64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *state;
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

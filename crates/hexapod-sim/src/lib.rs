@@ -8,6 +8,8 @@
 //!   model of the ground that the colliders, the walk's distributor and its report read.
 //! - [`fault`]: servos that go limp, stick or weaken, and legs lost, on either engine.
 //! - [`recovery`]: how a walk answers faults: detection, re-planning on the working legs.
+//! - [`batch`]: many worlds stepped together on all cores ([`batch::Batch`]), for sweeps,
+//!   randomized conditions and learned controllers.
 //! - [`control`]: who drives the servos in a walk ([`control::Controller`]; the walk's own,
 //!   [`control::GaitController`]).
 //! - [`rollout`]: a walk of the gait engine run natively, with the force distributor's and
@@ -16,6 +18,7 @@
 //! - [`log`]: the walk's MCAP log in Foxglove's schemas; [`plots`]: the paper's figures.
 //! - [`standing_report`]: the standing pose and its static torques, without simulation.
 
+pub mod batch;
 mod config;
 pub mod control;
 pub mod fault;

@@ -12,8 +12,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use hexapod_dyn::joint_effort_limits;
 use hexapod_kin::{
-    GaitParams, GaitPlanner, GaitSample, Interval, JointVector, LegPhase, NUM_LEGS, Robot,
-    WalkCommand,
+    GaitParams, GaitPlanner, GaitSample, Interval, JointVector, LegId, LegPhase, NUM_LEGS, Robot,
+    WalkCommand, support_margin,
 };
 use nalgebra::Vector3;
 
@@ -253,7 +253,7 @@ pub fn check(robot: &Robot, config: &WalkConfig) -> Result<WalkCommand, SimError
 
 /// The walk's planner and command, checked, and on a ground the legs cannot take up, why the
 /// planner plans for level ground instead.
-fn planner_and_command(
+pub(crate) fn planner_and_command(
     robot: &Robot,
     config: &WalkConfig,
 ) -> Result<(GaitPlanner, WalkCommand, Option<String>), SimError> {
@@ -621,6 +621,14 @@ pub struct WalkSummary {
     pub stance_normal_force: [f64; NUM_LEGS],
     /// The largest `|torque|` (N.m) of each joint, leg-major.
     pub peak_torque: JointVector,
+    /// The servos' absolute mechanical work (J): `sum |torque * rate| dt` over the joints and
+    /// steps, what the walk costs in energy before the motors' losses.
+    pub energy: f64,
+    /// The least static stability margin (m) over the steps: the distance from the measured
+    /// centre of mass's vertical projection to the nearest edge of the support polygon of the
+    /// feet in contact ([`hexapod_kin::support_margin`]; negative outside it, `-inf` with no
+    /// foot down).
+    pub stability_margin: f64,
     /// Each joint's stall torque (N.m, leg-major), what `peak_torque` compares with.
     pub stall_torque: JointVector,
     /// Mean horizontal speed (m/s) of the feet in contact: slip.
@@ -669,6 +677,7 @@ impl WalkSeries {
         let mut leg_sum = [0.0; NUM_LEGS];
         let mut leg_count = [0usize; NUM_LEGS];
         let mut peak = JointVector::zeros();
+        let (mut energy, mut margin) = (0.0, f64::INFINITY);
         let (mut slip, mut slip_count) = (0.0, 0usize);
         let mut height = (f64::INFINITY, f64::NEG_INFINITY);
         let mut roll = height;
@@ -709,7 +718,17 @@ impl WalkSeries {
             }
             for j in 0..peak.len() {
                 peak[j] = peak[j].max(sensors.torque[j].abs());
+                energy += (sensors.torque[j] * sensors.dq[j]).abs() * dt;
             }
+            let mut feet = [(nalgebra::Vector2::zeros(), LegId::LeftFront); NUM_LEGS];
+            let mut down = 0;
+            for (leg, foot) in LegId::ALL.into_iter().zip(&sensors.feet) {
+                if foot.in_contact {
+                    feet[down] = (foot.contact_point.xy(), leg);
+                    down += 1;
+                }
+            }
+            margin = margin.min(support_margin(&mut feet[..down], &sensors.com.xy()).0);
             let (r, p, _) = sensors.base_pose().rpy();
             widen(&mut height, sensors.base_position.z);
             widen(&mut roll, r);
@@ -753,6 +772,12 @@ impl WalkSeries {
             swing_force: swing / n,
             stance_normal_force: std::array::from_fn(|i| leg_sum[i] / leg_count[i].max(1) as f64),
             peak_torque: peak,
+            energy,
+            stability_margin: if self.samples.is_empty() {
+                f64::NAN
+            } else {
+                margin
+            },
             stall_torque: self.stall_torque,
             slip_speed: if slip_count > 0 {
                 slip / slip_count as f64
@@ -827,6 +852,12 @@ impl WalkSummary {
             );
         }
         let _ = writeln!(w, "  (stall torque {:.2})", self.stall_torque.min());
+        let _ = writeln!(
+            w,
+            "  energy                   {:.2} J servo work; least stability margin {:.1} mm",
+            self.energy,
+            1e3 * self.stability_margin
+        );
         let _ = writeln!(
             w,
             "  foot slip                {:.2} mm/s mean horizontal speed of the feet down",

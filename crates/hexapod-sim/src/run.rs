@@ -543,6 +543,8 @@ impl RunOutcome {
             "legs": legs,
             "stall_torque": s.stall_torque.as_slice(),
             "peak_torque": s.peak_torque.amax(),
+            "energy": s.energy,
+            "stability_margin": s.stability_margin,
             "slip_speed": s.slip_speed,
             "height_range": [s.height_range.0, s.height_range.1],
             "roll_range": [s.roll_range.0, s.roll_range.1],

@@ -41,6 +41,11 @@ pub struct ServoModel {
     /// Reflected rotor inertia added to each joint (kg.m^2, >= 0). Default 0: the AX-12's is
     /// not published.
     pub armature: f64,
+    /// Factor (in `[0.1, 10]`) on every joint's stall torque, the URDF `effort` limit: a
+    /// supply voltage or a servo off its data sheet. The gain `tau_stall / slope` and the
+    /// damping `tau_stall / w_0` scale with it (the torque-speed line's no-load speed stays).
+    /// Default 1.
+    pub stall_torque_scale: f64,
 }
 
 impl Default for ServoModel {
@@ -48,6 +53,7 @@ impl Default for ServoModel {
         Self {
             compliance_slope: AX12_DEFAULT_SLOPE_UNITS * AX12_POSITION_UNIT,
             armature: 0.0,
+            stall_torque_scale: 1.0,
         }
     }
 }
@@ -56,16 +62,23 @@ impl ServoModel {
     /// Checks the parameters.
     pub fn validate(&self) -> Result<(), SimError> {
         crate::config::check("servo.compliance_slope", self.compliance_slope, 1e-6, 10.0)?;
-        crate::config::check("servo.armature", self.armature, 0.0, 1.0)
+        crate::config::check("servo.armature", self.armature, 0.0, 1.0)?;
+        crate::config::check(
+            "servo.stall_torque_scale",
+            self.stall_torque_scale,
+            0.1,
+            10.0,
+        )
     }
 
-    /// The servo of a joint with these URDF limits (stall torque `effort`, no-load speed
-    /// `velocity`).
+    /// The servo of a joint with these URDF limits (stall torque `effort` times
+    /// [`ServoModel::stall_torque_scale`], no-load speed `velocity`).
     pub fn servo(&self, limits: &JointLimits) -> Servo {
+        let stall_torque = limits.effort * self.stall_torque_scale;
         Servo {
-            stall_torque: limits.effort,
-            stiffness: limits.effort / self.compliance_slope,
-            damping: limits.effort / limits.velocity,
+            stall_torque,
+            stiffness: stall_torque / self.compliance_slope,
+            damping: stall_torque / limits.velocity,
         }
     }
 }

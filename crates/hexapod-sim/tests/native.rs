@@ -351,6 +351,7 @@ fn the_native_engine_walks_across_the_allowed_settings() {
             servo: hexapod_sim::ServoModel {
                 compliance_slope: 0.05,
                 armature: 1e-3,
+                stall_torque_scale: 1.0,
             },
             ..base
         },

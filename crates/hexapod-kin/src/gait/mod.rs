@@ -19,7 +19,7 @@ pub use motion::smoothstep5;
 pub use pattern::{Gait, GaitKind, LegPhase, MIN_LEGS_IN_STANCE, PHASE_TOLERANCE};
 pub use planner::{GaitParams, GaitPlanner, GroundHeight, MAX_STEP_TIME, SupportMode, WalkCommand};
 pub use sample::GaitSample;
-pub use stability::StabilityMargin;
+pub use stability::{StabilityMargin, support_margin};
 pub use table::GaitTable;
 pub use walk::GaitState;
 pub use working_legs::{

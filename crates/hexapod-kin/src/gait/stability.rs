@@ -82,9 +82,10 @@ fn segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64
     (a + ab * s - p).norm()
 }
 
-/// Margin of `p` in the convex hull of `points` (sorted in place), and the legs of the
-/// nearest edge.
-fn support_margin(
+/// Margin (m) of the point `p` in the convex hull of the foot positions `points` (ground
+/// plane, sorted in place), as [`StabilityMargin::margin`] defines it, and the legs of the
+/// nearest edge. Allocates nothing.
+pub fn support_margin(
     points: &mut [(Vector2<f64>, LegId)],
     p: &Vector2<f64>,
 ) -> (f64, Option<(LegId, LegId)>) {

@@ -1301,6 +1301,7 @@ class _SimConfig(TypedDict, total=False):
     terrain: _Terrain
     compliance_slope: float
     armature: float
+    stall_torque_scale: float
     articulation: _Articulation
     engine: _Engine
     contact: _ContactModel
@@ -1390,6 +1391,13 @@ class _WalkSummary(TypedDict):
     """The largest ``|torque|`` (N.m) of each joint, (18,), leg-major."""
     stall_torque: _Array
     """Each joint's stall torque (N.m, its URDF effort limit), (18,), leg-major."""
+    energy: float
+    """The servos' absolute mechanical work (J): ``sum |torque * rate| dt`` over joints and
+    steps."""
+    stability_margin: float
+    """The least static stability margin (m) over the steps: the measured centre of mass's
+    projection to the nearest edge of the support polygon of the feet in contact (negative
+    outside it)."""
     slip_speed: float
     """Mean horizontal speed (m/s) of the feet in contact."""
     height_range: tuple[float, float]
@@ -1493,7 +1501,8 @@ class Simulation:
       [0.01, 1]), heights uniform in [-a, a] m (``a`` in [0, 0.05]) drawn from the int
       ``seed`` (default 0), level under the start.
     * The servos: ``compliance_slope`` (rad, in [1e-6, 10]: the position error at which the
-      duty saturates; default the AX-12's 32 position units, 0.1638 rad) and ``armature``
+      duty saturates; default the AX-12's 32 position units, 0.1638 rad), ``stall_torque_scale``
+      (in [0.1, 10]; 1: the factor on each joint's stall torque, gain and damping) and ``armature``
       (kg.m^2 added to each joint, in [0, 1]; 0).
     * ``articulation``: ``"multibody"`` (default: the whole robot one multibody, exact
       joints, every servo implicit) or ``"leg-multibodies"`` (each leg a multibody on an
@@ -1533,6 +1542,8 @@ class Simulation:
         terrain: _Terrain = "flat",
         compliance_slope: float = 0.16378456323700455,
         armature: float = 0.0,
+    stall_torque_scale: float = 1.0,
+        stall_torque_scale: float = 1.0,
         articulation: _Articulation = "multibody",
         engine: _Engine = "rapier",
         contact: Optional[_ContactModel] = None,
@@ -1753,6 +1764,7 @@ def rollout(
     terrain: _Terrain = "flat",
     compliance_slope: float = 0.16378456323700455,
     armature: float = 0.0,
+    stall_torque_scale: float = 1.0,
     articulation: _Articulation = "multibody",
     engine: _Engine = "rapier",
     contact: Optional[_ContactModel] = None,
@@ -1855,6 +1867,7 @@ def rollout_sequence(
     terrain: _Terrain = "flat",
     compliance_slope: float = 0.16378456323700455,
     armature: float = 0.0,
+    stall_torque_scale: float = 1.0,
     articulation: _Articulation = "multibody",
     engine: _Engine = "rapier",
     contact: Optional[_ContactModel] = None,
