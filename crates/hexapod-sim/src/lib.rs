@@ -14,7 +14,8 @@
 //!   [`control::GaitController`]).
 //! - [`rollout`]: a walk of the gait engine run natively, with the force distributor's and
 //!   the Newton-Euler cross-checks, returned as time series, and its [`rollout::WalkSummary`].
-//! - [`run`]: a walk as `walk` and its TOML file configure it, and its report.
+//! - [`run`]: a walk as `walk` and its TOML file configure it, and its report; [`sweep`]:
+//!   `walk sweep`, a grid or random points of settings run on all cores, as CSV and plots.
 //! - [`log`]: the walk's MCAP log in Foxglove's schemas; [`plots`]: the paper's figures.
 //! - [`standing_report`]: the standing pose and its static torques, without simulation.
 
@@ -34,6 +35,7 @@ pub mod rollout;
 pub mod run;
 pub mod servo;
 mod state;
+pub mod sweep;
 mod world;
 
 pub use config::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};

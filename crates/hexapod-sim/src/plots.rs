@@ -19,12 +19,12 @@ use crate::recovery::WalkEventKind;
 use crate::rollout::{WalkSample, WalkSeries};
 
 /// Size of every figure (pixels).
-const SIZE: (u32, u32) = (1200, 900);
+pub(crate) const SIZE: (u32, u32) = (1200, 900);
 /// Width of the legend strip on the right of a figure (pixels).
-const LEGEND_WIDTH: u32 = 230;
+pub(crate) const LEGEND_WIDTH: u32 = 230;
 /// The font family of all text: the name plotters uses by default, so that no text can fall
 /// back to a font that is not there.
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 /// Colours of the coxa, femur and tibia joints.
 const JOINT_COLORS: [RGBColor; 3] = [
     RGBColor(31, 119, 180),
@@ -32,13 +32,13 @@ const JOINT_COLORS: [RGBColor; 3] = [
     RGBColor(40, 150, 40),
 ];
 /// Colour of the measured normal forces.
-const MEASURED: RGBColor = RGBColor(31, 119, 180);
+pub(crate) const MEASURED: RGBColor = RGBColor(31, 119, 180);
 /// Colour of the distributor's predicted normal forces.
-const PREDICTED: RGBColor = RGBColor(210, 40, 40);
+pub(crate) const PREDICTED: RGBColor = RGBColor(210, 40, 40);
 /// Colour of the stance shading.
 const STANCE: RGBColor = RGBColor(228, 228, 228);
 /// Colour of the reference lines.
-const REFERENCE: RGBColor = RGBColor(90, 90, 90);
+pub(crate) const REFERENCE: RGBColor = RGBColor(90, 90, 90);
 /// Colours of the instants of a fault and of a re-plan of the gait.
 const FAULT: RGBColor = RGBColor(200, 0, 160);
 const REPLAN: RGBColor = RGBColor(0, 140, 140);
@@ -123,7 +123,7 @@ pub fn write_figures(series: &WalkSeries, dir: &Path) -> Result<Vec<Figure>, Plo
 }
 
 /// Registers the embedded font under [`FONT`], once; whether it is there.
-fn register_font() -> bool {
+pub(crate) fn register_font() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED.get_or_init(|| {
         let bytes = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");

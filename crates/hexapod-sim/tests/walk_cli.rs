@@ -563,3 +563,315 @@ fn faults_from_the_command_line_reach_the_report_and_the_log() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The CSV at `path`: its header and rows, split at commas (the sweep's tests quote nothing).
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect());
+    let header = lines.next().expect("a header");
+    (header, lines.collect())
+}
+
+/// The PNG at `path` is one (its signature and header).
+fn assert_png(path: &Path) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "{}",
+        path.display()
+    );
+    assert_eq!(&bytes[12..16], b"IHDR", "{}", path.display());
+}
+
+#[test]
+fn a_sweep_writes_a_row_per_run_and_its_plots() {
+    let dir = scratch("sweep-grid");
+    let out = walk(
+        &dir,
+        &[
+            "sweep",
+            "--engine",
+            "native",
+            "--duration",
+            "1",
+            "--param",
+            "step_height=0.02:0.03:2",
+            "--param",
+            "step_time=1.5:2:2",
+            "--out",
+            "grid.csv",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("sweep: 4 runs"), "{stdout}");
+    let (header, rows) = read_csv(&dir.join("grid.csv"));
+    assert_eq!(&header[..3], ["step_height", "step_time", "status"]);
+    assert_eq!(header.last().unwrap(), "error");
+    for column in [
+        "distance",
+        "mean_speed",
+        "peak_torque_over_stall",
+        "energy",
+        "stability_margin",
+        "stance_sum_ratio",
+        "slip_speed",
+    ] {
+        assert!(header.iter().any(|h| h == column), "{column}: {header:?}");
+    }
+    let points: Vec<(&str, &str)> = rows.iter().map(|r| (&r[0][..], &r[1][..])).collect();
+    assert_eq!(
+        points,
+        [
+            ("0.02", "1.5"),
+            ("0.02", "2"),
+            ("0.03", "1.5"),
+            ("0.03", "2")
+        ]
+    );
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for row in &rows {
+        assert_eq!(row.len(), header.len(), "{row:?}");
+        assert_eq!(row[2], "ok", "{row:?}");
+        assert_eq!(row[column("steps")], "1000", "{row:?}");
+        assert_eq!(row[column("simulated_time")], "1", "{row:?}");
+        assert_eq!(row[column("error")], "", "{row:?}");
+        for (name, value) in header.iter().zip(row).skip(3).take(header.len() - 4) {
+            let x: f64 = value
+                .parse()
+                .unwrap_or_else(|e| panic!("{name} = {value}: {e}"));
+            assert!(x.is_finite(), "{name} = {value}");
+        }
+        assert!(
+            row[column("distance")].parse::<f64>().unwrap() > 0.001,
+            "{row:?}"
+        );
+        assert!(
+            row[column("energy")].parse::<f64>().unwrap() > 0.0,
+            "{row:?}"
+        );
+    }
+    // A faster step walks farther in the same time.
+    let distance = |i: usize| rows[i][column("distance")].parse::<f64>().unwrap();
+    assert!(distance(0) > distance(1), "{rows:?}");
+    for plot in ["vs_step_height", "vs_step_time", "distance_vs_energy"] {
+        assert_png(&dir.join("grid-plots").join(format!("{plot}.png")));
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.join("grid-plots")).unwrap().count(),
+        3
+    );
+    // No log or report: only the CSV and its plots.
+    let mut entries: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    entries.sort();
+    assert_eq!(entries, ["grid-plots", "grid.csv"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_sweep_of_random_points_and_lists_with_a_config_and_a_diverging_walk() {
+    let dir = scratch("sweep-random");
+    let config = dir.join("base.toml");
+    std::fs::write(&config, "duration = 0.5\n[sim]\nengine = \"native\"\n").unwrap();
+    let out = walk(
+        &dir,
+        &[
+            "sweep",
+            "--config",
+            config.to_str().unwrap(),
+            "--samples",
+            "3",
+            "--seed",
+            "5",
+            "--param",
+            "friction=0.5:1",
+            "--param",
+            "gait=tripod,ripple",
+            "--plots",
+            "figures",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = read_csv(&dir.join("sweep.csv"));
+    assert_eq!(&header[..3], ["friction", "gait", "status"]);
+    assert_eq!(rows.len(), 3);
+    for row in &rows {
+        let friction: f64 = row[0].parse().unwrap();
+        assert!((0.5..=1.0).contains(&friction), "{row:?}");
+        assert!(["tripod", "ripple"].contains(&&row[1][..]), "{row:?}");
+        assert_eq!(row[3], "500", "the config's duration: {row:?}");
+    }
+    assert_png(&dir.join("figures/vs_gait.png"));
+    assert_png(&dir.join("figures/distance_vs_energy.png"));
+    // The same seed, the same points.
+    let first = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let again = walk(
+        &dir,
+        &[
+            "sweep",
+            "--config",
+            config.to_str().unwrap(),
+            "--samples",
+            "3",
+            "--seed",
+            "5",
+            "--param",
+            "friction=0.5:1",
+            "--param",
+            "gait=tripod,ripple",
+            "--out",
+            "again.csv",
+        ],
+    );
+    assert_eq!(again.status.code(), Some(0));
+    let again = std::fs::read_to_string(dir.join("again.csv")).unwrap();
+    let points = |text: &str| -> Vec<String> {
+        text.lines()
+            .map(|l| l.split(',').take(2).collect::<Vec<_>>().join(","))
+            .collect()
+    };
+    assert_eq!(points(&first), points(&again));
+
+    // A frictionless steep slope diverges: a row with its error, not a failed sweep.
+    let out = walk(
+        &dir,
+        &[
+            "sweep",
+            "--engine",
+            "native",
+            "--duration",
+            "6",
+            "--terrain",
+            "slope",
+            "--slope",
+            "0.5",
+            "--param",
+            "friction=0,0.8",
+            "--out",
+            "slope.csv",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(stdout.contains("1 ok, 1 failed"), "{stdout}");
+    let text = std::fs::read_to_string(dir.join("slope.csv")).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert!(
+        rows[1].starts_with("0,failed,,") && rows[1].contains("simulation diverged at step"),
+        "{}",
+        rows[1]
+    );
+    assert!(rows[2].starts_with("0.8,ok,6000,"), "{}", rows[2]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every bad `--param` (and sweep flag) is one line, exit code 2, and nothing written, before
+/// any walk runs.
+#[test]
+fn bad_sweeps_are_refused_before_anything_is_written() {
+    let sweep = |extra: &[&'static str], needle: &str| {
+        let mut args = vec!["sweep", "--engine", "native", "--duration", "1"];
+        args.extend_from_slice(extra);
+        assert_refused(&args, needle);
+    };
+    sweep(
+        &["--param", "speed=1:2:3"],
+        "--param 'speed=1:2:3': unknown setting 'speed': allowed are duration, settle_time, \
+         step_length, step_height, step_time,",
+    );
+    sweep(
+        &["--param", "step_height=0.01:0.05"],
+        "a grid needs the number of values",
+    );
+    sweep(&["--param", "step_height=0.01:0.05:5:1"], "is not a range");
+    sweep(
+        &["--param", "step_height=0.01:0.05:0"],
+        "0 values: N must be at least 1",
+    );
+    sweep(
+        &["--param", "step_height=0.01:0.05:-2"],
+        "is not a whole number >= 1",
+    );
+    sweep(
+        &["--param", "step_height=0.05:0.01:3"],
+        "the range's low end 0.05 is above its high end 0.01",
+    );
+    sweep(
+        &["--param", "step_height=0.01:abc:3"],
+        "'abc' is not a number",
+    );
+    sweep(&["--param", "step_height=0.01,x"], "'x' is not a number");
+    sweep(
+        &["--param", "step_height=nan"],
+        "'nan' is not a finite number",
+    );
+    sweep(&["--param", "step_height"], "is not NAME=VALUES");
+    sweep(
+        &["--param", "step_height=0.02", "--param", "step-height=0.03"],
+        "--param step_height is given twice",
+    );
+    sweep(&["--samples", "3"], "nothing to sweep: give --param NAME=");
+    sweep(&[], "nothing to sweep");
+    sweep(
+        &["--samples", "0", "--param", "friction=0.5:1"],
+        "--samples 0",
+    );
+    sweep(
+        &["--seed", "3", "--param", "friction=0.5"],
+        "--seed seeds the random points",
+    );
+    sweep(&["--param", "gait=0:1:2"], "gait takes names, not a range");
+    sweep(
+        &["--param", "gait=tripod,gallop"],
+        "sweep point gait=gallop: gait.gait = \"gallop\" is not one of: tripod, ripple, wave, \
+         tetrapod",
+    );
+    // Out of the setting's range, as the walk's own checks say.
+    sweep(
+        &["--param", "friction=-1:1:3"],
+        "sweep point friction=-1: friction = -1 is outside the allowed range",
+    );
+    sweep(
+        &[
+            "--param",
+            "step_height=0.02",
+            "--param",
+            "step_time=0.1:2:2",
+        ],
+        "sweep point step_height=0.02, step_time=0.1: gait: ",
+    );
+    sweep(
+        &["--param", "duration=0:2:3"],
+        "duration = 0 s is not allowed",
+    );
+    sweep(&["--param", "payload=-1,0"], "payload mass (kg) = -1");
+    sweep(&["--param", "samples=10.5"], "samples takes whole numbers");
+    sweep(
+        &["--param", "friction=0.5", "--out", "/no/such/dir/sweep.csv"],
+        "--out /no/such/dir/sweep.csv: is in no existing directory",
+    );
+    sweep(
+        &["--param", "friction=0.5", "--no-such-flag"],
+        "--no-such-flag' found (walk sweep --help lists the flags)",
+    );
+    // The walk's own flags go after `sweep`.
+    assert_refused(
+        &["--duration", "1", "sweep", "--param", "friction=0.5"],
+        "sweep",
+    );
+}

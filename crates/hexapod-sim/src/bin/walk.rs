@@ -1,6 +1,20 @@
 //! `walk`: the project's main program. With no arguments it simulates the paper's experiment
 //! (tripod, 40 mm steps, 30 mm high, 2 s step time, 10 s on level ground) on the built-in
 //! PhantomX and writes an MCAP log, a report (JSON and Markdown) and the paper's figures.
+//!
+//! # `walk sweep`
+//!
+//! `walk sweep --param step_height=0.01:0.05:5 --param step_time=1:3:5 --out sweep.csv` runs
+//! the walk over a grid of its settings (the cartesian product of the `--param`s: `LO:HI:N` is
+//! N evenly spaced values from LO to HI inclusive, `A,B,...` a list, as `gait=tripod,ripple`),
+//! or over `--samples N [--seed S]` random points (uniform within each `LO:HI`, among each
+//! list's values), on all cores. The walk's other flags and `--config FILE` set the base
+//! experiment that the sweep varies (`walk sweep --engine native --duration 4 --param ...`);
+//! each swept value is set as its TOML key ([`hexapod_sim::sweep::PARAMS`]), and every point
+//! is checked as a walk's configuration is before any walk runs. It writes one CSV row per run
+//! (the point, `status`, the report's figures, `error`; a walk that diverges is a row with its
+//! error) and trade-off plots (`vs_<setting>.png`, `distance_vs_energy.png`) in `--plots DIR`
+//! (default `<the CSV's stem>-plots` beside it). No log or report is written.
 
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
@@ -16,6 +30,7 @@ use hexapod_sim::log::{BackgroundLog, WalkLog};
 use hexapod_sim::recovery::Detection;
 use hexapod_sim::rollout::{self, Push, rollout_keeping_partial};
 use hexapod_sim::run::{RunConfig, RunOutcome};
+use hexapod_sim::sweep::{self, Design, Status, Sweep};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Exit code for bad input: flags, configuration, URDF, output paths.
@@ -34,15 +49,125 @@ const INTERRUPTED: u8 = 130;
 /// --print-config for every key), then the flags. Exit codes: 0 done, 1 the simulation
 /// failed (its log and report are still written), 2 bad input (nothing written), 130 stopped
 /// by Ctrl-C or SIGTERM (log and report written).
+///
+/// `walk sweep --param NAME=LO:HI:N [--param ...]` runs the walk over a grid (or random
+/// points) of its settings on all cores, writing a CSV and trade-off plots: walk sweep --help.
 #[derive(Debug, Parser)]
-#[command(name = "walk", version, allow_negative_numbers = true)]
+#[command(
+    name = "walk",
+    version,
+    allow_negative_numbers = true,
+    args_conflicts_with_subcommands = true,
+    disable_help_subcommand = true
+)]
 struct Args {
-    /// TOML file with the settings (flags override it).
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
+    #[command(subcommand)]
+    command: Option<Commands>,
     /// Check the configuration, print it as TOML and exit.
     #[arg(long, conflicts_with = "statics")]
     print_config: bool,
+    /// The MCAP log to write [default: walk.mcap].
+    #[arg(long, short, value_name = "PATH")]
+    output: Option<PathBuf>,
+    /// Directory of the report [default: walk-report].
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
+    /// Directory of the figures [default: walk-plots].
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+    /// Rate (Hz) of the log's numeric topics [default: 250].
+    #[arg(long, value_name = "HZ")]
+    log_rate: Option<f64>,
+    /// Print the standing pose and its static joint torques, and exit.
+    #[arg(long)]
+    statics: bool,
+    /// Also serve the log's topics over Foxglove's WebSocket protocol on 127.0.0.1 while the
+    /// walk runs (open the connection in Foxglove); needs a build with the `live` feature:
+    /// cargo run --release -p hexapod-sim --features live --bin walk -- --live.
+    #[arg(long)]
+    live: bool,
+    /// Port of --live (0: any free port, printed) [default: 8765].
+    #[arg(long, value_name = "PORT", requires = "live")]
+    live_port: Option<u16>,
+    /// Pace the walk to the wall clock (one simulated second a second) instead of running
+    /// as fast as it goes, as one watching it live wants.
+    #[arg(long)]
+    real_time: bool,
+    #[command(flatten)]
+    experiment: Experiment,
+    /// Samples per step time of the gait tables [default: 41].
+    #[arg(long, help_heading = "Experiment")]
+    samples: Option<usize>,
+    /// Seed of the rough terrain [default: 0].
+    #[arg(long, help_heading = "Experiment")]
+    seed: Option<u64>,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Commands {
+    /// Run the walk over a grid (or random points) of its settings on all cores: a CSV row
+    /// per run and trade-off plots.
+    ///
+    /// Each --param NAME=VALUES is a swept setting: LO:HI:N gives N evenly spaced values from
+    /// LO to HI inclusive, A,B,... a list (the only form for names: gait=tripod,ripple). The
+    /// runs are the grid of every combination, or with --samples N, N random points (uniform
+    /// within each LO:HI, among each list's values). The walk's other flags and --config FILE
+    /// set the base experiment that the sweep varies (walk sweep --engine native --duration 4
+    /// --param ...); here --samples and --seed are the sweep's, so the gait tables' samples
+    /// and the rough terrain's seed are set with --param samples=N, --param seed=S (or
+    /// --config). Every point is checked as a walk's settings are before any walk runs.
+    ///
+    /// NAME is a setting of the walk's configuration, as its flag (with _ for -) or its TOML
+    /// key: duration, settle_time, step_length, step_height, step_time, ramp_time, samples,
+    /// forward, sideways, yaw_rate, time_step, friction, slope, rough_amplitude, seed,
+    /// payload (robot.payload_mass), feedforward (true,false), gait, support, terrain,
+    /// engine, articulation.
+    ///
+    /// The CSV (--out) has the point's values, status (ok, failed, interrupted, not-run),
+    /// the walk report's figures in SI units (steps, simulated_time s, distance m,
+    /// planned_distance m, mean_speed m/s, peak_torque N.m, stall_torque N.m,
+    /// peak_torque_over_stall, energy J, stability_margin m, stance_sum_ratio,
+    /// matched_fraction, swing_force N, slip_speed m/s, min_height m, max_roll rad,
+    /// max_pitch rad, events) and error; a walk that diverges is a row with its error. The
+    /// plots (--plots) are vs_<NAME>.png (distance, peak torque over stall, energy and
+    /// stability margin against each setting) and distance_vs_energy.png. No log or report
+    /// is written. Exit codes: 0 done (failed walks included), 1 the CSV or plots could not
+    /// be written, 2 bad input (nothing written), 130 stopped by Ctrl-C or SIGTERM (the CSV
+    /// and plots hold the runs so far).
+    #[command(allow_negative_numbers = true)]
+    Sweep(SweepArgs),
+}
+
+/// `walk sweep`'s own flags, and the base experiment's.
+#[derive(Debug, clap::Args)]
+struct SweepArgs {
+    /// A swept setting: NAME=LO:HI:N (N values from LO to HI inclusive), NAME=A,B,... (a
+    /// list) or, with --samples, NAME=LO:HI; repeat for each setting.
+    #[arg(long = "param", value_name = "NAME=VALUES")]
+    params: Vec<String>,
+    /// Run N random points instead of the grid.
+    #[arg(long, value_name = "N")]
+    samples: Option<usize>,
+    /// Seed of --samples' random points [default: 0].
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// The CSV to write [default: sweep.csv].
+    #[arg(long, value_name = "PATH")]
+    out: Option<PathBuf>,
+    /// Directory of the plots [default: <the CSV's stem>-plots beside it].
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+    #[command(flatten)]
+    experiment: Experiment,
+}
+
+/// The flags of the experiment, shared by `walk` and `walk sweep` (the base experiment).
+#[derive(Debug, clap::Args)]
+#[command(next_help_heading = "Experiment")]
+struct Experiment {
+    /// TOML file with the settings (flags override it).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
     /// Walking time (s) [default: 10].
     #[arg(long)]
     duration: Option<f64>,
@@ -58,9 +183,6 @@ struct Args {
     /// Step time (s): one gait cycle [default: 2].
     #[arg(long)]
     step_time: Option<f64>,
-    /// Samples per step time of the gait tables [default: 41].
-    #[arg(long)]
-    samples: Option<usize>,
     /// Stance support: paper (coxa only) or straight (feet fixed on the ground) [default:
     /// paper].
     #[arg(long)]
@@ -93,24 +215,9 @@ struct Args {
     /// Engine: rapier or native (several times faster; README "Engines") [default: rapier].
     #[arg(long)]
     engine: Option<String>,
-    /// Seed of the rough terrain [default: 0].
-    #[arg(long)]
-    seed: Option<u64>,
     /// A URDF of the same structure instead of the built-in PhantomX.
     #[arg(long, value_name = "PATH")]
     urdf: Option<PathBuf>,
-    /// The MCAP log to write [default: walk.mcap].
-    #[arg(long, short, value_name = "PATH")]
-    output: Option<PathBuf>,
-    /// Directory of the report [default: walk-report].
-    #[arg(long, value_name = "DIR")]
-    report: Option<PathBuf>,
-    /// Directory of the figures [default: walk-plots].
-    #[arg(long, value_name = "DIR")]
-    plots: Option<PathBuf>,
-    /// Rate (Hz) of the log's numeric topics [default: 250].
-    #[arg(long, value_name = "HZ")]
-    log_rate: Option<f64>,
     /// A push on the base during the walk: walk time T (s), DURATION (s) and the force FX,
     /// FY, FZ (N, world axes), at the base's origin; repeat for more pushes (added to the
     /// config's [[pushes]]).
@@ -133,24 +240,9 @@ struct Args {
     /// the config places it elsewhere.
     #[arg(long, value_name = "KG")]
     payload: Option<f64>,
-    /// Print the standing pose and its static joint torques, and exit.
-    #[arg(long)]
-    statics: bool,
-    /// Also serve the log's topics over Foxglove's WebSocket protocol on 127.0.0.1 while the
-    /// walk runs (open the connection in Foxglove); needs a build with the `live` feature:
-    /// cargo run --release -p hexapod-sim --features live --bin walk -- --live.
-    #[arg(long)]
-    live: bool,
-    /// Port of --live (0: any free port, printed) [default: 8765].
-    #[arg(long, value_name = "PORT", requires = "live")]
-    live_port: Option<u16>,
-    /// Pace the walk to the wall clock (one simulated second a second) instead of running
-    /// as fast as it goes, as one watching it live wants.
-    #[arg(long)]
-    real_time: bool,
 }
 
-impl Args {
+impl Experiment {
     /// The defaults, then the file, then the flags.
     fn config(&self) -> Result<RunConfig, String> {
         let mut c = match &self.config {
@@ -170,13 +262,10 @@ impl Args {
         set!(
             duration => duration, gait => gait.gait, step_length => gait.step_length,
             step_height => gait.step_height, step_time => gait.step_time,
-            samples => gait.samples, support => gait.support,
+            support => gait.support,
             sideways => command.sideways, yaw_rate => command.yaw_rate,
             time_step => sim.time_step, friction => sim.friction, terrain => sim.terrain,
             slope => sim.slope, articulation => sim.articulation, engine => sim.engine,
-            seed => seed,
-            output => output.log, report => output.report, plots => output.plots,
-            log_rate => output.log_rate,
         );
         if let Some(forward) = self.forward {
             c.command.forward = Some(forward);
@@ -196,6 +285,24 @@ impl Args {
             c.recovery.detection = Detection::from_name(how)
                 .ok_or_else(|| format!("--detection {how:?} is not one of: delay, tracking"))?;
         }
+        Ok(c)
+    }
+}
+
+impl Args {
+    /// The defaults, then the file, then the flags.
+    fn config(&self) -> Result<RunConfig, String> {
+        let mut c = self.experiment.config()?;
+        macro_rules! set {
+            ($($flag:ident => $($field:ident).+),* $(,)?) => {
+                $(if let Some(value) = &self.$flag { c.$($field).+ = value.clone().into(); })*
+            };
+        }
+        set!(
+            samples => gait.samples, seed => seed,
+            output => output.log, report => output.report, plots => output.plots,
+            log_rate => output.log_rate,
+        );
         Ok(c)
     }
 }
@@ -275,12 +382,20 @@ fn main() -> ExitCode {
             // One line: clap's first, without its usage block.
             let text = e.to_string();
             let first = text.lines().next().unwrap_or_default();
+            let help = if std::env::args_os().nth(1).is_some_and(|a| a == "sweep") {
+                "walk sweep --help"
+            } else {
+                "walk --help"
+            };
             return fail(format!(
-                "{} (walk --help lists the flags)",
+                "{} ({help} lists the flags)",
                 first.trim_start_matches("error: ")
             ));
         }
     };
+    if let Some(Commands::Sweep(sweep_args)) = &args.command {
+        return sweep(sweep_args);
+    }
     let config = match args.config() {
         Ok(config) => config,
         Err(e) => return fail(e),
@@ -444,6 +559,129 @@ fn main() -> ExitCode {
         eprintln!(
             "walk: stopped by a signal (Ctrl-C or SIGTERM); the log and report hold the walk so far"
         );
+    }
+    ExitCode::from(status)
+}
+
+/// `walk sweep`: checks everything (flags, the base experiment, every point, the outputs)
+/// before any walk runs, runs the walks on all cores with a progress bar on a terminal, and
+/// writes the CSV and the plots.
+fn sweep(args: &SweepArgs) -> ExitCode {
+    let base = match args.experiment.config() {
+        Ok(base) => base,
+        Err(e) => return fail(e),
+    };
+    let design = match (args.samples, args.seed) {
+        (Some(samples), seed) => Design::Random {
+            samples,
+            seed: seed.unwrap_or(0),
+        },
+        (None, Some(_)) => {
+            return fail(
+                "--seed seeds the random points of --samples N; the rough terrain's seed is \
+                 --param seed=S",
+            );
+        }
+        (None, None) => Design::Grid,
+    };
+    let axes = match sweep::parse_params(&args.params) {
+        Ok(axes) => axes,
+        Err(e) => return fail(e),
+    };
+    let csv = args.out.clone().unwrap_or_else(|| "sweep.csv".into());
+    let plots = args
+        .plots
+        .clone()
+        .unwrap_or_else(|| sweep::default_plots_dir(&csv));
+    let sweep = match Sweep::new(&base, axes, design)
+        .and_then(|s| sweep::check_outputs(&csv, &plots).map(|()| s))
+    {
+        Ok(sweep) => sweep,
+        Err(e) => return fail(e),
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let shape = match design {
+        Design::Grid => sweep
+            .axes
+            .iter()
+            .map(|a| {
+                let n = a.grid_values().map_or(0, |v| v.len());
+                format!("{} ({n})", a.param.name)
+            })
+            .collect::<Vec<_>>()
+            .join(" x "),
+        Design::Random { samples, seed } => {
+            let names: Vec<&str> = sweep.axes.iter().map(|a| a.param.name).collect();
+            format!(
+                "{samples} random points of {} (seed {seed})",
+                names.join(", ")
+            )
+        }
+    };
+    say!(
+        "sweep: {} runs, {shape}, on {} threads",
+        sweep.len(),
+        cores.min(sweep.len())
+    );
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let bar = if std::io::stderr().is_terminal() {
+        ProgressBar::new(sweep.len() as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} ({eta} left) {msg}")
+            .expect("the progress template is valid"),
+    );
+    let failed = std::sync::atomic::AtomicUsize::new(0);
+    let started = Instant::now();
+    let outcomes = sweep.run(&stop, |outcome| {
+        if outcome.status == Status::Failed {
+            let n = failed.fetch_add(1, Ordering::Relaxed) + 1;
+            bar.set_message(format!("{n} failed"));
+        }
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    let wall_time = started.elapsed().as_secs_f64();
+    let count = |status| outcomes.iter().filter(|o| o.status == status).count();
+    let mut status = 0;
+    match sweep::write_csv(&csv, &sweep.axes, &sweep.points, &outcomes) {
+        Ok(()) => say!("rows: {}", csv.display()),
+        Err(e) => {
+            eprintln!("walk: {}: {e}", csv.display());
+            status = FAILED;
+        }
+    }
+    match sweep::write_plots(&plots, &sweep.axes, &sweep.points, &outcomes) {
+        Ok(figures) => say!("plots: {} in {}", figures.len(), plots.display()),
+        Err(e) => {
+            eprintln!("walk: {e}");
+            status = FAILED;
+        }
+    }
+    say!(
+        "sweep: {} runs in {wall_time:.2} s: {} ok, {} failed{}",
+        outcomes.len(),
+        count(Status::Ok),
+        count(Status::Failed),
+        match count(Status::Interrupted) + count(Status::NotRun) {
+            0 => String::new(),
+            n => format!(", {n} stopped"),
+        }
+    );
+    if stop.load(Ordering::SeqCst) {
+        eprintln!(
+            "walk: stopped by a signal (Ctrl-C or SIGTERM); the CSV holds the runs so far \
+             (status interrupted or not-run for the others)"
+        );
+        if status == 0 {
+            status = INTERRUPTED;
+        }
     }
     ExitCode::from(status)
 }
