@@ -21,7 +21,7 @@ cargo build --release --locked -p hexapod-sim --features live --bin walk
 
 echo "== Python package into a fresh .venv (the project's own; rebuilt on every run)"
 python3 -m venv --clear .venv
-.venv/bin/python -m pip install --quiet --disable-pip-version-check "./crates/hexapod-py[test]"
+.venv/bin/python -m pip install --quiet --disable-pip-version-check "./crates/hexapod-py[test,ray]"
 
 echo "== pytest"
 .venv/bin/python -m pytest tests/python -q

@@ -21,6 +21,7 @@
 //! extension is the module `hexapod._hexapod`, re-exported by the package `hexapod`
 //! (`python/hexapod/__init__.py`, with the type stubs in `__init__.pyi` beside it).
 
+mod batch;
 mod control;
 mod convert;
 mod distribution;
@@ -624,6 +625,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<gait::GaitPlanner>()?;
     m.add_class::<gait::GaitState>()?;
     m.add_class::<sim::Simulation>()?;
+    m.add_class::<batch::Batch>()?;
     m.add_class::<state::SimState>()?;
     m.add_function(wrap_pyfunction!(state::sensors_to_state, m)?)?;
     m.add_function(wrap_pyfunction!(state::rpy_to_quaternion, m)?)?;
@@ -643,6 +645,7 @@ fn hexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "NUM_JOINTS",
             "NUM_LEGS",
             "SINGULARITY_TOLERANCE",
+            "Batch",
             "ConfigError",
             "DivergenceError",
             "Dynamics",

@@ -507,9 +507,9 @@ fn steps_of(name: &str, duration: f64, time_step: f64) -> PyResult<usize> {
 }
 
 /// A walk's settings, parsed, with what its errors need.
-struct WalkArgs {
+pub(crate) struct WalkArgs {
     /// The walk.
-    config: WalkConfig,
+    pub(crate) config: WalkConfig,
     /// Its gait parameters as given.
     gait: GaitArgs,
 }
@@ -518,7 +518,7 @@ impl WalkArgs {
     /// Parses the keywords of `rollout` ([`WALK_KEYWORDS`] and [`SIM_KEYWORDS`]); the ones not
     /// given keep [`WalkConfig::paper`]'s values (a `None` given for a keyword whose default
     /// is `None` counts as not given). An unknown keyword is a `TypeError` naming `function`.
-    fn parse<'py>(
+    pub(crate) fn parse<'py>(
         py: Python<'py>,
         items: Option<&Bound<'py, PyDict>>,
         function: &str,

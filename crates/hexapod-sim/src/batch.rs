@@ -495,18 +495,26 @@ impl Batch {
         }
     }
 
-    /// Steps every world that has not failed `substeps` simulation steps with its action
-    /// (one per world, in order). Refuses, before stepping any, a count of actions other
-    /// than the batch's and a number that is not finite.
-    pub fn step(&mut self, actions: &[[f64; NUM_JOINTS]]) -> Result<(), BatchError> {
-        if actions.len() != self.worlds.len() {
+    /// Steps every world that has not failed, and is in `active` if given (one flag per
+    /// world), `substeps` simulation steps with its action (one per world, in order; an
+    /// inactive world's is not read). Refuses, before stepping any, a count of actions or flags
+    /// other than the batch's and an action of an active world that is not finite.
+    pub fn step(
+        &mut self,
+        actions: &[[f64; NUM_JOINTS]],
+        active: Option<&[bool]>,
+    ) -> Result<(), BatchError> {
+        let n = self.worlds.len();
+        if actions.len() != n || active.is_some_and(|a| a.len() != n) {
             return Err(BatchError::Input(format!(
-                "{} actions for {} worlds: one action of {NUM_JOINTS} numbers per world",
+                "{} actions and {} flags for {n} worlds: one action of {NUM_JOINTS} numbers \
+                 (and one flag) per world",
                 actions.len(),
-                self.worlds.len()
+                active.map_or(n, <[_]>::len)
             )));
         }
-        for (world, action) in actions.iter().enumerate() {
+        let is_active = |i: usize| active.is_none_or(|a| a[i]);
+        for (world, action) in actions.iter().enumerate().filter(|(i, _)| is_active(*i)) {
             if let Some(joint) = action.iter().position(|a| !a.is_finite()) {
                 return Err(BatchError::Input(format!(
                     "the action of world {world} at joint {joint} is {}: actions must be \
@@ -520,7 +528,9 @@ impl Batch {
             worlds
                 .par_iter_mut()
                 .zip(actions.par_iter())
-                .for_each(|(world, action)| world.step(action, mode, substeps));
+                .enumerate()
+                .filter(|(i, _)| is_active(*i))
+                .for_each(|(_, (world, action))| world.step(action, mode, substeps));
         });
         Ok(())
     }

@@ -52,7 +52,7 @@ fn specs(robot: &Robot) -> Vec<WorldSpec> {
 fn run(batch: &mut Batch, first: usize, steps: usize) {
     for k in 0..steps {
         let actions: Vec<_> = (0..batch.len()).map(|i| offsets(first + i, k)).collect();
-        batch.step(&actions).unwrap();
+        batch.step(&actions, None).unwrap();
     }
 }
 
@@ -105,7 +105,7 @@ fn a_world_walks_as_a_rollout_with_the_same_targets_does() {
         let start = batch.simulation(0).sensors().q;
         assert_eq!(start, series.start.q, "{engine:?}: the same settled start");
         for (k, sample) in series.samples.iter().enumerate() {
-            batch.step(&[offsets(0, k)]).unwrap();
+            batch.step(&[offsets(0, k)], None).unwrap();
             let sensors = batch.simulation(0).sensors();
             assert_eq!(sensors.q, sample.sensors.q, "{engine:?} step {k}");
             assert_eq!(sensors.feet, sample.sensors.feet, "{engine:?} step {k}");
@@ -141,8 +141,8 @@ fn reset_puts_back_only_the_masked_worlds() {
     .unwrap();
     for k in 0..30 {
         let actions: Vec<_> = (0..3).map(|i| offsets(i, 50 + k)).collect();
-        batch.step(&actions).unwrap();
-        again.step(&[offsets(1, 50 + k)]).unwrap();
+        batch.step(&actions, None).unwrap();
+        again.step(&[offsets(1, 50 + k)], None).unwrap();
     }
     assert_eq!(batch.observation(1), again.observation(0));
     assert_eq!(batch.observation(0).steps, 80);
@@ -197,7 +197,7 @@ fn latency_delays_the_targets_and_noise_is_seeded() {
     for k in 0..200 {
         let target: [f64; NUM_JOINTS] =
             std::array::from_fn(|j| start[j] + 0.001 * k as f64 * (j % 2) as f64);
-        batch.step(&[target; 3]).unwrap();
+        batch.step(&[target; 3], None).unwrap();
         given.push(target);
         let applied = batch.observation(0).targets;
         let expected = if k >= 4 {
@@ -267,18 +267,27 @@ fn bad_inputs_are_refused_and_a_failed_world_stops_alone() {
 
     let mut batch = Batch::new(vec![spec(), spec()], ActionMode::Absolute, 1, None).unwrap();
     assert!(
-        message(batch.step(&[[0.0; NUM_JOINTS]]).unwrap_err())
-            .starts_with("1 actions for 2 worlds")
+        message(batch.step(&[[0.0; NUM_JOINTS]], None).unwrap_err())
+            .starts_with("1 actions and 2 flags for 2 worlds")
     );
     let mut nan = [0.0; NUM_JOINTS];
     nan[5] = f64::NAN;
-    let error = message(batch.step(&[[0.0; NUM_JOINTS], nan]).unwrap_err());
+    let error = message(batch.step(&[[0.0; NUM_JOINTS], nan], None).unwrap_err());
     assert!(error.contains("world 1 at joint 5 is NaN"), "{error}");
     assert_eq!(batch.observation(0).steps, 0, "nothing stepped");
+    // An inactive world's action is not read, and it does not move.
+    batch
+        .step(&[[0.0; NUM_JOINTS], nan], Some(&[true, false]))
+        .unwrap();
+    assert_eq!(
+        (batch.observation(0).steps, batch.observation(1).steps),
+        (1, 0)
+    );
+    batch.reset(&[true, true], None).unwrap();
     assert!(batch.reset(&[true], None).is_err());
     // Targets far outside the limits are clamped, not refused.
     batch
-        .step(&[[10.0; NUM_JOINTS], [0.0; NUM_JOINTS]])
+        .step(&[[10.0; NUM_JOINTS], [0.0; NUM_JOINTS]], None)
         .unwrap();
     let (_, upper) = batch.joint_limits(0);
     assert_eq!(batch.observation(0).targets, upper);
@@ -295,7 +304,7 @@ fn bad_inputs_are_refused_and_a_failed_world_stops_alone() {
     let mut batch = Batch::new(vec![spec(), thrown], ActionMode::Offsets, 10, None).unwrap();
     let mut last = *batch.observation(1);
     for _ in 0..20 {
-        batch.step(&[[0.0; NUM_JOINTS]; 2]).unwrap();
+        batch.step(&[[0.0; NUM_JOINTS]; 2], None).unwrap();
         if batch.error(1).is_some() {
             break;
         }
@@ -308,7 +317,7 @@ fn bad_inputs_are_refused_and_a_failed_world_stops_alone() {
     );
     assert_eq!(*batch.observation(1), last);
     let steps = batch.observation(0).steps;
-    batch.step(&[[0.0; NUM_JOINTS]; 2]).unwrap();
+    batch.step(&[[0.0; NUM_JOINTS]; 2], None).unwrap();
     assert_eq!(batch.observation(0).steps, steps + 10);
     assert_eq!(*batch.observation(1), last);
     batch.reset(&[false, true], None).unwrap();

@@ -1479,6 +1479,102 @@ class _WalkLog(TypedDict):
     urdf: Optional[str]
     complete: bool
 
+class BatchObservation(TypedDict):
+    """``Batch.observation()``: arrays with a leading axis of N worlds, refilled in place by
+    every ``step`` and ``reset``."""
+
+    time: _Array
+    """Time (s) since the world's start or last reset, (N,)."""
+    steps: numpy.typing.NDArray[numpy.int64]
+    """Simulation steps since then, (N,)."""
+    q: _Array
+    """Joint angles (rad), with the world's noise, (N, 18)."""
+    dq: _Array
+    """Joint rates (rad/s), with the world's noise, (N, 18)."""
+    orientation: _Array
+    """Base orientation, base to world, quaternion x y z w, (N, 4)."""
+    linear_velocity: _Array
+    """Velocity of the base frame's origin (m/s, base frame), (N, 3)."""
+    angular_velocity: _Array
+    """Angular velocity of the base (rad/s, base frame), (N, 3)."""
+    position: _Array
+    """Position of the base frame's origin (m, world frame), (N, 3)."""
+    contacts: numpy.typing.NDArray[numpy.bool_]
+    """Which feet touch the ground, (N, 6)."""
+    normal_forces: _Array
+    """Each foot's normal force (N) over the last step, (N, 6)."""
+    cycle_phase: _Array
+    """The gait's cycle phase in [0, 1) at the end of the next step, (N,)."""
+    command: _Array
+    """The command walked: forward, sideways (m/s), yaw rate (rad/s), body frame, (N, 3)."""
+    gait_targets: _Array
+    """The gait's joint targets (rad) for the next step: what offsets add to, (N, 18)."""
+    targets: _Array
+    """The joint targets (rad) that drove the last step, after the latency, (N, 18)."""
+    torque: _Array
+    """The torques (N.m) the servos applied over the last step, (N, 18)."""
+    energy: _Array
+    """The servos' absolute mechanical work (J) over the last ``step``, (N,)."""
+    failed: numpy.typing.NDArray[numpy.bool_]
+    """Whether the world failed (diverged) and stopped, (N,)."""
+
+@final
+class Batch:
+    """N simulated walks stepped together on every core, without the GIL.
+
+    ``worlds`` is a number of worlds alike or a list of dicts, one per world, each overriding
+    ``settings`` for its world: ``rollout``'s keywords (``feedforward`` and ``cross_checks``
+    off; ``duration`` unused) and ``robot``, ``payload_mass`` (kg), ``payload_com`` ((3,), m,
+    body frame), ``latency`` (simulation steps, [0, 1000]), ``angle_noise`` (rad, [0, 1]),
+    ``rate_noise`` (rad/s, [0, 10]), ``seed`` (int), ``initial_state`` (``SimState``). Each
+    world starts settled on its feet. Actions are (N, 18) rad: offsets from the gait's targets
+    (``action="offsets"``) or the targets (``"absolute"``), clamped to the joints' limits,
+    delayed by the latency, held for ``substeps`` simulation steps."""
+
+    def __init__(
+        self,
+        worlds: Union[int, Sequence[dict[str, Any]], None] = None,
+        robot: Optional[Robot] = None,
+        *,
+        action: Literal["offsets", "absolute"] = "offsets",
+        substeps: int = 1,
+        threads: Optional[int] = None,
+        **settings: Any,
+    ) -> None: ...
+    def step(self, actions: _ArrayLike, mask: Optional[Sequence[bool]] = None) -> BatchObservation:
+        """Steps every world that has not failed (and is set in ``mask``) ``substeps``
+        simulation steps with its row of ``actions`` (N, 18), without the GIL; returns the
+        observation dict, refilled in place."""
+    def reset(
+        self,
+        mask: Optional[Sequence[bool]] = None,
+        seed: Union[int, Sequence[Optional[int]], None] = None,
+    ) -> BatchObservation:
+        """Puts the worlds of ``mask`` (default all) back at their start; ``seed`` reseeds
+        their noise (an int: world i gets ``seed + i``)."""
+    def observation(self) -> BatchObservation:
+        """The observation dict, refilled in place by every ``step`` and ``reset``."""
+    def errors(self) -> list[Optional[str]]:
+        """The error that stopped each world, or ``None``."""
+    def state(self, i: int) -> "SimState":
+        """The whole state of world ``i`` now."""
+    @property
+    def joint_limits(self) -> tuple[_Array, _Array]:
+        """Lower and upper joint limits (rad) of each world's robot, each (N, 18)."""
+    @property
+    def stall_torques(self) -> _Array:
+        """Each joint's stall torque (N.m) in each world, (N, 18)."""
+    @property
+    def time_steps(self) -> _Array:
+        """Each world's simulation time step (s), (N,)."""
+    @property
+    def action(self) -> Literal["offsets", "absolute"]:
+        """How actions are read."""
+    @property
+    def substeps(self) -> int:
+        """Simulation steps per ``step``."""
+    def __len__(self) -> int: ...
+
 @final
 class Simulation:
     """The simulated robot and its world (Rapier, the Rust ``hexapod_sim::Simulation``): the
