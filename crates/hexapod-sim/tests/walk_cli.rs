@@ -683,9 +683,8 @@ fn a_sweep_of_random_points_and_lists_with_a_config_and_a_diverging_walk() {
     let dir = scratch("sweep-random");
     let config = dir.join("base.toml");
     std::fs::write(&config, "duration = 0.5\n[sim]\nengine = \"native\"\n").unwrap();
-    let out = walk(
-        &dir,
-        &[
+    let sweep = |more: &[&str]| {
+        let mut args = vec![
             "sweep",
             "--config",
             config.to_str().unwrap(),
@@ -697,10 +696,11 @@ fn a_sweep_of_random_points_and_lists_with_a_config_and_a_diverging_walk() {
             "friction=0.5:1",
             "--param",
             "gait=tripod,ripple",
-            "--plots",
-            "figures",
-        ],
-    );
+        ];
+        args.extend_from_slice(more);
+        walk(&dir, &args)
+    };
+    let out = sweep(&["--plots", "figures"]);
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -720,24 +720,7 @@ fn a_sweep_of_random_points_and_lists_with_a_config_and_a_diverging_walk() {
     assert_png(&dir.join("figures/distance_vs_energy.png"));
     // The same seed, the same points.
     let first = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
-    let again = walk(
-        &dir,
-        &[
-            "sweep",
-            "--config",
-            config.to_str().unwrap(),
-            "--samples",
-            "3",
-            "--seed",
-            "5",
-            "--param",
-            "friction=0.5:1",
-            "--param",
-            "gait=tripod,ripple",
-            "--out",
-            "again.csv",
-        ],
-    );
+    let again = sweep(&["--out", "again.csv"]);
     assert_eq!(again.status.code(), Some(0));
     let again = std::fs::read_to_string(dir.join("again.csv")).unwrap();
     let points = |text: &str| -> Vec<String> {
