@@ -1,13 +1,17 @@
 //! Steps per second of the simulation on the paper's walk (10 s of 1 ms steps), on both engines,
 //! alone, with the sensors' cross-checks and with the MCAP log, on level and rough ground; the
 //! log's own cost; and one step of the standing robot. MuJoCo's time for the same walks comes from `scripts/bench_mujoco.py`, in
-//! the same sitting (`scripts/bench.sh`).
+//! the same sitting (`scripts/bench.sh`). The group `batch`: simulation steps per second of a
+//! `hexapod_sim::batch::Batch` of native worlds on its own pool of 1 and 2 threads
+//! (`scripts/bench_batch.py` times the same from Python, with MuJoCo's batch).
 
 use std::hint::black_box;
 use std::ops::ControlFlow;
+use std::time::{Duration, Instant};
 
-use criterion::{Criterion, criterion_group, criterion_main};
-use hexapod_kin::Robot;
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use hexapod_kin::{NUM_JOINTS, Robot};
+use hexapod_sim::batch::{ActionMode, Batch, WorldSpec};
 use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
 use hexapod_sim::rollout::{WalkConfig, rollout, rollout_batch};
 use hexapod_sim::{Articulation, Engine, SimConfig, Simulation, Terrain};
@@ -172,6 +176,58 @@ fn batch(c: &mut Criterion) {
     group.finish();
 }
 
+/// Simulation steps per call of `Batch::step` in the group `batch`.
+const BATCH_SUBSTEPS: usize = 10;
+/// The group `batch` resets its worlds once they have walked this many steps (the paper's
+/// 10 s walk), so that every sample steps the same walk from standing.
+const BATCH_WALK_STEPS: u64 = 10_000;
+
+/// Throughput of `Batch::step` (elements: simulation steps, N worlds times the substeps) on
+/// the paper's walk with zero offsets, N = 1, 8, 64 native worlds alike, on a pool of 1 and
+/// of 2 threads. The worlds are built (and settled) once; a reset back to the settled start,
+/// untimed, follows every 10 s of walking.
+fn batch_step(c: &mut Criterion) {
+    let robot = Robot::phantomx();
+    let walk = WalkConfig {
+        sim: SimConfig {
+            engine: Engine::Native,
+            ..SimConfig::default()
+        },
+        ..WalkConfig::paper()
+    };
+    let mut group = c.benchmark_group("batch");
+    group.sample_size(10);
+    for n in [1usize, 8, 64] {
+        for threads in [1usize, 2] {
+            let specs = vec![WorldSpec::new(&robot, &walk); n];
+            let mut batch =
+                Batch::new(specs, ActionMode::Offsets, BATCH_SUBSTEPS, Some(threads)).unwrap();
+            let actions = vec![[0.0; NUM_JOINTS]; n];
+            let everyone = vec![true; n];
+            group.throughput(Throughput::Elements((n * BATCH_SUBSTEPS) as u64));
+            group.bench_function(format!("native_{n}_worlds_{threads}_threads"), |b| {
+                b.iter_custom(|iters| {
+                    let mut elapsed = Duration::ZERO;
+                    for _ in 0..iters {
+                        if batch.observation(0).steps >= BATCH_WALK_STEPS {
+                            batch.reset(&everyone, None).unwrap();
+                        }
+                        let start = Instant::now();
+                        batch.step(black_box(&actions), None).unwrap();
+                        elapsed += start.elapsed();
+                        if let Some(i) = (0..n).find(|&i| batch.error(i).is_some()) {
+                            panic!("world {i} failed: {}", batch.error(i).unwrap());
+                        }
+                    }
+                    black_box(batch.observation(n - 1).position);
+                    elapsed
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 fn standing_step(c: &mut Criterion) {
     let robot = Robot::phantomx();
     for (name, engine) in [
@@ -191,5 +247,5 @@ fn standing_step(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, walks, batch, standing_step);
+criterion_group!(benches, walks, batch, batch_step, standing_step);
 criterion_main!(benches);
