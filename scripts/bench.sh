@@ -2,7 +2,8 @@
 # Reproduces every number in BENCHMARKS.md in one sitting: the criterion benchmarks of the
 # Rust crates, Pinocchio (C++) on the dynamics, and the Python scripts that time the bindings
 # against numpy and Pinocchio and the QP solvers (quadprog, OSQP, proxsuite) on the same work,
-# and MuJoCo running the simulation's walk (the reference for crates/hexapod-sim).
+# MuJoCo running the simulation's walk (the reference for crates/hexapod-sim), and many worlds at
+# once against mujoco.rollout (scripts/bench_batch.py).
 # Needs the .venv that scripts/test.sh creates; installs the reference solvers and MuJoCo into it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -41,3 +42,6 @@ echo "### MuJoCo reference for the simulation: the paper's walk, 10 s of 1 ms st
 "$PY" scripts/bench_mujoco.py --json target/mujoco-reference.json
 echo "### The walk's log: its overhead on both engines, its size and its own work"
 bash scripts/bench_log.sh
+echo "### Many worlds: hexapod.Batch against mujoco.rollout, and the vector env against SyncVectorEnv"
+"$PY" -m pip install --quiet --disable-pip-version-check "gymnasium==1.4.0"
+"$PY" scripts/bench_batch.py --json target/batch-reference.json
