@@ -100,6 +100,9 @@ def test_the_vector_env_equals_sync_vector_env_over_single_envs():
         sync = theirs.step(actions[k])
         for x, y in zip(mine[:4], sync[:4]):
             assert np.array_equal(x, y), k
+        assert mine[4].keys() == sync[4].keys() == {"position", "_position", "energy", "_energy"}
+        for key in mine[4]:
+            assert np.array_equal(mine[4][key], sync[4][key]), (k, key)
         ends += mine[3].sum()
     assert ends >= n, "episodes of 0.1 s ended (truncated) and were reset"
 

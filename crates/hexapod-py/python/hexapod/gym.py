@@ -22,14 +22,18 @@ native engine, straight ahead at the gait's largest speed) and the policy correc
   gait phase as ``sin, cos(2 pi phase)`` (2); the command (3: forward, sideways m/s, yaw rate
   rad/s, body frame). ``OBSERVATION_NAMES`` names each entry; each is clipped to the
   observation space's bounds (joint angles within pi, rates 50 rad/s, base speed 20 m/s...).
-* *reward* per control period of ``T`` s: ``1 - |v - c| / max(|c|, 0.01 m/s)`` (velocity
-  tracking: 1 walking the command, 0 standing still; ``v`` the base's horizontal displacement
-  over the period divided by ``T``, in the heading frame, ``c`` the command's forward and
-  sideways speeds) ``- yaw_weight |w_z - c_yaw|`` (rad/s) ``- energy_weight P`` (``P`` the
+* *reward* per control period of ``T`` s: ``max(1 - |v - c| / max(|c|, 0.01 m/s), -1)``
+  (velocity tracking: 1 walking the command, 0 standing still, at least -1; ``v`` the base's
+  horizontal displacement over the period divided by ``T``, in the heading frame, ``c`` the
+  command's forward and sideways speeds) ``- yaw_weight |w_z - c_yaw|`` (rad/s) ``- energy_weight P`` (``P`` the
   servos' absolute mechanical power, W) ``- torque_weight mean((tau / tau_stall)^2)``.
 * *termination*: a fall (the base tilted more than ``max_tilt`` rad from level, or its
   origin lower than ``min_height`` times its height at the start) or a simulation that
-  diverged; *truncation*: ``episode_time`` s of walking.
+  diverged; *truncation*: ``episode_time`` s of walking (``steps_per_episode`` periods of
+  ``period`` s).
+* *info*: ``position`` (3, m, world frame: the base's origin) and ``energy`` (J, the servos'
+  absolute work over the period; 0 after a reset), in the vector env as (N, ...) arrays with
+  Gymnasium's ``_position``, ``_energy`` masks.
 
 **Randomization** (``randomization=``, a ``Randomization`` or a dict of its fields): each
 world's friction, payload (mass and centre), servo gain and stall torque, control latency,
@@ -240,7 +244,7 @@ class _Task:
         ) / self.period
         command = o["command"]
         speed = np.maximum(np.linalg.norm(command[:, :2], axis=1), 0.01)
-        tracking = 1.0 - np.linalg.norm(velocity - command[:, :2], axis=1) / speed
+        tracking = np.maximum(1.0 - np.linalg.norm(velocity - command[:, :2], axis=1) / speed, -1.0)
         yaw_weight, energy_weight, torque_weight = self.weights
         yaw_rate = o["angular_velocity"][:, 2]
         power = o["energy"] / self.period
@@ -336,6 +340,12 @@ def _task_arguments(
     )
 
 
+def _info(o: dict, i: int) -> dict:
+    """The info of world ``i`` from the batch's observation dict: its base position (m, world
+    frame) and the servos' work (J) over the last period."""
+    return {"position": o["position"][i].copy(), "energy": float(o["energy"][i])}
+
+
 class WalkEnv(gymnasium.Env):
     """The hexapod's walk as one Gymnasium environment (``hexapod/Walk-v0``; the module's
     docstring defines the task). ``world_index`` (int, 0) picks the randomization draw, so
@@ -355,15 +365,25 @@ class WalkEnv(gymnasium.Env):
         noise_seed = int(self.np_random.integers(_NOISE_SEEDS))
         o = self._task.batch.reset(seed=[noise_seed])
         self._task.started(o, np.ones(1, dtype=bool))
-        return self._task.fill_observation(o)[0].copy(), {}
+        return self._task.fill_observation(o)[0].copy(), _info(o, 0)
+
+    @property
+    def period(self) -> float:
+        """The control period (s): simulation steps per action times the time step."""
+        return self._task.period
+
+    @property
+    def steps_per_episode(self) -> int:
+        """Control periods in an episode before it is truncated."""
+        return self._task.steps_per_episode
 
     def step(self, action):
         """One control period under ``action``: observation, reward, terminated, truncated,
-        info (empty)."""
+        info (``position``, ``energy``)."""
         o = self._task.batch.step(self._task.action_array(action))
         reward, terminated, truncated = self._task.outcome(o)
         observation = self._task.fill_observation(o)[0].copy()
-        return observation, float(reward[0]), bool(terminated[0]), bool(truncated[0]), {}
+        return observation, float(reward[0]), bool(terminated[0]), bool(truncated[0]), _info(o, 0)
 
 
 WalkEnv.__doc__ += _DOC_PARAMETERS
@@ -413,11 +433,28 @@ class WalkVectorEnv(VectorEnv):
                     self._generators[i] = seeding.np_random(s)[0]
         o = self._reset_worlds(mask)
         self._autoreset[mask] = False
-        return self._task.fill_observation(o).copy(), {}
+        return self._task.fill_observation(o).copy(), self._infos(o, mask)
+
+    def _infos(self, o: dict, mask: np.ndarray) -> dict:
+        """The infos of the worlds of ``mask`` (their ``position`` and ``energy``, with
+        Gymnasium's masks)."""
+        energy = np.where(mask, o["energy"], 0.0)
+        position = np.where(mask[:, None], o["position"], 0.0)
+        return {"position": position, "_position": mask.copy(), "energy": energy, "_energy": mask.copy()}
+
+    @property
+    def period(self) -> float:
+        """The control period (s): simulation steps per action times the time step."""
+        return self._task.period
+
+    @property
+    def steps_per_episode(self) -> int:
+        """Control periods in an episode before it is truncated."""
+        return self._task.steps_per_episode
 
     def step(self, actions):
         """One control period of every world: observations (N, 57), rewards (N,),
-        terminations, truncations (N,) bools, infos (empty)."""
+        terminations, truncations (N,) bools, infos (``position``, ``energy``)."""
         resetting = self._autoreset.copy()
         if resetting.any():
             self._reset_worlds(resetting)
@@ -428,7 +465,8 @@ class WalkVectorEnv(VectorEnv):
         truncated[resetting] = False
         self._task.periods[resetting] = 0
         self._autoreset = terminated | truncated
-        return self._task.fill_observation(o).copy(), reward, terminated, truncated, {}
+        infos = self._infos(o, np.ones(self.num_envs, dtype=bool))
+        return self._task.fill_observation(o).copy(), reward, terminated, truncated, infos
 
 
 WalkVectorEnv.__doc__ += _DOC_PARAMETERS
