@@ -7,7 +7,7 @@
 //! [`hexapod_kin::GaitPlanner`], `ForceDistributor` (in [`distribution`]), the foot-force
 //! distributor of [`hexapod_dyn::ForceDistributor`], and `Simulation`, `rollout` and
 //! `rollout_batch` (in [`sim`]), the simulation of [`hexapod_sim`] stepped from Python and its
-//! walks run natively, `SimState` and the bridges to the dynamics' layout (in [`state`]),
+//! walks run natively, `Batch` (in [`batch`]), many worlds stepped together on every core, `SimState` and the bridges to the dynamics' layout (in [`state`]),
 //! Python controllers and open-loop sequences (`rollout(controller=)`, `rollout_sequence`, in
 //! [`control`]), and `read_log` (in [`walklog`]), the MCAP log of the `walk`
 //! program read back. Their methods take and return float64 numpy arrays (SI units,
