@@ -1,35 +1,50 @@
 //! The six legs side by side, one per lane of a SIMD vector. The legs share their structure
 //! (three revolute joints about z, hung from the base), so an algorithm written on lanes runs
-//! on all six legs at once, for the price of one. Lanes past the sixth hold zeros in every
-//! gathered value (masses, inertias, placements, even rotations), so whatever an algorithm
-//! computes there is zero and adds nothing to a sum over the lanes.
+//! on several legs at once, for the price of one. The legs fill [`CHUNKS`] vectors of
+//! [`LANES`] lanes: one `f64x8` where AVX-512 is enabled, else two `f64x4` (legs 1-4 and 5-6),
+//! each a full AVX2 register, run one after the other (an `f64x8` there is two AVX2 halves
+//! whose working set spills out of the sixteen registers). Lanes past the sixth leg hold
+//! zeros in every gathered value (masses, inertias, placements, even rotations), so whatever
+//! an algorithm computes there is zero and adds nothing to a sum over the lanes.
 
 use hexapod_kin::NUM_LEGS;
 use nalgebra::{Matrix3, Vector3};
 use std::ops::{Add, AddAssign, Mul, Sub};
-use wide::f64x8;
 
 use crate::spatial::{Composite, Transform};
 
-/// One number per leg.
-pub(crate) type Lanes = f64x8;
+/// One number per leg of a chunk of legs.
+#[cfg(target_feature = "avx512f")]
+pub(crate) type Lanes = wide::f64x8;
+/// One number per leg of a chunk of legs.
+#[cfg(not(target_feature = "avx512f"))]
+pub(crate) type Lanes = wide::f64x4;
 
 /// Number of lanes of [`Lanes`].
-pub(crate) const LANES: usize = 8;
-const _: () = assert!(NUM_LEGS <= LANES, "one lane per leg");
+pub(crate) const LANES: usize = size_of::<Lanes>() / size_of::<f64>();
+/// Number of [`Lanes`] vectors that hold the six legs: leg `LANES * chunk + k` is lane `k` of
+/// chunk `chunk`.
+pub(crate) const CHUNKS: usize = NUM_LEGS.div_ceil(LANES);
 
-/// The per-leg values `value(k)` of the six legs, zero on the padding lanes.
-pub(crate) fn gather(value: impl Fn(usize) -> f64) -> Lanes {
+/// The per-leg values `value(leg)` of the legs of chunk `chunk`, zero on the padding lanes.
+#[inline(always)]
+pub(crate) fn gather(chunk: usize, value: impl Fn(usize) -> f64) -> Lanes {
     Lanes::new(std::array::from_fn(|k| {
-        if k < NUM_LEGS { value(k) } else { 0.0 }
+        let leg = LANES * chunk + k;
+        if leg < NUM_LEGS { value(leg) } else { 0.0 }
     }))
 }
 
-/// Sine and cosine of each joint angle of the six legs: `joints` leg-major (coxa, femur,
-/// tibia of leg 1, then leg 2...), the result by joint.
+/// Sine and cosine of each joint angle of the legs of chunk `chunk`: `joints` leg-major
+/// (coxa, femur, tibia of leg 1, then leg 2...), the result by joint.
 #[inline]
-pub(crate) fn joint_sin_cos(joints: &[f64]) -> [(Lanes, Lanes); 3] {
-    std::array::from_fn(|j| gather(|k| joints[3 * k + j]).sin_cos())
+pub(crate) fn joint_sin_cos(chunk: usize, joints: &[f64]) -> [(Lanes, Lanes); 3] {
+    let angles = |j: usize| gather(chunk, |leg| joints[3 * leg + j]);
+    [
+        angles(0).sin_cos(),
+        angles(1).sin_cos(),
+        angles(2).sin_cos(),
+    ]
 }
 
 /// A 3-vector per lane.
@@ -44,12 +59,12 @@ pub(crate) struct Vec3 {
 }
 
 impl Vec3 {
-    /// The per-leg vectors `value(k)`, zero on the padding lanes.
-    fn gather(value: impl Fn(usize) -> Vector3<f64>) -> Self {
+    /// The per-leg vectors `value(leg)` of chunk `chunk`, zero on the padding lanes.
+    fn gather(chunk: usize, value: impl Fn(usize) -> Vector3<f64>) -> Self {
         Self {
-            x: gather(|k| value(k).x),
-            y: gather(|k| value(k).y),
-            z: gather(|k| value(k).z),
+            x: gather(chunk, |k| value(k).x),
+            y: gather(chunk, |k| value(k).y),
+            z: gather(chunk, |k| value(k).z),
         }
     }
 
@@ -67,6 +82,26 @@ impl Vec3 {
     #[inline(always)]
     fn dot(&self, o: &Vec3) -> Lanes {
         self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// `Rz v`, for `Rz` the turn about z of sine and cosine `(s, c)`.
+    #[inline(always)]
+    fn about_z(&self, (s, c): (Lanes, Lanes)) -> Vec3 {
+        Vec3 {
+            x: c * self.x - s * self.y,
+            y: s * self.x + c * self.y,
+            z: self.z,
+        }
+    }
+
+    /// `Rx v`, for `Rx` the turn about x of sine and cosine `(s, c)`.
+    #[inline(always)]
+    fn about_x(&self, (s, c): (Lanes, Lanes)) -> Vec3 {
+        Vec3 {
+            x: self.x,
+            y: c * self.y - s * self.z,
+            z: s * self.y + c * self.z,
+        }
     }
 
     /// The components `[x, y, z]`, each by lane.
@@ -193,6 +228,47 @@ pub(crate) struct ForceLanes {
     pub(crate) angular: Vec3,
 }
 
+impl ForceLanes {
+    /// The force in the axes of a parent turned from this frame about their common z axis
+    /// by the angle of sine and cosine `(s, c)`.
+    #[inline(always)]
+    pub(crate) fn about_z(&self, sc: (Lanes, Lanes)) -> ForceLanes {
+        ForceLanes {
+            linear: self.linear.about_z(sc),
+            angular: self.angular.about_z(sc),
+        }
+    }
+
+    /// The force in the axes of a parent turned from this frame about their common x axis
+    /// by the angle of sine and cosine `(s, c)`.
+    #[inline(always)]
+    pub(crate) fn about_x(&self, sc: (Lanes, Lanes)) -> ForceLanes {
+        ForceLanes {
+            linear: self.linear.about_x(sc),
+            angular: self.angular.about_x(sc),
+        }
+    }
+
+    /// The force in the axes of a parent whose orientation from this frame is `r`.
+    #[inline(always)]
+    pub(crate) fn rotated(&self, r: &Mat3) -> ForceLanes {
+        ForceLanes {
+            linear: r.mul_vec(&self.linear),
+            angular: r.mul_vec(&self.angular),
+        }
+    }
+
+    /// The same force with its moment taken about the point `-p` (a parent's origin, for a
+    /// frame at `p` in the parent's axes).
+    #[inline(always)]
+    pub(crate) fn moved(&self, p: &Vec3) -> ForceLanes {
+        ForceLanes {
+            linear: self.linear,
+            angular: self.angular + p.cross(&self.linear),
+        }
+    }
+}
+
 /// The pose of a child frame in its parent, per lane (see [`crate::spatial::Transform`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct TransformLanes {
@@ -203,26 +279,15 @@ pub(crate) struct TransformLanes {
 }
 
 impl TransformLanes {
-    /// The per-leg transforms `value(k)`, zero on the padding lanes.
-    pub(crate) fn gather(value: impl Fn(usize) -> Transform) -> Self {
+    /// The per-leg transforms `value(leg)` of chunk `chunk`, zero on the padding lanes.
+    pub(crate) fn gather(chunk: usize, value: impl Fn(usize) -> Transform) -> Self {
         Self {
             rotation: Mat3 {
                 columns: std::array::from_fn(|c| {
-                    Vec3::gather(|k| value(k).rotation.column(c).into_owned())
+                    Vec3::gather(chunk, |k| value(k).rotation.column(c).into_owned())
                 }),
             },
-            translation: Vec3::gather(|k| value(k).translation),
-        }
-    }
-
-    /// A force given in child coordinates, in parent coordinates (moment about the parent's
-    /// origin).
-    #[inline(always)]
-    pub(crate) fn force_to_parent(&self, f: &ForceLanes) -> ForceLanes {
-        let linear = self.rotation.mul_vec(&f.linear);
-        ForceLanes {
-            linear,
-            angular: self.rotation.mul_vec(&f.angular) + self.translation.cross(&linear),
+            translation: Vec3::gather(chunk, |k| value(k).translation),
         }
     }
 }
@@ -239,12 +304,12 @@ pub(crate) struct CompositeLanes {
 }
 
 impl CompositeLanes {
-    /// The per-leg composites `value(k)`, zero on the padding lanes.
-    pub(crate) fn gather(value: impl Fn(usize) -> Composite) -> Self {
-        let entry = |i: usize, j: usize| gather(|k| value(k).inertia[(i, j)]);
+    /// The per-leg composites `value(leg)` of chunk `chunk`, zero on the padding lanes.
+    pub(crate) fn gather(chunk: usize, value: impl Fn(usize) -> Composite) -> Self {
+        let entry = |i: usize, j: usize| gather(chunk, |k| value(k).inertia[(i, j)]);
         Self {
-            mass: gather(|k| value(k).mass),
-            first_moment: Vec3::gather(|k| value(k).first_moment),
+            mass: gather(chunk, |k| value(k).mass),
+            first_moment: Vec3::gather(chunk, |k| value(k).first_moment),
             inertia: Sym3 {
                 xx: entry(0, 0),
                 yy: entry(1, 1),
@@ -256,11 +321,53 @@ impl CompositeLanes {
         }
     }
 
-    /// The same bodies seen from the parent of `x`: rotated into the parent's axes
-    /// (`R I R^T`), then moved to the parent's origin.
+    /// The same bodies in the axes of a parent turned from this frame about their common z
+    /// axis by the angle of sine and cosine `(s, c)` (`Rz I Rz^T`): five entries change.
     #[inline(always)]
-    pub(crate) fn in_parent(&self, x: &TransformLanes) -> Self {
-        let r = &x.rotation;
+    pub(crate) fn about_z(&self, (s, c): (Lanes, Lanes)) -> Self {
+        let i = &self.inertia;
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        let two_cs_xy = (cs + cs) * i.xy;
+        let inertia = Sym3 {
+            xx: cc * i.xx - two_cs_xy + ss * i.yy,
+            yy: ss * i.xx + two_cs_xy + cc * i.yy,
+            zz: i.zz,
+            xy: cs * (i.xx - i.yy) + (cc - ss) * i.xy,
+            xz: c * i.xz - s * i.yz,
+            yz: s * i.xz + c * i.yz,
+        };
+        Self {
+            mass: self.mass,
+            first_moment: self.first_moment.about_z((s, c)),
+            inertia,
+        }
+    }
+
+    /// [`CompositeLanes::about_z`] about the x axis (`Rx I Rx^T`).
+    #[inline(always)]
+    pub(crate) fn about_x(&self, (s, c): (Lanes, Lanes)) -> Self {
+        let i = &self.inertia;
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        let two_cs_yz = (cs + cs) * i.yz;
+        let inertia = Sym3 {
+            xx: i.xx,
+            yy: cc * i.yy - two_cs_yz + ss * i.zz,
+            zz: ss * i.yy + two_cs_yz + cc * i.zz,
+            xy: c * i.xy - s * i.xz,
+            xz: s * i.xy + c * i.xz,
+            yz: cs * (i.yy - i.zz) + (cc - ss) * i.yz,
+        };
+        Self {
+            mass: self.mass,
+            first_moment: self.first_moment.about_x((s, c)),
+            inertia,
+        }
+    }
+
+    /// The same bodies in the axes of a parent whose orientation from this frame is `r`
+    /// (`R I R^T`).
+    #[inline(always)]
+    pub(crate) fn rotated(&self, r: &Mat3) -> Self {
         // Row i of R I, then its dot with row j of R.
         let rows = [r.row(0), r.row(1), r.row(2)];
         let b = rows.map(|row| self.inertia.mul_vec(&row));
@@ -277,61 +384,28 @@ impl CompositeLanes {
             first_moment: r.mul_vec(&self.first_moment),
             inertia,
         }
-        .shifted(&x.translation)
-    }
-
-    /// [`CompositeLanes::in_parent`] for a frame turned about the parent's z axis by the angle
-    /// of sine and cosine `(s, c)` and placed at `p`: the rotation touches five entries.
-    #[inline(always)]
-    pub(crate) fn in_parent_about_z(&self, (s, c): (Lanes, Lanes), p: &Vec3) -> Self {
-        let i = &self.inertia;
-        let h = &self.first_moment;
-        let (cc, ss, cs) = (c * c, s * s, c * s);
-        let two_cs_xy = (cs + cs) * i.xy;
-        let inertia = Sym3 {
-            xx: cc * i.xx - two_cs_xy + ss * i.yy,
-            yy: ss * i.xx + two_cs_xy + cc * i.yy,
-            zz: i.zz,
-            xy: cs * (i.xx - i.yy) + (cc - ss) * i.xy,
-            xz: c * i.xz - s * i.yz,
-            yz: s * i.xz + c * i.yz,
-        };
-        let first_moment = Vec3 {
-            x: c * h.x - s * h.y,
-            y: s * h.x + c * h.y,
-            z: h.z,
-        };
-        Self {
-            mass: self.mass,
-            first_moment,
-            inertia,
-        }
-        .shifted(p)
     }
 
     /// The same bodies about the point `-p` of this frame's axes, by the parallel-axis rule
-    /// `I_P = I_O + m (|p|^2 1 - p p^T) + 2 (p.h) 1 - p h^T - h p^T`.
+    /// `I_P = I_O + m (|p|^2 1 - p p^T) + 2 (p.h) 1 - p h^T - h p^T`, written with the
+    /// moved first moment `h' = h + m p` as `I_O + (p.(h + h')) 1 - p h'^T - h p^T`.
     #[inline(always)]
-    fn shifted(&self, p: &Vec3) -> Self {
-        let m = self.mass;
+    pub(crate) fn shifted(&self, p: &Vec3) -> Self {
         let h = &self.first_moment;
-        let mp = *p * m;
-        let diagonal = mp.dot(p) + (p.dot(h) + p.dot(h));
-        // Entry (a, b) of m p p^T + p h^T + h p^T.
-        let outer =
-            |pa: Lanes, mpa: Lanes, ha: Lanes, pb: Lanes, hb: Lanes| mpa * pb + pa * hb + ha * pb;
-        let mut inertia = self.inertia;
-        inertia += Sym3 {
-            xx: diagonal - outer(p.x, mp.x, h.x, p.x, h.x),
-            yy: diagonal - outer(p.y, mp.y, h.y, p.y, h.y),
-            zz: diagonal - outer(p.z, mp.z, h.z, p.z, h.z),
-            xy: -outer(p.x, mp.x, h.x, p.y, h.y),
-            xz: -outer(p.x, mp.x, h.x, p.z, h.z),
-            yz: -outer(p.y, mp.y, h.y, p.z, h.z),
+        let moved = *h + *p * self.mass;
+        let diagonal = p.dot(&(*h + moved));
+        let i = &self.inertia;
+        let inertia = Sym3 {
+            xx: i.xx + diagonal - (p.x * moved.x + h.x * p.x),
+            yy: i.yy + diagonal - (p.y * moved.y + h.y * p.y),
+            zz: i.zz + diagonal - (p.z * moved.z + h.z * p.z),
+            xy: i.xy - (p.x * moved.y + h.x * p.y),
+            xz: i.xz - (p.x * moved.z + h.x * p.z),
+            yz: i.yz - (p.y * moved.z + h.y * p.z),
         };
         Self {
-            mass: m,
-            first_moment: *h + mp,
+            mass: self.mass,
+            first_moment: moved,
             inertia,
         }
     }
@@ -370,6 +444,15 @@ impl CompositeLanes {
             first_moment: self.first_moment.sum(),
             inertia,
         }
+    }
+}
+
+impl Add for CompositeLanes {
+    type Output = CompositeLanes;
+    #[inline(always)]
+    fn add(mut self, o: CompositeLanes) -> CompositeLanes {
+        self += o;
+        self
     }
 }
 

@@ -73,10 +73,11 @@ impl DynModel {
                 foot: leg.foot_origin.translation.vector,
             }
         });
+        let base = rigid(&robot.base().inertial);
         Self {
             robot: robot.clone(),
-            base: rigid(&robot.base().inertial),
-            mass: Box::new(MassModel::new(&legs)),
+            base,
+            mass: Box::new(MassModel::new(&base, &legs)),
             legs,
             gravity: Vector3::new(0.0, 0.0, -GRAVITY),
         }
@@ -88,7 +89,7 @@ impl DynModel {
         for leg in &mut model.legs {
             leg.links = *links;
         }
-        model.mass = Box::new(MassModel::new(&model.legs));
+        model.mass = Box::new(MassModel::new(&model.base, &model.legs));
         model
     }
 

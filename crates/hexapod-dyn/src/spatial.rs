@@ -219,3 +219,27 @@ impl std::ops::AddAssign for Composite {
         self.inertia += other.inertia;
     }
 }
+
+/// The sine and cosine of `rotation` if it turns about z only (exactly), else `None`.
+pub(crate) fn z_turn(rotation: &Matrix3<f64>) -> Option<(f64, f64)> {
+    let (c, s) = (rotation[(0, 0)], rotation[(1, 0)]);
+    #[rustfmt::skip]
+    let about_z = Matrix3::new(
+        c,   -s,  0.0,
+        s,    c,  0.0,
+        0.0, 0.0, 1.0,
+    );
+    (*rotation == about_z).then_some((s, c))
+}
+
+/// The sine and cosine of `rotation` if it turns about x only (exactly), else `None`.
+pub(crate) fn x_turn(rotation: &Matrix3<f64>) -> Option<(f64, f64)> {
+    let (c, s) = (rotation[(1, 1)], rotation[(2, 1)]);
+    #[rustfmt::skip]
+    let about_x = Matrix3::new(
+        1.0, 0.0, 0.0,
+        0.0, c,   -s,
+        0.0, s,    c,
+    );
+    (*rotation == about_x).then_some((s, c))
+}
