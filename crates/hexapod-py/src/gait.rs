@@ -18,6 +18,7 @@ use numpy::ndarray::{Array1, ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedStr;
 use pyo3::types::{PyDict, PyInt};
 
 use crate::Robot;
@@ -527,7 +528,10 @@ fn parse_gait(gait: Option<&Bound<'_, PyAny>>) -> PyResult<KinGait> {
     if let Ok(g) = gait.cast::<Gait>() {
         return Ok(g.get().inner);
     }
-    let named = gait.extract::<&str>().ok().and_then(GaitKind::from_name);
+    // A `PyBackedStr`, not a `&str`: the stable ABI of Python 3.9 (the portable wheel's abi3
+    // build, scripts/build_wheel.sh) cannot lend a str's UTF-8.
+    let named = gait.extract::<PyBackedStr>().ok();
+    let named = named.and_then(|name| GaitKind::from_name(&name));
     named.and_then(KinGait::of_kind).ok_or_else(|| {
         let names = GaitKind::ALL.map(|k| format!("'{}'", k.name())).join(", ");
         value_error(format!(

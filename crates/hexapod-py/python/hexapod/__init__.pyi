@@ -46,6 +46,7 @@ __all__ = [
     "rollout_sequence",
     "rpy_to_quaternion",
     "sensors_to_state",
+    "SIMD_LEVEL",
     "__version__",
 ]
 
@@ -110,6 +111,11 @@ NUM_JOINTS: int
 """Number of actuated joints (18)."""
 SINGULARITY_TOLERANCE: float
 """Normalized Jacobian determinant below which ``leg_joint_rates`` reports a singularity."""
+SIMD_LEVEL: Literal["x86-64-v3", "x86-64", "native"]
+"""The build of the extension loaded (chosen at import): ``"x86-64-v3"`` (AVX2, FMA) or
+``"x86-64"`` (any x86-64 processor), the two of the portable wheel (``scripts/build_wheel.sh``;
+the environment variable ``HEXAPOD_SIMD=baseline`` or ``v3`` forces one), or ``"native"``
+(built from source for the processor of the machine that built it)."""
 
 @final
 class Robot:
@@ -1638,7 +1644,6 @@ class Simulation:
         terrain: _Terrain = "flat",
         compliance_slope: float = 0.16378456323700455,
         armature: float = 0.0,
-    stall_torque_scale: float = 1.0,
         stall_torque_scale: float = 1.0,
         articulation: _Articulation = "multibody",
         engine: _Engine = "rapier",
