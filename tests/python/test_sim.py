@@ -59,6 +59,8 @@ SUMMARY_FIELDS = {
     "stance_normal_force",
     "peak_torque",
     "stall_torque",
+    "energy",
+    "stability_margin",
     "slip_speed",
     "height_range",
     "roll_range",
@@ -247,6 +249,7 @@ def test_config_keywords_round_trip():
         "terrain": rough,
         "compliance_slope": 0.2,
         "armature": 1e-4,
+        "stall_torque_scale": 0.8,
         "articulation": "leg-multibodies",
         "engine": "rapier",
         "contact": dict(DEFAULT_CONFIG["contact"], time_constant=2e-3, max_iterations=20),
@@ -423,6 +426,11 @@ SETTING_ERRORS = [
         r"^servo.compliance_slope = 0 is outside the allowed range",
     ),
     ({"armature": 2.0}, ValueError, r"^servo.armature = 2 is outside the allowed range \[0, 1\]$"),
+    (
+        {"stall_torque_scale": 0.0},
+        ValueError,
+        r"^servo.stall_torque_scale = 0 is outside the allowed range \[0.1, 10\]$",
+    ),
     (
         {"articulation": "rigid"},
         ValueError,
