@@ -346,7 +346,23 @@ def _info(o: dict, i: int) -> dict:
     return {"position": o["position"][i].copy(), "energy": float(o["energy"][i])}
 
 
-class WalkEnv(gymnasium.Env):
+class _Timing:
+    """The control period and episode length of an environment over a ``_Task``."""
+
+    _task: _Task
+
+    @property
+    def period(self) -> float:
+        """The control period (s): simulation steps per action times the time step."""
+        return self._task.period
+
+    @property
+    def steps_per_episode(self) -> int:
+        """Control periods in an episode before it is truncated."""
+        return self._task.steps_per_episode
+
+
+class WalkEnv(_Timing, gymnasium.Env):
     """The hexapod's walk as one Gymnasium environment (``hexapod/Walk-v0``; the module's
     docstring defines the task). ``world_index`` (int, 0) picks the randomization draw, so
     that ``WalkEnv(world_index=i)`` is world i of ``WalkVectorEnv``.
@@ -367,15 +383,6 @@ class WalkEnv(gymnasium.Env):
         self._task.started(o, np.ones(1, dtype=bool))
         return self._task.fill_observation(o)[0].copy(), _info(o, 0)
 
-    @property
-    def period(self) -> float:
-        """The control period (s): simulation steps per action times the time step."""
-        return self._task.period
-
-    @property
-    def steps_per_episode(self) -> int:
-        """Control periods in an episode before it is truncated."""
-        return self._task.steps_per_episode
 
     def step(self, action):
         """One control period under ``action``: observation, reward, terminated, truncated,
@@ -389,7 +396,7 @@ class WalkEnv(gymnasium.Env):
 WalkEnv.__doc__ += _DOC_PARAMETERS
 
 
-class WalkVectorEnv(VectorEnv):
+class WalkVectorEnv(_Timing, VectorEnv):
     """``num_envs`` walks of ``hexapod/Walk-v0`` in one ``hexapod.Batch``, stepped together
     in Rust on every core. Autoreset "next step" (Gymnasium's default): the step after a
     world's episode ends resets it (its action is not used) and returns its first
@@ -442,15 +449,6 @@ class WalkVectorEnv(VectorEnv):
         position = np.where(mask[:, None], o["position"], 0.0)
         return {"position": position, "_position": mask.copy(), "energy": energy, "_energy": mask.copy()}
 
-    @property
-    def period(self) -> float:
-        """The control period (s): simulation steps per action times the time step."""
-        return self._task.period
-
-    @property
-    def steps_per_episode(self) -> int:
-        """Control periods in an episode before it is truncated."""
-        return self._task.steps_per_episode
 
     def step(self, actions):
         """One control period of every world: observations (N, 57), rewards (N,),
