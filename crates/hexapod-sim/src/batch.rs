@@ -205,6 +205,7 @@ impl World {
         };
         let (lower, upper) = (limits(|l| l.lower), limits(|l| l.upper));
         let mut world = World {
+            // Filled, and the rest set, by `restart`.
             delay: vec![start_targets; spec.latency],
             rng: spec.seed,
             spec,
@@ -240,9 +241,24 @@ impl World {
             },
             error: None,
         };
-        world.plan_from_start()?;
-        world.observe(0.0)?;
+        world.restart()?;
         Ok(world)
+    }
+
+    /// The world's plan, delay line and clock from the start, the simulation being there: the
+    /// gait standing at time 0, then walking, evaluated at the end of the first step (as a
+    /// rollout plans its walk).
+    fn restart(&mut self) -> Result<(), SimError> {
+        self.reference = Reference::new(self.planner.clone(), self.command);
+        self.reference.evaluate(0.0, &mut self.plan)?;
+        self.reference.walk()?;
+        self.reference
+            .evaluate(self.spec.walk.sim.time_step, &mut self.plan)?;
+        self.delay.fill(self.start_targets);
+        self.head = 0;
+        self.applied = self.start_targets;
+        self.steps = 0;
+        self.observe(0.0)
     }
 
     /// Back to the start; the noise reseeded with `seed` if given.
@@ -252,14 +268,7 @@ impl World {
         }
         self.error = None;
         self.sim.set_state(&self.start)?;
-        self.reference = Reference::new(self.planner.clone(), self.command);
-        self.reference.evaluate(0.0, &mut self.plan)?;
-        self.plan_from_start()?;
-        self.delay.fill(self.start_targets);
-        self.head = 0;
-        self.applied = self.start_targets;
-        self.steps = 0;
-        self.observe(0.0)
+        self.restart()
     }
 
     /// `substeps` simulation steps under `action`; a failure is kept as the world's error.
@@ -316,26 +325,11 @@ impl World {
             }
             None => given,
         };
-        let sensors = self.sim.step(&applied, None)?;
-        let work: f64 = sensors
-            .torque
-            .iter()
-            .zip(sensors.dq.iter())
-            .map(|(t, w)| (t * w).abs())
-            .sum();
-        *energy += work * dt;
+        *energy += self.sim.step(&applied, None)?.servo_power() * dt;
         self.steps += 1;
         self.applied = applied;
         self.reference
             .evaluate((self.steps + 1) as f64 * dt, &mut self.plan)
-    }
-
-    /// The gait planned from its start again: standing at time 0, then walking, and
-    /// evaluated at the end of the first step (as a rollout plans its walk).
-    fn plan_from_start(&mut self) -> Result<(), SimError> {
-        self.reference.walk()?;
-        self.reference
-            .evaluate(self.spec.walk.sim.time_step, &mut self.plan)
     }
 
     /// Refreshes the observation from the sensors (with noise) and the plan of the next step.

@@ -718,8 +718,8 @@ impl WalkSeries {
             }
             for j in 0..peak.len() {
                 peak[j] = peak[j].max(sensors.torque[j].abs());
-                energy += (sensors.torque[j] * sensors.dq[j]).abs() * dt;
             }
+            energy += sensors.servo_power() * dt;
             let mut feet = [(nalgebra::Vector2::zeros(), LegId::LeftFront); NUM_LEGS];
             let mut down = 0;
             for (leg, foot) in LegId::ALL.into_iter().zip(&sensors.feet) {

@@ -121,6 +121,16 @@ impl Sensors {
         self.feet.iter().map(|f| f.normal_force.z).sum()
     }
 
+    /// The servos' absolute mechanical power (W): `sum |torque * rate|` over the joints, what
+    /// a walk's energy integrates.
+    pub fn servo_power(&self) -> f64 {
+        self.torque
+            .iter()
+            .zip(self.dq.iter())
+            .map(|(t, w)| (t * w).abs())
+            .sum()
+    }
+
     /// Which feet touch the ground, in [`LegId::ALL`] order.
     pub fn contacts(&self) -> [bool; NUM_LEGS] {
         self.feet.map(|f| f.in_contact)
