@@ -67,6 +67,15 @@ enum Placement {
 
 /// The rotation of a body in its parent at the current joint angle (placement times joint
 /// turn), in the cheapest form that [`Placement`] allows.
+///
+/// `General` is nine lanes against `ZThenX`'s four: with `f64x8` lanes (AVX-512) clippy finds
+/// the variants' sizes too far apart. The value lives in registers for one joint of the
+/// recursion and is never stored, so boxing it, as the lint suggests, would only add an
+/// allocation to the hot loop.
+#[allow(
+    clippy::large_enum_variant,
+    reason = "a register-held temporary of the recursion; boxing would allocate per joint"
+)]
 #[derive(Clone, Copy)]
 enum BodyRotation {
     /// A turn about z of sine and cosine `(s, c)`.
