@@ -66,7 +66,7 @@ fn the_robot_weighs_26_newtons() {
 
 #[test]
 fn walk_reports_the_standing_pose() {
-    let report = hexapod::sim::standing_report(&Robot::phantomx());
+    let report = hexapod::sim::app::standing_report(&Robot::phantomx());
     assert!(report.contains("total mass 2.6500 kg"), "{report}");
     assert!(
         report.contains("body height above the foot centres: 0.1400 m"),

@@ -8,7 +8,7 @@ use std::ops::ControlFlow;
 
 use hexapod::kin::{LegId, Robot};
 use hexapod::sim::Engine;
-use hexapod::sim::rollout::{WalkConfig, WalkSeries, rollout};
+use hexapod::sim::walk::{WalkConfig, WalkSeries, rollout};
 
 fn paper_walk(engine: Engine) -> WalkSeries {
     let robot = Robot::phantomx();

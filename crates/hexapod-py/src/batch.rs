@@ -1,8 +1,8 @@
 //! `Batch`: many simulated walks stepped together on every core, without the GIL
-//! ([`hexapod_sim::batch`]), with actions in and observations out as `(N, ...)` arrays.
+//! ([`hexapod_sim::walk::batch`]), with actions in and observations out as `(N, ...)` arrays.
 
 use hexapod_kin::{NUM_JOINTS, NUM_LEGS};
-use hexapod_sim::batch::{
+use hexapod_sim::walk::batch::{
     ActionMode, Batch as SimBatch, BatchError, Observation, SensorNoise, WorldSpec,
 };
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};

@@ -2,9 +2,8 @@
 //! and open-loop sequences run natively (`rollout_sequence`).
 
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS};
-use hexapod_sim::control::{
-    Command, ControlInput, Controller, GaitController, Sequence, run_sequence,
-};
+use hexapod_sim::control::{Command, ControlInput, Controller, GaitController};
+use hexapod_sim::engine::{Sequence, run_sequence};
 use hexapod_sim::{Sensors, SimError, Simulation as SimSimulation};
 use numpy::npyffi::{NPY_ARRAY_ALIGNED, NPY_ARRAY_C_CONTIGUOUS, NPY_ARRAY_WRITEABLE};
 use numpy::{PyArray1, PyUntypedArray, PyUntypedArrayMethods};

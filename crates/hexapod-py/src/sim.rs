@@ -1,12 +1,12 @@
 //! The simulation: `Simulation`, the Rapier world of [`hexapod_sim`] stepped from Python, and
 //! `rollout` and `rollout_batch`, walks of the gait engine run natively
-//! ([`hexapod_sim::rollout`]), with numpy arrays.
+//! ([`hexapod_sim::walk`]), with numpy arrays.
 //!
 //! The world's settings are keyword arguments, the same for all three ([`SIM_KEYWORDS`]),
 //! parsed into a [`SimConfig`] by [`sim_config`] alone; a walk takes those, its own and the
 //! gait planner's ([`WalkArgs::parse`], which reuses `GaitPlanner`'s parsing), or instead the
 //! TOML text of a `walk` configuration ([`WalkArgs::from_toml`], through
-//! [`hexapod_sim::run::RunConfig`] as `walk --config` reads it), and a batch one dict of
+//! [`hexapod_sim::app::run::RunConfig`] as `walk --config` reads it), and a batch one dict of
 //! keywords per walk. Long runs (`hold`, `rollout`, `rollout_batch`) release the GIL, and
 //! their time series are copied out of the Rust samples without it. Every [`SimError`]
 //! becomes a `ValueError` with the Rust message (in a batch, prefixed by `"configs[i]: "`).
@@ -14,13 +14,12 @@
 use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot as KinRobot, WalkCommand};
-use hexapod_sim::control::GaitController;
-use hexapod_sim::fault::{JointHealth, ScheduledFault};
-use hexapod_sim::recovery::{Detection, Recovery, WalkEvent};
-use hexapod_sim::rollout::{
-    FeedforwardFeet, Push, WalkConfig, WalkSample, WalkSeries, WalkSummary, until,
+use hexapod_sim::app::run::{RobotSection, RunConfig};
+use hexapod_sim::control::{Detection, FeedforwardFeet, Recovery, WalkEvent};
+use hexapod_sim::engine::JointHealth;
+use hexapod_sim::walk::{
+    Push, ScheduledFault, WalkConfig, WalkSample, WalkSeries, WalkSummary, until,
 };
-use hexapod_sim::run::{RobotSection, RunConfig};
 use hexapod_sim::{
     Articulation, ContactModel, Engine, RobotBody, Sensors, ServoModel, SimConfig, SimError,
     Simulation as SimSimulation, Terrain, Wrench, WrenchFrame,
@@ -1736,8 +1735,7 @@ pub(crate) fn rollout<'py>(
             ));
         }
         return interruptible(py, |cancel| {
-            hexapod_sim::rollout::rollout(&robot, &config, |_| until(cancel))
-                .and_then(Recorded::new)
+            hexapod_sim::walk::rollout(&robot, &config, |_| until(cancel)).and_then(Recorded::new)
         })?
         .map_err(|error| sim_error(&error, walk.message(&error)))?
         .into_dict(py);
@@ -1765,11 +1763,11 @@ pub(crate) fn rollout<'py>(
     };
     let mut controller = PyController::new(
         callable.unbind(),
-        GaitController::new(&robot, &config).map_err(sim_err)?,
+        config.gait_controller(&robot).map_err(sim_err)?,
         every,
     );
     let result = py.detach(|| {
-        hexapod_sim::rollout::rollout_controlled(&robot, &config, &mut controller, |_| {
+        hexapod_sim::walk::rollout_controlled(&robot, &config, &mut controller, |_| {
             ControlFlow::Continue(())
         })
     });
@@ -1858,7 +1856,7 @@ pub(crate) fn rollout_batch<'py>(
             let walk = WalkArgs::parse(py, Some(&keywords), "rollout()")?;
             total += walk.steps()?;
             // Every walk is checked before any runs.
-            hexapod_sim::rollout::check(&robot, &walk.config)
+            hexapod_sim::walk::check(&robot, &walk.config)
                 .map_err(|e| sim_error(&e, walk.message(&e)))?;
             Ok((robot, walk))
         })()
@@ -1884,7 +1882,7 @@ pub(crate) fn rollout_batch<'py>(
         Summary(Box<WalkSummary>),
     }
     let mut results = interruptible(py, |cancel| {
-        hexapod_sim::rollout::rollout_batch_map(&runnable, cancel, |result| {
+        hexapod_sim::walk::rollout_batch_map(&runnable, cancel, |result| {
             result.and_then(|series| {
                 Ok(if summary_only {
                     Kept::Summary(Box::new(series.summary()))

@@ -1,4 +1,4 @@
-//! `read_log`: the MCAP log of `walk`, read by [`hexapod_sim::log_reader`], as numpy arrays in
+//! `read_log`: the MCAP log of `walk`, read by [`hexapod_sim::log::reader`], as numpy arrays in
 //! the layout of `rollout`'s, with its metadata records and its URDF; and `LogWriter`, the same
 //! log written from a simulation stepped in Python.
 
@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 
 use hexapod_kin::{JointVector, NUM_LEGS, Robot as KinRobot};
+use hexapod_sim::log::reader::{FIELDS, LogContents, LogSeries, METADATA};
 use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
-use hexapod_sim::log_reader::{FIELDS, LogContents, LogSeries, METADATA};
-use hexapod_sim::rollout::WalkSample;
+use hexapod_sim::walk::WalkSample;
 use nalgebra::Vector3;
 use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
@@ -90,7 +90,7 @@ fn into_dict<'py>(
 pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     let (log, series) = py
         .detach(|| {
-            let log = hexapod_sim::log_reader::read_log(&path)?;
+            let log = hexapod_sim::log::reader::read_log(&path)?;
             let series = log.series();
             Ok::<_, String>((log, series))
         })

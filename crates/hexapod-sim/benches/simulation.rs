@@ -2,7 +2,7 @@
 //! alone, with the sensors' cross-checks and with the MCAP log, on level and rough ground; the
 //! log's own cost; and one step of the standing robot. MuJoCo's time for the same walks comes from `scripts/bench_mujoco.py`, in
 //! the same sitting (`scripts/bench.sh`). The group `batch`: simulation steps per second of a
-//! `hexapod_sim::batch::Batch` of native worlds on its own pool of 1 and 2 threads
+//! `hexapod_sim::walk::batch::Batch` of native worlds on its own pool of 1 and 2 threads
 //! (`scripts/bench_batch.py` times the same from Python, with MuJoCo's batch).
 
 use std::hint::black_box;
@@ -11,9 +11,9 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use hexapod_kin::{NUM_JOINTS, Robot};
-use hexapod_sim::batch::{ActionMode, Batch, WorldSpec};
 use hexapod_sim::log::{BackgroundLog, LogRates, WalkLog};
-use hexapod_sim::rollout::{WalkConfig, rollout, rollout_batch};
+use hexapod_sim::walk::batch::{ActionMode, Batch, WorldSpec};
+use hexapod_sim::walk::{WalkConfig, rollout, rollout_batch};
 use hexapod_sim::{Articulation, Engine, SimConfig, Simulation, Terrain};
 
 /// The rough ground of the benchmark (`scripts/bench_mujoco.py --terrain rough` builds the same

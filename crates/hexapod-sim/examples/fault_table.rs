@@ -8,9 +8,9 @@
 use std::sync::atomic::AtomicBool;
 
 use hexapod_kin::{NUM_LEGS, Robot};
-use hexapod_sim::fault::ScheduledFault;
-use hexapod_sim::recovery::{WalkEventKind, leg_numbers};
-use hexapod_sim::rollout::{WalkConfig, WalkSeries, rollout_batch_map};
+use hexapod_sim::control::{WalkEventKind, leg_numbers};
+use hexapod_sim::walk::ScheduledFault;
+use hexapod_sim::walk::{WalkConfig, WalkSeries, rollout_batch_map};
 use hexapod_sim::{Engine, SimError};
 
 /// Walk time (s) of the faults.

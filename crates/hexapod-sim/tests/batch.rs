@@ -2,9 +2,11 @@
 //! touch only their worlds, and per-world conditions that change what they say.
 
 use hexapod_kin::{JointVector, NUM_JOINTS, NUM_LEGS, Robot};
-use hexapod_sim::batch::{ActionMode, Batch, BatchError, Observation, SensorNoise, WorldSpec};
 use hexapod_sim::control::{Command, ControlInput, Controller};
-use hexapod_sim::rollout::{WalkConfig, rollout_controlled};
+use hexapod_sim::walk::batch::{
+    ActionMode, Batch, BatchError, Observation, SensorNoise, WorldSpec,
+};
+use hexapod_sim::walk::{WalkConfig, rollout_controlled};
 use hexapod_sim::{Engine, SimConfig, SimError};
 
 /// A short walk on the native engine, settled for 0.2 s.
@@ -296,7 +298,7 @@ fn bad_inputs_are_refused_and_a_failed_world_stops_alone() {
     // A world thrown off the ground fails, keeps its last observation and its error until
     // reset; the other goes on.
     let mut thrown = spec();
-    thrown.walk.pushes = vec![hexapod_sim::rollout::Push::on_base(
+    thrown.walk.pushes = vec![hexapod_sim::walk::Push::on_base(
         0.01,
         0.05,
         nalgebra::Vector3::new(0.0, 0.0, 2000.0),

@@ -3,7 +3,7 @@
 //! a lost leg leaves the contact and the load; faults travel with the state and go at a reset.
 
 use hexapod_kin::{JointVector, LegId, LegJoint, Robot, joint_index};
-use hexapod_sim::fault::{Fault, FaultKind, JointHealth};
+use hexapod_sim::engine::{Fault, FaultKind, JointHealth};
 use hexapod_sim::{Articulation, SimConfig, SimState, Simulation};
 
 mod common;
@@ -240,8 +240,8 @@ fn bad_faults_are_refused_and_change_nothing() {
 /// A walk without faults is never taken for one by the tracking detection, on either engine.
 #[test]
 fn the_tracking_detection_takes_no_healthy_walk_for_a_fault() {
-    use hexapod_sim::recovery::Detection;
-    use hexapod_sim::rollout::{WalkConfig, rollout};
+    use hexapod_sim::control::Detection;
+    use hexapod_sim::walk::{WalkConfig, rollout};
     let robot = Robot::phantomx();
     for engine in [hexapod_sim::Engine::Native, hexapod_sim::Engine::Rapier] {
         let mut config = WalkConfig::paper();
@@ -268,13 +268,13 @@ fn the_tracking_detection_takes_no_healthy_walk_for_a_fault() {
 /// legs.
 #[test]
 fn a_limp_middle_leg_with_replanning_keeps_the_body_up_and_walks_forward() {
-    use hexapod_sim::recovery::{Detection, WalkEventKind};
-    use hexapod_sim::rollout::{WalkConfig, rollout};
+    use hexapod_sim::control::{Detection, WalkEventKind};
+    use hexapod_sim::walk::{WalkConfig, rollout};
     let robot = Robot::phantomx();
     for detection in Detection::ALL {
         let mut config = WalkConfig::paper();
         config.sim.engine = hexapod_sim::Engine::Native;
-        config.faults = vec![hexapod_sim::fault::ScheduledFault::parse("2,2,femur,limp").unwrap()];
+        config.faults = vec![hexapod_sim::walk::ScheduledFault::parse("2,2,femur,limp").unwrap()];
         config.recovery.detection = detection;
         let series = rollout(&robot, &config, |_| std::ops::ControlFlow::Continue(())).unwrap();
         for event in &series.events {
@@ -323,12 +323,12 @@ fn a_limp_middle_leg_with_replanning_keeps_the_body_up_and_walks_forward() {
 /// its forces sum to it exactly (the leg's 0.216 kg is 8 % of the robot).
 #[test]
 fn after_a_lost_leg_the_distributor_carries_the_robot_that_is_left() {
-    use hexapod_sim::rollout::{WalkConfig, rollout};
+    use hexapod_sim::walk::{WalkConfig, rollout};
     let robot = Robot::phantomx();
     let mut config = WalkConfig::paper();
     config.sim.engine = hexapod_sim::Engine::Native;
     config.duration = 4.0;
-    config.faults = vec![hexapod_sim::fault::ScheduledFault::parse("1,1,all,lost").unwrap()];
+    config.faults = vec![hexapod_sim::walk::ScheduledFault::parse("1,1,all,lost").unwrap()];
     let series = rollout(&robot, &config, |_| std::ops::ControlFlow::Continue(())).unwrap();
     let leg: f64 = robot
         .leg(LegId::LeftFront)
@@ -336,7 +336,7 @@ fn after_a_lost_leg_the_distributor_carries_the_robot_that_is_left() {
         .iter()
         .map(|l| l.inertial.mass)
         .sum();
-    let left = (robot.total_mass() - (1.0 - hexapod_sim::fault::LOST_MASS_FRACTION) * leg)
+    let left = (robot.total_mass() - (1.0 - hexapod_sim::engine::health::LOST_MASS_FRACTION) * leg)
         * config.sim.gravity;
     let mut checked = 0;
     for s in series.samples.iter().filter(|s| s.sensors.time > 1.01) {
@@ -355,8 +355,8 @@ fn after_a_lost_leg_the_distributor_carries_the_robot_that_is_left() {
 #[test]
 fn the_walks_feedforward_takes_the_robot_that_is_left() {
     use hexapod_kin::{GaitPlanner, GaitSample};
-    use hexapod_sim::control::{ControlInput, Controller, GaitController};
-    use hexapod_sim::rollout::WalkConfig;
+    use hexapod_sim::control::{ControlInput, Controller};
+    use hexapod_sim::walk::WalkConfig;
     let robot = Robot::phantomx();
     let mut config = WalkConfig::paper();
     config.sim.engine = hexapod_sim::Engine::Native;
@@ -379,7 +379,8 @@ fn the_walks_feedforward_takes_the_robot_that_is_left() {
             working: [false, true, true, true, true, true],
             robot: told,
         };
-        GaitController::new(built_on, &config)
+        config
+            .gait_controller(built_on)
             .unwrap()
             .control(&input)
             .unwrap()

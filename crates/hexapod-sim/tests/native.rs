@@ -7,7 +7,7 @@ use std::cell::Cell;
 use std::ops::ControlFlow;
 
 use hexapod_kin::{NUM_JOINTS, NUM_LEGS, Robot};
-use hexapod_sim::rollout::{WalkConfig, WalkSeries, rollout};
+use hexapod_sim::walk::{WalkConfig, WalkSeries, rollout};
 use hexapod_sim::{Engine, SimConfig, SimError, Simulation, Terrain};
 
 thread_local! {

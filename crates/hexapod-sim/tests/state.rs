@@ -284,7 +284,7 @@ fn bad_wrenches_are_refused() {
 /// An open-loop sequence run at once equals the same commands stepped one by one.
 #[test]
 fn a_sequence_equals_stepping_its_commands() {
-    use hexapod_sim::control::{Sequence, run_sequence};
+    use hexapod_sim::engine::{Sequence, run_sequence};
     let robot = Robot::phantomx();
     for config in worlds() {
         let mut sim = Simulation::new(&robot, config).unwrap();
@@ -342,7 +342,7 @@ fn a_sequence_equals_stepping_its_commands() {
 fn every_choice_has_one_name_table() {
     use hexapod_dyn::FrictionModel;
     use hexapod_kin::{GaitKind, SupportMode};
-    use hexapod_sim::rollout::FeedforwardFeet;
+    use hexapod_sim::control::FeedforwardFeet;
     macro_rules! round_trip {
         ($($kind:ty),*) => {$(
             for choice in <$kind>::ALL {
@@ -374,7 +374,7 @@ fn every_choice_has_one_name_table() {
             Some(kind)
         );
     }
-    let mut run = hexapod_sim::run::RunConfig::default();
+    let mut run = hexapod_sim::app::run::RunConfig::default();
     run.gait.gait = "gallop".into();
     let error = run.walk_config().unwrap_err().to_string();
     assert!(error.contains("tripod, ripple, wave, tetrapod"), "{error}");
@@ -419,7 +419,7 @@ fn settings_serialize_with_their_names() {
 #[test]
 fn walk_configs_serialize_and_read_back_checked() {
     use hexapod_kin::{Gait, GaitKind, WalkCommand};
-    use hexapod_sim::rollout::{Push, WalkConfig};
+    use hexapod_sim::walk::{Push, WalkConfig};
     let mut config = WalkConfig::paper();
     config.gait.gait = Gait::new(0.75, [0.0, 0.25, 0.5, 0.75, 0.5, 0.25]).unwrap();
     config.command = Some(WalkCommand::new(0.01, 0.005, 0.1));

@@ -154,7 +154,7 @@ fn print_config_shows_the_effective_configuration() {
     );
     assert_eq!(out.status.code(), Some(0));
     let text = String::from_utf8(out.stdout).unwrap();
-    let config = hexapod_sim::run::RunConfig::from_toml(&text).unwrap();
+    let config = hexapod_sim::app::run::RunConfig::from_toml(&text).unwrap();
     assert_eq!(config.duration, 3.5);
     assert_eq!(config.gait.gait, "wave");
     std::fs::remove_dir_all(&dir).unwrap();

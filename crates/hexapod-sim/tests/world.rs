@@ -4,7 +4,8 @@
 use std::ops::ControlFlow;
 
 use hexapod_kin::{JointVector, LegId, NUM_JOINTS, Robot};
-use hexapod_sim::rollout::{FeedforwardFeet, WalkConfig, rollout};
+use hexapod_sim::control::FeedforwardFeet;
+use hexapod_sim::walk::{WalkConfig, rollout};
 use hexapod_sim::{Articulation, Engine, Sensors, SimConfig, SimError, Simulation, Terrain};
 use nalgebra::{Isometry3, Vector3};
 
@@ -446,7 +447,7 @@ fn errors_carry_their_causes_typed() {
             .starts_with("robot geometry of link 'leg1_foot': "),
         "{error}"
     );
-    let mut run = hexapod_sim::run::RunConfig::default();
+    let mut run = hexapod_sim::app::run::RunConfig::default();
     run.robot.payload_mass = -2.0;
     let error = run.robot().unwrap_err();
     assert!(

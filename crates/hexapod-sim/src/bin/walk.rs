@@ -10,7 +10,7 @@
 //! or over `--samples N [--seed S]` random points (uniform within each `LO:HI`, among each
 //! list's values), on all cores. The walk's other flags and `--config FILE` set the base
 //! experiment that the sweep varies (`walk sweep --engine native --duration 4 --param ...`);
-//! each swept value is set as its TOML key ([`hexapod_sim::sweep::PARAMS`]), and every point
+//! each swept value is set as its TOML key ([`hexapod_sim::app::sweep::PARAMS`]), and every point
 //! is checked as a walk's configuration is before any walk runs. It writes one CSV row per run
 //! (the point, `status`, the report's figures, `error`; a walk that diverges is a row with its
 //! error) and trade-off plots (`vs_<setting>.png`, `distance_vs_energy.png`) in `--plots DIR`
@@ -25,12 +25,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::Parser;
-use hexapod_sim::fault::ScheduledFault;
+use hexapod_sim::app::run::{RunConfig, RunOutcome};
+use hexapod_sim::app::sweep::{self, Design, Status, Sweep};
+use hexapod_sim::control::Detection;
 use hexapod_sim::log::{BackgroundLog, WalkLog};
-use hexapod_sim::recovery::Detection;
-use hexapod_sim::rollout::{self, Push, rollout_keeping_partial};
-use hexapod_sim::run::{RunConfig, RunOutcome};
-use hexapod_sim::sweep::{self, Design, Status, Sweep};
+use hexapod_sim::walk::ScheduledFault;
+use hexapod_sim::walk::{self, Push, rollout_keeping_partial};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Exit code for bad input: flags, configuration, URDF, output paths.
@@ -406,14 +406,14 @@ fn main() -> ExitCode {
         Err(e) => return fail(e),
     };
     if args.statics {
-        print_text(&hexapod_sim::standing_report(&robot));
+        print_text(&hexapod_sim::app::standing_report(&robot));
         return ExitCode::SUCCESS;
     }
     let walk = match config.walk_config() {
         Ok(walk) => walk,
         Err(e) => return fail(e),
     };
-    let command = match rollout::check(&robot, &walk) {
+    let command = match walk::check(&robot, &walk) {
         Ok(command) => command,
         Err(e) => return fail(e),
     };
@@ -535,7 +535,7 @@ fn main() -> ExitCode {
             status = FAILED;
         }
     }
-    match hexapod_sim::plots::write_figures(&series, &config.output.plots) {
+    match hexapod_sim::app::plots::write_figures(&series, &config.output.plots) {
         Ok(figures) => say!(
             "figures: {} in {}",
             figures.len(),

@@ -33,7 +33,7 @@
 //! existing log is never half-overwritten; the `.partial` file is locked while it is written,
 //! so a second walk on the same path is refused. A run killed outright leaves the `.partial`
 //! file, whose complete chunks a reader that streams it recovers
-//! ([`crate::log_reader`]; not one that starts from the summary at the end).
+//! ([`crate::log::reader`]; not one that starts from the summary at the end).
 //!
 //! The writer is the `mcap` crate's (as under Foxglove's own `McapWriter`, whose sink reports a
 //! failed write only as a `tracing` warning): a full disk is an error that names the OS's.
@@ -41,6 +41,7 @@
 #[cfg(feature = "live")]
 pub mod live;
 pub mod messages;
+pub mod reader;
 
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions, TryLockError};
@@ -58,9 +59,9 @@ use nalgebra::{Isometry3, UnitQuaternion};
 use serde_json::{Value, json};
 use thiserror::Error;
 
-use crate::recovery::{WalkEvent, WalkEventKind};
-use crate::rollout::WalkSample;
-use crate::{Sensors, SimError};
+use crate::control::{WalkEvent, WalkEventKind};
+use crate::engine::{Sensors, SimError};
+use crate::walk::WalkSample;
 use messages::{
     ExternalForce, FootForce, FootForces, GaitPhase, JointState, JointTorques, PredictedForces,
     RobotDescription, Twist,

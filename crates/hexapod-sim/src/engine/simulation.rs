@@ -2,19 +2,19 @@
 //! after each step.
 
 use hexapod_dyn::{Configuration, DynModel, Tangent};
-use hexapod_kin::{Interval, JointVector, LegId, NUM_JOINTS, NUM_LEGS, Robot};
+use hexapod_kin::{Interval, JointVector, LegId, NUM_JOINTS, Robot};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
-use crate::config::{Engine, SimConfig, SimError, check_duration};
-use crate::fault::{Fault, FaultKind, Health, JointHealth, LOST_MASS_FRACTION};
-use crate::geometry::{RobotShapes, geometry};
-use crate::ground::Ground;
-use crate::native::NativeWorld;
-use crate::rapier::RapierWorld;
-use crate::servo::{Drive, Servo};
-use crate::state::{
-    ActiveWrench, RobotBody, SimState, WarmStart, WorldWrench, Wrench, check_configuration,
+use crate::engine::geometry::{RobotShapes, geometry};
+use crate::engine::health::LOST_MASS_FRACTION;
+use crate::engine::native::NativeWorld;
+use crate::engine::rapier::RapierWorld;
+use crate::engine::state::{WarmStart, check_configuration};
+use crate::engine::wrench::WorldWrench;
+use crate::engine::{
+    ActiveWrench, Drive, Engine, Fault, FaultKind, Ground, Health, JointHealth, MAX_STEPS,
+    RobotBody, Sensors, Servo, SimConfig, SimError, SimState, Wrench, check_duration,
 };
 
 /// A base farther than this from the origin (m), or faster than [`ESCAPE_SPEED`], has left the
@@ -22,120 +22,6 @@ use crate::state::{
 const ESCAPE_DISTANCE: f64 = 100.0;
 /// See [`ESCAPE_DISTANCE`] (m/s).
 const ESCAPE_SPEED: f64 = 20.0;
-
-/// One foot's contact with the ground over the last step.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-pub struct FootContact {
-    /// Whether the foot touched the ground (a contact point carried a normal impulse).
-    pub in_contact: bool,
-    /// Normal part of the ground's force on the foot (N, world frame): the contact impulses
-    /// along the contact normal over the step, divided by the step.
-    pub normal_force: Vector3<f64>,
-    /// Friction part of the ground's force on the foot (N, world frame), likewise.
-    pub friction_force: Vector3<f64>,
-    /// Centre of the foot sphere (m, world frame) at the end of the step.
-    pub position: Vector3<f64>,
-    /// Where the ground force acts (m, world frame): the contact points on the foot weighted
-    /// by their normal impulses; the foot centre when not in contact.
-    pub contact_point: Vector3<f64>,
-}
-
-impl FootContact {
-    /// The whole ground force on the foot (N, world frame).
-    pub fn force(&self) -> Vector3<f64> {
-        self.normal_force + self.friction_force
-    }
-}
-
-/// What the sensors read after a step. Joint vectors are leg-major (coxa, femur, tibia of
-/// leg 1, then leg 2, ...; legs in [`LegId::ALL`] order).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Sensors {
-    /// Simulated time (s) at the end of the step.
-    pub time: f64,
-    /// Joint angles (rad).
-    pub q: JointVector,
-    /// Joint rates (rad/s).
-    pub dq: JointVector,
-    /// The torque each servo applied to its joint over the step (N.m): the servo law as the
-    /// multibody integrated it (see [`crate::servo`]).
-    pub torque: JointVector,
-    /// Each foot's contact, in [`LegId::ALL`] order.
-    pub feet: [FootContact; NUM_LEGS],
-    /// Position of the base frame's origin (m, world frame).
-    pub base_position: Vector3<f64>,
-    /// Orientation of the base (base to world).
-    pub base_orientation: UnitQuaternion<f64>,
-    /// Velocity of the base frame's origin (m/s, world frame).
-    pub base_linear_velocity: Vector3<f64>,
-    /// Angular velocity of the base (rad/s, world frame).
-    pub base_angular_velocity: Vector3<f64>,
-    /// Centre of mass of the whole robot (m, world frame).
-    pub com: Vector3<f64>,
-}
-
-impl Default for Sensors {
-    fn default() -> Self {
-        Self {
-            time: 0.0,
-            q: JointVector::zeros(),
-            dq: JointVector::zeros(),
-            torque: JointVector::zeros(),
-            feet: [FootContact::default(); NUM_LEGS],
-            base_position: Vector3::zeros(),
-            base_orientation: UnitQuaternion::identity(),
-            base_linear_velocity: Vector3::zeros(),
-            base_angular_velocity: Vector3::zeros(),
-            com: Vector3::zeros(),
-        }
-    }
-}
-
-impl Sensors {
-    /// The configuration and velocity of the sensed state in hexapod-dyn's layout, as
-    /// [`hexapod_dyn::rnea`] and [`SimState`] take them: `q` (nq 25: base position,
-    /// quaternion x y z w, joint angles) and `v` (nv 24: the base's velocity of its origin and
-    /// its angular velocity, both turned into the base frame, then the joint rates).
-    pub fn dyn_state(&self) -> (Configuration, Tangent) {
-        let q = DynModel::configuration(&self.base_position, &self.base_orientation, &self.q);
-        let to_base = self.base_orientation.inverse();
-        let mut v = Tangent::zeros();
-        v.fixed_rows_mut::<3>(0)
-            .copy_from(&(to_base * self.base_linear_velocity));
-        v.fixed_rows_mut::<3>(3)
-            .copy_from(&(to_base * self.base_angular_velocity));
-        v.fixed_rows_mut::<18>(6).copy_from(&self.dq);
-        (q, v)
-    }
-
-    /// The base's pose (world frame).
-    pub fn base_pose(&self) -> hexapod_kin::BodyPose {
-        hexapod_kin::BodyPose {
-            position: self.base_position,
-            rotation: self.base_orientation,
-        }
-    }
-
-    /// Sum of the feet's normal forces along world z (N).
-    pub fn total_normal_force(&self) -> f64 {
-        self.feet.iter().map(|f| f.normal_force.z).sum()
-    }
-
-    /// The servos' absolute mechanical power (W): `sum |torque * rate|` over the joints, what
-    /// a walk's energy integrates.
-    pub fn servo_power(&self) -> f64 {
-        self.torque
-            .iter()
-            .zip(self.dq.iter())
-            .map(|(t, w)| (t * w).abs())
-            .sum()
-    }
-
-    /// Which feet touch the ground, in [`LegId::ALL`] order.
-    pub fn contacts(&self) -> [bool; NUM_LEGS] {
-        self.feet.map(|f| f.in_contact)
-    }
-}
 
 /// The engine's world inside a [`Simulation`] (boxed: the two differ in size).
 enum World {
@@ -422,7 +308,7 @@ impl Simulation {
         Ok(())
     }
 
-    /// Makes `fault` happen now, from the next step on ([`crate::fault`]): a servo limp,
+    /// Makes `fault` happen now, from the next step on ([`crate::engine::health`]): a servo limp,
     /// stuck at its present angle, or weak, or a whole leg lost. A joint's new fault replaces
     /// the one it had; a lost leg stays lost. Refuses a fault that cannot happen
     /// ([`Fault::validate`]), leaving the world as it was.
@@ -449,7 +335,7 @@ impl Simulation {
     }
 
     /// The robot as the dynamics see it now: [`Simulation::robot`] with each lost leg's links at
-    /// [`crate::fault::LOST_MASS_FRACTION`] of their mass.
+    /// [`crate::engine::health::LOST_MASS_FRACTION`] of their mass.
     pub fn loaded_robot(&self) -> &Robot {
         &self.loaded
     }
@@ -578,7 +464,7 @@ impl Simulation {
 
     /// The largest gap (m) between the two sides of a joint: zero for reduced coordinates
     /// (the native engine, Rapier's multibody joints), the constraint solver's error for
-    /// Rapier's impulse hips ([`crate::Articulation::LegMultibodies`]).
+    /// Rapier's impulse hips ([`crate::engine::Articulation::LegMultibodies`]).
     pub fn joint_error(&self) -> f64 {
         match &self.world {
             World::Rapier(w) => w.joint_error(),
@@ -629,7 +515,7 @@ impl Simulation {
 
     /// Advances one time step with each servo's motor commanded to a torque (N.m, leg-major)
     /// instead of a position: its duty is `torque / tau_stall`, clamped to full duty, so the
-    /// joint receives that torque less the motor's back-EMF damping (see [`crate::servo`]),
+    /// joint receives that torque less the motor's back-EMF damping (see [`crate::engine::servo`]),
     /// which the sensors report.
     pub fn step_torques(&mut self, torques: &JointVector) -> Result<&Sensors, SimError> {
         check_torques("torque", torques)?;
@@ -699,7 +585,7 @@ impl Simulation {
 
     /// Runs `duration` s (rounded to whole steps) holding `targets`.
     pub fn hold(&mut self, targets: &JointVector, duration: f64) -> Result<&Sensors, SimError> {
-        let longest = crate::rollout::MAX_STEPS as f64 * self.config.time_step;
+        let longest = MAX_STEPS as f64 * self.config.time_step;
         check_duration("duration", duration, Interval::closed(0.0, longest))?;
         let steps = (duration / self.config.time_step).round() as u64;
         for _ in 0..steps {

@@ -1,191 +1,22 @@
-//! What a [`Simulation`](crate::Simulation) is at one instant, engine-neutral ([`SimState`]),
+//! What a [`Simulation`](crate::engine::Simulation) is at one instant, engine-neutral ([`SimState`]),
 //! and the external wrenches a user applies to the robot's bodies ([`Wrench`]).
 
 use hexapod_dyn::{Configuration, Tangent};
-use hexapod_kin::{Interval, LegId};
-use nalgebra::{Isometry3, Vector3};
+use hexapod_kin::Interval;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{SimError, check_duration};
-use crate::world::Sensors;
-
-/// One rigid body of the robot, named as in the URDF: `base_link`, or `legN_coxa`,
-/// `legN_femur`, `legN_tibia` (N = 1..6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(try_from = "String", into = "String")]
-pub enum RobotBody {
-    /// The body (`base_link`).
-    Base,
-    /// Link `link` (0 coxa, 1 femur, 2 tibia) of `leg`.
-    Link {
-        /// The leg.
-        leg: LegId,
-        /// 0 coxa, 1 femur, 2 tibia.
-        link: usize,
-    },
-}
-
-/// The link names after `legN_`, by link index.
-const LINK_NAMES: [&str; 3] = ["coxa", "femur", "tibia"];
-
-impl RobotBody {
-    /// Every body: the base, then each leg's coxa, femur and tibia.
-    pub fn all() -> impl Iterator<Item = RobotBody> {
-        std::iter::once(RobotBody::Base).chain(
-            LegId::ALL
-                .into_iter()
-                .flat_map(|leg| (0..3).map(move |link| RobotBody::Link { leg, link })),
-        )
-    }
-
-    /// The body's URDF link name (`base_link`, `leg3_femur`...).
-    pub fn name(self) -> String {
-        match self {
-            RobotBody::Base => "base_link".into(),
-            RobotBody::Link { leg, link } => {
-                format!("leg{}_{}", leg.number(), LINK_NAMES[link.min(2)])
-            }
-        }
-    }
-
-    /// The body of this [`RobotBody::name`].
-    pub fn from_name(name: &str) -> Option<RobotBody> {
-        RobotBody::all().find(|b| b.name() == name)
-    }
-}
-
-impl TryFrom<String> for RobotBody {
-    type Error = String;
-    fn try_from(name: String) -> Result<Self, String> {
-        RobotBody::from_name(&name).ok_or_else(|| {
-            format!("'{name}' is not a body of the robot: base_link or legN_coxa, legN_femur, legN_tibia (N = 1..6)")
-        })
-    }
-}
-
-impl From<RobotBody> for String {
-    fn from(body: RobotBody) -> String {
-        body.name()
-    }
-}
-
-/// The axes a [`Wrench`]'s force and torque are given in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum WrenchFrame {
-    /// The world's: a fixed direction, whatever the body does (a push, a pull on a rope).
-    #[default]
-    World,
-    /// The body's own: the direction turns with the body (a thruster, a carried load's
-    /// reaction in the body frame).
-    Body,
-}
-
-impl WrenchFrame {
-    /// Every choice.
-    pub const ALL: [WrenchFrame; 2] = [WrenchFrame::World, WrenchFrame::Body];
-
-    /// The choice's name in configurations: `world` or `body`.
-    pub fn name(self) -> &'static str {
-        match self {
-            WrenchFrame::World => "world",
-            WrenchFrame::Body => "body",
-        }
-    }
-
-    /// The choice of this [`WrenchFrame::name`].
-    pub fn from_name(name: &str) -> Option<WrenchFrame> {
-        Self::ALL.into_iter().find(|f| f.name() == name)
-    }
-}
-
-/// An external force and torque on one body of the robot.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Wrench {
-    /// The body it acts on.
-    pub body: RobotBody,
-    /// The force (N), in the axes of `frame`.
-    pub force: Vector3<f64>,
-    /// A pure torque besides the force (N.m), in the axes of `frame`.
-    pub torque: Vector3<f64>,
-    /// Where the force acts (m, in the body's own frame: its URDF link frame), a point that
-    /// moves with the body.
-    pub point: Vector3<f64>,
-    /// The axes of `force` and `torque`.
-    pub frame: WrenchFrame,
-}
-
-impl Wrench {
-    /// A force (N, world axes) at the origin of the base frame, no torque.
-    pub fn on_base(force: Vector3<f64>) -> Wrench {
-        Wrench {
-            body: RobotBody::Base,
-            force,
-            torque: Vector3::zeros(),
-            point: Vector3::zeros(),
-            frame: WrenchFrame::World,
-        }
-    }
-
-    /// Checks that every component is finite.
-    pub fn validate(&self) -> Result<(), SimError> {
-        for (name, v) in [
-            ("force", self.force),
-            ("torque", self.torque),
-            ("point", self.point),
-        ] {
-            if let Some(value) = v.iter().copied().find(|x| !x.is_finite()) {
-                return Err(SimError::BadWrench {
-                    name,
-                    value,
-                    allowed: "finite numbers (N, N.m, m)",
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// The force (N), the torque about the point (N.m) and the point (m), all in world axes,
-    /// for the body at `pose` (world frame).
-    pub(crate) fn in_world(&self, pose: &Isometry3<f64>) -> WorldWrench {
-        let (force, torque) = match self.frame {
-            WrenchFrame::World => (self.force, self.torque),
-            WrenchFrame::Body => (pose.rotation * self.force, pose.rotation * self.torque),
-        };
-        WorldWrench {
-            force,
-            torque,
-            point: pose.transform_point(&self.point.into()).coords,
-        }
-    }
-}
-
-/// A wrench in world axes: the force (N) at `point` (m) and a torque (N.m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct WorldWrench {
-    pub(crate) force: Vector3<f64>,
-    pub(crate) torque: Vector3<f64>,
-    pub(crate) point: Vector3<f64>,
-}
-
-/// A [`Wrench`] applied for a number of steps.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ActiveWrench {
-    /// The wrench.
-    pub wrench: Wrench,
-    /// Steps it still acts for, from the next one.
-    pub steps_left: u64,
-}
+use crate::engine::{ActiveWrench, Sensors};
+use crate::engine::{SimError, check_duration};
 
 /// Everything a simulation is at one instant, engine-neutral: the time, the configuration and
 /// the velocity in hexapod-dyn's layout, the wrenches still acting, and what the sensors read
 /// there; besides, privately, the engine's warm start (Rapier's contact manifolds and their
 /// impulses, the native engine's last velocity change).
 ///
-/// [`Simulation::set_state`](crate::Simulation::set_state) of a state that
-/// [`Simulation::state`](crate::Simulation::state) gave continues bit-identically. A state
+/// [`Simulation::set_state`](crate::engine::Simulation::set_state) of a state that
+/// [`Simulation::state`](crate::engine::Simulation::state) gave continues bit-identically. A state
 /// whose `q` or `v` was changed (or one taken on the other engine) starts from that
-/// configuration and velocity cold, as [`Simulation::reset_to`](crate::Simulation::reset_to)
+/// configuration and velocity cold, as [`Simulation::reset_to`](crate::engine::Simulation::reset_to)
 /// does, at its time and with its wrenches.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SimState {
@@ -201,9 +32,9 @@ pub struct SimState {
     pub wrenches: Vec<ActiveWrench>,
     /// What the sensors read in this state.
     pub sensors: Sensors,
-    /// The joints' and legs' faults in this state ([`crate::Simulation::apply_fault`]).
+    /// The joints' and legs' faults in this state ([`crate::engine::Simulation::apply_fault`]).
     #[serde(default)]
-    pub health: crate::fault::Health,
+    pub health: crate::engine::Health,
     /// The engine's own state when it was taken, and the `q` and `v` it goes with (kept
     /// through serialization, with the robot and settings it belongs to).
     #[serde(default)]
@@ -227,7 +58,7 @@ impl PartialEq for SimState {
 pub(crate) struct WarmStart {
     /// The robot and settings of the simulation it was taken from: only one of the same takes
     /// it (it holds that world).
-    pub(crate) origin: Option<std::sync::Arc<(hexapod_kin::Robot, crate::SimConfig)>>,
+    pub(crate) origin: Option<std::sync::Arc<(hexapod_kin::Robot, crate::engine::SimConfig)>>,
     pub(crate) q: Configuration,
     pub(crate) v: Tangent,
     /// The native engine's velocity change of the last step.
@@ -236,7 +67,7 @@ pub(crate) struct WarmStart {
     /// phase), shared between the copies of a state; serialized as MessagePack bytes, so that
     /// any serde format carries it exactly (it holds infinities, which JSON does not).
     #[serde(with = "rapier_bytes")]
-    pub(crate) rapier: Option<std::sync::Arc<crate::rapier::RapierWorld>>,
+    pub(crate) rapier: Option<std::sync::Arc<crate::engine::rapier::RapierWorld>>,
 }
 
 /// Rapier's world as MessagePack bytes in any serde format.
@@ -246,7 +77,7 @@ mod rapier_bytes {
     use serde::de::{Error, SeqAccess, Visitor};
     use serde::{Deserializer, Serializer};
 
-    use crate::rapier::RapierWorld;
+    use crate::engine::rapier::RapierWorld;
 
     pub(crate) fn serialize<S: Serializer>(
         world: &Option<Arc<RapierWorld>>,
@@ -324,7 +155,7 @@ impl std::fmt::Debug for WarmStart {
 
 impl SimState {
     /// A state at `time` (s) in the configuration `q` with the velocity `v`, no wrenches, no
-    /// warm start: [`Simulation::set_state`](crate::Simulation::set_state) starts cold there.
+    /// warm start: [`Simulation::set_state`](crate::engine::Simulation::set_state) starts cold there.
     pub fn cold(time: f64, q: Configuration, v: Tangent) -> SimState {
         SimState {
             time,
@@ -332,13 +163,13 @@ impl SimState {
             v,
             wrenches: Vec::new(),
             sensors: Sensors::default(),
-            health: crate::fault::Health::default(),
+            health: crate::engine::Health::default(),
             warm: None,
         }
     }
 
     /// The state as bytes (MessagePack): exact, warm start included, so that
-    /// [`Simulation::set_state`](crate::Simulation::set_state) of
+    /// [`Simulation::set_state`](crate::engine::Simulation::set_state) of
     /// [`SimState::from_bytes`] of them continues bit-identically in a simulation of the same
     /// robot and settings.
     pub fn to_bytes(&self) -> Vec<u8> {
@@ -352,15 +183,15 @@ impl SimState {
     }
 
     /// Checks that the state can be simulated: finite numbers, a unit quaternion (within
-    /// 1e-6), a finite time >= 0, at most [`crate::MAX_WRENCHES`] good wrenches, and faults
+    /// 1e-6), a finite time >= 0, at most [`crate::engine::MAX_WRENCHES`] good wrenches, and faults
     /// that could happen (stuck angles finite, weak fractions in (0, 1)).
     pub fn validate(&self) -> Result<(), SimError> {
         check_configuration(&self.q, &self.v)?;
         self.health.validate()?;
         check_duration("state time", self.time, Interval::NON_NEGATIVE)?;
-        if self.wrenches.len() > crate::MAX_WRENCHES {
+        if self.wrenches.len() > crate::engine::MAX_WRENCHES {
             return Err(SimError::TooManyWrenches {
-                max: crate::MAX_WRENCHES,
+                max: crate::engine::MAX_WRENCHES,
             });
         }
         self.wrenches

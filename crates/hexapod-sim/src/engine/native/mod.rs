@@ -1,17 +1,17 @@
 //! The native engine: the robot in hexapod-dyn's reduced coordinates (`nq` 25, `nv` 24), its
 //! mass matrix and bias forces from hexapod-dyn every step, the servos implicit in joint
 //! space, and soft contacts with exact Coulomb cones solved by Newton's method
-//! ([`ContactModel`](crate::ContactModel), [`solver`]).
+//! ([`ContactModel`](crate::engine::ContactModel), [`solver`]).
 //!
 //! One step of `dt` from `(q, v)`, semi-implicit Euler as MuJoCo's:
 //!
 //! 1. `M(q)` ([`hexapod_dyn::crba`]) and the bias forces `h(q, v)` with gravity
 //!    ([`hexapod_dyn::nonlinear_effects`]).
 //! 2. Each servo is a joint torque `tau_0 - (D + dt K) v'` in the end-of-step rate `v'`
-//!    ([`crate::servo`]): `A = M + armature + dt D + dt^2 K` on the joint diagonal, and the
+//!    ([`crate::engine::servo`]): `A = M + armature + dt D + dt^2 K` on the joint diagonal, and the
 //!    velocity without contacts `v* = v + A^-1 (dt (tau_0 - h) - dt (D + dt K) v)`.
 //! 3. The contacts at `q`: each foot sphere and each corner of the body's boxes against the
-//!    ground ([`crate::Ground::touch`]), with the point's Jacobian in the contact frame.
+//!    ground ([`crate::engine::Ground::touch`]), with the point's Jacobian in the contact frame.
 //! 4. `v'` from the contact problem ([`solver`]), and `q' = q (+) dt v'`
 //!    ([`hexapod_dyn::integrate`]).
 
@@ -25,12 +25,13 @@ use hexapod_dyn::{
 use hexapod_kin::{LegId, NUM_JOINTS, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, Matrix3, Matrix3x6, Vector3};
 
-use crate::config::{ContactModel, SimConfig, SimError};
-use crate::geometry::{RobotShapes, from_vec, geometry};
-use crate::ground::Ground;
-use crate::servo::{Drive, Servo};
-use crate::state::{RobotBody, WorldWrench};
-use crate::world::{FootContact, Sensors};
+use crate::engine::Ground;
+use crate::engine::RobotBody;
+use crate::engine::geometry::{RobotShapes, from_vec, geometry};
+use crate::engine::wrench::WorldWrench;
+use crate::engine::{ContactModel, SimConfig, SimError};
+use crate::engine::{Drive, Servo};
+use crate::engine::{FootContact, Sensors};
 use contact::{Contact, contact_frame};
 use solver::{Problem, Solver};
 
@@ -113,7 +114,9 @@ impl NativeWorld {
                     let sign = |bit: usize| if corner & bit == 0 { -1.0 } else { 1.0 };
                     let local = Vector3::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z);
                     body.push(Sphere {
-                        centre: from_vec(pose.transform_point(crate::geometry::to_vec(&local))),
+                        centre: from_vec(
+                            pose.transform_point(crate::engine::geometry::to_vec(&local)),
+                        ),
                         radius: 0.0,
                     });
                 }

@@ -9,8 +9,8 @@ use rapier3d_f64::parry::shape::{Ball, HeightField};
 use rapier3d_f64::parry::utils::Array2;
 use rapier3d_f64::prelude::{Pose, SharedShape, Vector};
 
-use crate::config::{SimError, Terrain};
-use crate::geometry::{from_vec, geometry, to_vec, y_to_z};
+use crate::engine::geometry::{from_vec, geometry, to_vec, y_to_z};
+use crate::engine::{SimError, Terrain};
 
 /// Where a sphere touches the ground.
 #[derive(Debug, Clone, Copy)]

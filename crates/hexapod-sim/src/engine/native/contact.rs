@@ -1,10 +1,10 @@
 //! The native engine's contacts: the regularized Coulomb law of one contact (its impulse,
-//! the Hessian of its cost and the cost), at the points where [`crate::Ground::touch`] finds
+//! the Hessian of its cost and the cost), at the points where [`crate::engine::Ground::touch`] finds
 //! the robot's spheres on the ground.
 
 use nalgebra::{Matrix3, Matrix3x6, Vector2, Vector3};
 
-use crate::config::ContactModel;
+use crate::engine::ContactModel;
 
 /// One contact of a step: a point of a body (the base or a tibia) in the ground, its
 /// Jacobian in the contact frame, and its law's constants.

@@ -8,11 +8,12 @@ use hexapod_kin::{Gait, GaitKind, GaitParams, LegId, Robot, SupportMode, WalkCom
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use crate::fault::ScheduledFault;
+use crate::control::FeedforwardFeet;
+use crate::control::{Recovery, WalkEvent};
+use crate::engine::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};
 use crate::log::LogRates;
-use crate::recovery::{Recovery, WalkEvent};
-use crate::rollout::{FeedforwardFeet, Push, WalkConfig, WalkSummary};
-use crate::{Articulation, ContactModel, Engine, SimConfig, SimError, Terrain};
+use crate::walk::ScheduledFault;
+use crate::walk::{Push, WalkConfig, WalkSummary};
 
 /// The gait section of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -194,7 +195,7 @@ pub struct RunConfig {
     /// optionally `body`, `point`).
     pub pushes: Vec<Push>,
     /// Faults during the walk (`[[faults]]` tables: `time`, `leg`, `joint`, `kind`, and
-    /// `fraction` for a weak servo; [`crate::fault`]).
+    /// `fraction` for a weak servo; [`crate::engine::health`]).
     pub faults: Vec<ScheduledFault>,
     /// How the walk answers faults (`[recovery]`).
     pub recovery: Recovery,
@@ -392,7 +393,7 @@ impl RunConfig {
     }
 
     /// The walk this configures; the names and ranges of every setting are checked (the
-    /// values' physical ranges again by [`crate::rollout::check`]), the log's rates too.
+    /// values' physical ranges again by [`crate::walk::check`]), the log's rates too.
     pub fn walk_config(&self) -> Result<WalkConfig, SimError> {
         self.log_rates()?;
         let gait = GaitKind::from_name(&self.gait.gait)

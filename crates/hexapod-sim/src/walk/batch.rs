@@ -12,18 +12,18 @@
 //! its last observation until [`Batch::reset`] starts it again; the others go on.
 //!
 //! A world runs the walk's gait, pushes and faults at their times; the walk's feed-forward and
-//! cross-checks, and its recovery from faults, belong to [`crate::rollout`] (here the action
+//! cross-checks, and its recovery from faults, belong to [`crate::walk`] (here the action
 //! is the controller), so a batch refuses a walk that asks for them.
 
 use hexapod_kin::{GaitPlanner, GaitSample, JointVector, NUM_JOINTS, NUM_LEGS, Robot, WalkCommand};
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
-use crate::fault::ScheduledFault;
-use crate::ground::split_mix;
-use crate::recovery::Reference;
-use crate::rollout::{WalkConfig, planner_and_command};
-use crate::{SimError, SimState, Simulation};
+use crate::engine::split_mix;
+use crate::engine::{SimError, SimState, Simulation};
+use crate::walk::Reference;
+use crate::walk::ScheduledFault;
+use crate::walk::{WalkConfig, planner_and_command};
 
 /// The largest control latency (simulation steps) a world may have.
 pub const MAX_LATENCY: usize = 1000;
@@ -112,9 +112,9 @@ impl WorldSpec {
                     .into(),
             ));
         }
-        crate::config::check("latency", self.latency as f64, 0.0, MAX_LATENCY as f64)?;
-        crate::config::check("noise.angle", self.noise.angle, 0.0, 1.0)?;
-        crate::config::check("noise.rate", self.noise.rate, 0.0, 10.0)
+        crate::engine::check("latency", self.latency as f64, 0.0, MAX_LATENCY as f64)?;
+        crate::engine::check("noise.angle", self.noise.angle, 0.0, 1.0)?;
+        crate::engine::check("noise.rate", self.noise.rate, 0.0, 10.0)
     }
 }
 

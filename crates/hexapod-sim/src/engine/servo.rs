@@ -23,7 +23,7 @@
 
 use hexapod_kin::JointLimits;
 
-use crate::SimError;
+use crate::engine::SimError;
 
 /// One AX-12 position unit (rad): 300° over 1023 steps.
 pub const AX12_POSITION_UNIT: f64 = 300.0 / 1023.0 * std::f64::consts::PI / 180.0;
@@ -61,9 +61,9 @@ impl Default for ServoModel {
 impl ServoModel {
     /// Checks the parameters.
     pub fn validate(&self) -> Result<(), SimError> {
-        crate::config::check("servo.compliance_slope", self.compliance_slope, 1e-6, 10.0)?;
-        crate::config::check("servo.armature", self.armature, 0.0, 1.0)?;
-        crate::config::check(
+        crate::engine::check("servo.compliance_slope", self.compliance_slope, 1e-6, 10.0)?;
+        crate::engine::check("servo.armature", self.armature, 0.0, 1.0)?;
+        crate::engine::check(
             "servo.stall_torque_scale",
             self.stall_torque_scale,
             0.1,

@@ -7,12 +7,15 @@ use nalgebra::{Isometry3, Matrix3, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Articulation, SimConfig, SimError};
-use crate::geometry::{RobotShapes, from_pose, from_rotation, from_vec, geometry, to_pose, to_vec};
-use crate::ground::Ground;
-use crate::servo::{Drive, Servo};
-use crate::state::{RobotBody, WorldWrench};
-use crate::world::{FootContact, Sensors};
+use crate::engine::Ground;
+use crate::engine::RobotBody;
+use crate::engine::geometry::{
+    RobotShapes, from_pose, from_rotation, from_vec, geometry, to_pose, to_vec,
+};
+use crate::engine::wrench::WorldWrench;
+use crate::engine::{Articulation, SimConfig, SimError};
+use crate::engine::{Drive, Servo};
+use crate::engine::{FootContact, Sensors};
 
 /// Collision group of the ground.
 const GROUND: Group = Group::GROUP_1;

@@ -8,9 +8,9 @@
 //! named choices, as in `gait=tripod,ripple`). A [`Design`] makes the points: the grid
 //! (cartesian product of the axes' values) or random points. Each run is the base
 //! [`RunConfig`] with its point's values set as those TOML keys ([`apply`]), so that the
-//! configuration's own types and checks ([`RunConfig::walk_config`], [`rollout::check`])
+//! configuration's own types and checks ([`RunConfig::walk_config`], [`walk::check`])
 //! judge every value: a [`Sweep`] is checked whole before any walk runs. [`Sweep::run`] runs
-//! the walks with [`rollout::rollout_batch_map`], keeping each walk's [`Figures`] only;
+//! the walks with [`walk::rollout_batch_map`], keeping each walk's [`Figures`] only;
 //! [`write_csv`] and [`write_plots`] write the results.
 
 use std::borrow::Cow;
@@ -24,10 +24,10 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::SimError;
-use crate::plots::{FONT, Figure, LEGEND_WIDTH, PlotError, REFERENCE, SIZE, register_font};
-use crate::rollout::{self, WalkConfig, WalkSeries, WalkSummary};
-use crate::run::{RobotSection, RunConfig};
+use crate::app::plots::{FONT, Figure, LEGEND_WIDTH, PlotError, REFERENCE, SIZE, register_font};
+use crate::app::run::{RobotSection, RunConfig};
+use crate::engine::SimError;
+use crate::walk::{self, WalkConfig, WalkSeries, WalkSummary};
 
 /// What values a swept setting takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -557,13 +557,13 @@ pub fn points(axes: &[Axis], design: Design) -> Result<Vec<Vec<Value>>, SweepErr
 }
 
 /// The pseudo-random sequence of the random points: the terrain's SplitMix64
-/// ([`crate::ground::split_mix`]), uniform in `[0, 1)`.
+/// ([`crate::engine::split_mix`]), uniform in `[0, 1)`.
 struct SplitMix64(u64);
 
 impl SplitMix64 {
     /// Uniform in `[0, 1)`.
     fn uniform(&mut self) -> f64 {
-        crate::ground::split_mix(&mut self.0)
+        crate::engine::split_mix(&mut self.0)
     }
 }
 
@@ -595,7 +595,7 @@ fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(),
 /// `base` with `point`'s values (one per axis of `axes`) set as their settings' TOML keys:
 /// the configuration that a file with those keys added would give, the values' types
 /// checked as the file's are (an error is one line). The values' ranges are checked by
-/// [`RunConfig::walk_config`] and [`rollout::check`], as [`Sweep::new`] does.
+/// [`RunConfig::walk_config`] and [`walk::check`], as [`Sweep::new`] does.
 pub fn apply(base: &RunConfig, axes: &[Axis], point: &[Value]) -> Result<RunConfig, String> {
     let mut table = toml::Table::try_from(base).map_err(|e| e.to_string())?;
     for (axis, value) in axes.iter().zip(point) {
@@ -673,13 +673,13 @@ pub struct Sweep {
 }
 
 /// Walks a chunk of [`Sweep::run`] holds per core: after Ctrl-C, the chunks not started are
-/// not run (a walk that [`rollout::rollout_batch_map`] starts after a cancel still settles).
+/// not run (a walk that [`walk::rollout_batch_map`] starts after a cancel still settles).
 const CHUNK_PER_CORE: usize = 16;
 
 impl Sweep {
     /// The sweep of `design` over `axes` from the base experiment `base`: every point's
     /// configuration made ([`apply`]) and checked as `walk` checks its own (the robot,
-    /// [`RunConfig::walk_config`], [`rollout::check`]); the first refused point is the error.
+    /// [`RunConfig::walk_config`], [`walk::check`]); the first refused point is the error.
     pub fn new(base: &RunConfig, axes: Vec<Axis>, design: Design) -> Result<Sweep, SweepError> {
         let points = points(&axes, design)?;
         let mut robots: Vec<(RobotSection, Robot)> = Vec::new();
@@ -699,7 +699,7 @@ impl Sweep {
                 }
             };
             let walk = config.walk_config().map_err(|e| at(e.to_string()))?;
-            rollout::check(&robots[index].1, &walk).map_err(|e| at(e.to_string()))?;
+            walk::check(&robots[index].1, &walk).map_err(|e| at(e.to_string()))?;
             walks.push((index, walk));
         }
         Ok(Sweep {
@@ -725,7 +725,7 @@ impl Sweep {
         self.walks.iter().map(|(_, walk)| walk)
     }
 
-    /// Runs every walk on all cores with [`rollout::rollout_batch_map`], keeping only each
+    /// Runs every walk on all cores with [`walk::rollout_batch_map`], keeping only each
     /// one's [`Outcome`] (its samples are freed as it ends), and calls `done` as each ends (on
     /// the thread that ran it). Once `cancel` is set (by a signal handler, say), the walks
     /// running stop (interrupted) and the rest are not run. Outcomes in the order of the
@@ -742,7 +742,7 @@ impl Sweep {
                 .iter()
                 .map(|(robot, walk)| (&self.robots[*robot].1, walk))
                 .collect();
-            outcomes.extend(rollout::rollout_batch_map(&walks, cancel, |result| {
+            outcomes.extend(walk::rollout_batch_map(&walks, cancel, |result| {
                 let outcome = match result {
                     // Started after the cancel: stopped at its first step.
                     Ok(series) if series.interrupted && series.samples.len() <= 1 => {
@@ -1010,10 +1010,10 @@ pub fn write_csv(
 
 /// The colours of the series of a trade-off plot.
 const PALETTE: [RGBColor; 8] = [
-    crate::plots::MEASURED,
+    crate::app::plots::MEASURED,
     RGBColor(230, 110, 0),
     RGBColor(40, 150, 40),
-    crate::plots::PREDICTED,
+    crate::app::plots::PREDICTED,
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),

@@ -6,7 +6,7 @@ use hexapod_kin::{Frame, NUM_LEGS, Robot};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 
-use crate::config::SimError;
+use crate::engine::SimError;
 
 /// Clearance (m) between the feet and the ground when the robot is placed.
 const PLACEMENT_CLEARANCE: f64 = 1e-4;

@@ -15,8 +15,8 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::recovery::WalkEventKind;
-use crate::rollout::{WalkSample, WalkSeries};
+use crate::control::WalkEventKind;
+use crate::walk::{WalkSample, WalkSeries};
 
 /// Size of every figure (pixels).
 pub(crate) const SIZE: (u32, u32) = (1200, 900);
@@ -126,7 +126,7 @@ pub fn write_figures(series: &WalkSeries, dir: &Path) -> Result<Vec<Figure>, Plo
 pub(crate) fn register_font() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED.get_or_init(|| {
-        let bytes = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+        let bytes = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
         plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_ok()
     })
 }
@@ -567,7 +567,7 @@ mod tests {
     use hexapod_kin::Robot;
 
     use super::*;
-    use crate::rollout::{WalkConfig, rollout};
+    use crate::walk::{WalkConfig, rollout};
 
     /// A fresh directory under the system's temporary directory.
     fn temp_dir(name: &str) -> PathBuf {
