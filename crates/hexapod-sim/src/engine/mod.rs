@@ -6,6 +6,7 @@
 //! contacts solved by Newton's method, [`ContactModel`]). What a fault does to the robot is
 //! here too ([`health`]); when a walk has one happen is the walk's.
 
+mod backend;
 mod config;
 mod error;
 mod geometry;

@@ -9,9 +9,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::Ground;
 use crate::engine::RobotBody;
+use crate::engine::backend::{Backend, Build};
 use crate::engine::geometry::{
     RobotShapes, from_pose, from_rotation, from_vec, geometry, to_pose, to_vec,
 };
+use crate::engine::state::WarmStart;
 use crate::engine::wrench::WorldWrench;
 use crate::engine::{Articulation, SimConfig, SimError};
 use crate::engine::{Drive, Servo};
@@ -377,60 +379,6 @@ impl RapierWorld {
         }
     }
 
-    /// Puts the servos' damping at `servos`' and loses the legs of `lost`: their feet touch
-    /// nothing and their links take the masses of `robot` (the robot with the lost legs'
-    /// masses taken out).
-    pub(crate) fn set_health(
-        &mut self,
-        robot: &Robot,
-        lost: &[bool; NUM_LEGS],
-        servos: &[Servo; NUM_JOINTS],
-    ) {
-        for (joint, servo) in self.joints.iter().zip(servos) {
-            if let JointKind::Reduced { multibody, dof, .. } = joint.kind
-                && let Some(mb) = self.world.multibody_joints.get_multibody_mut(multibody)
-            {
-                mb.damping_mut()[dof] = servo.damping;
-            }
-        }
-        for leg in robot.legs().iter().filter(|l| lost[l.id.index()]) {
-            let i = leg.id.index();
-            self.world.colliders[self.feet[i]].set_enabled(false);
-            for k in 0..3 {
-                let body = &mut self.world.bodies[self.joints[3 * i + k].child];
-                body.set_additional_mass_properties(mass_properties(&leg.links[k].inertial), true);
-            }
-        }
-    }
-
-    /// The Rapier world, for inspection (bodies, colliders, contacts).
-    pub(crate) fn physics(&self) -> &PhysicsWorld {
-        &self.world
-    }
-
-    /// Whether joint `j` is in a multibody, where its servo is integrated implicitly.
-    pub(crate) fn is_implicit(&self, j: usize) -> bool {
-        matches!(self.joints[j].kind, JointKind::Reduced { .. })
-    }
-
-    /// The largest gap (m) between the two sides of a joint.
-    pub(crate) fn joint_error(&self) -> f64 {
-        let bodies = &self.world.bodies;
-        self.joints
-            .iter()
-            .map(|j| {
-                let a = (*bodies[j.parent].position() * j.frame1).translation;
-                let b = (*bodies[j.child].position() * j.frame2).translation;
-                (a - b).length()
-            })
-            .fold(0.0, f64::max)
-    }
-
-    /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
-    pub(crate) fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
-        from_pose(self.world.bodies[self.joints[3 * leg.index() + k.min(2)].child].position())
-    }
-
     /// A copy of the world's state: bodies, colliders, joints, contacts and their impulses,
     /// islands and broad phase (the pipelines hold workspaces only).
     pub(crate) fn snapshot(&self) -> RapierWorld {
@@ -462,14 +410,82 @@ impl RapierWorld {
             RobotBody::Link { leg, link } => self.joints[3 * leg.index() + link.min(2)].child,
         }
     }
+}
+
+impl Backend for RapierWorld {
+    fn restart(
+        &mut self,
+        build: &Build<'_>,
+        q: &Configuration,
+        v: &Tangent,
+    ) -> Result<(), SimError> {
+        // Rapier keeps contact and solver history in many places: a cold start is a new world.
+        *self = RapierWorld::new(
+            build.robot,
+            build.config,
+            build.shapes,
+            build.ground,
+            build.servos,
+            q,
+            v,
+        )?;
+        Ok(())
+    }
+
+    fn restore(&mut self, warm: &WarmStart) -> bool {
+        match &warm.rapier {
+            Some(snapshot) => {
+                *self = snapshot.snapshot();
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn save(&self, warm: &mut WarmStart) {
+        warm.rapier = Some(std::sync::Arc::new(self.snapshot()));
+    }
+
+    /// Puts the servos' damping at `servos`' and loses the legs of `lost`: their feet touch
+    /// nothing and their links take the masses of `robot` (the robot with the lost legs'
+    /// masses taken out).
+    fn set_health(
+        &mut self,
+        robot: &Robot,
+        lost: &[bool; NUM_LEGS],
+        _lost_changed: bool,
+        servos: &[Servo; NUM_JOINTS],
+    ) {
+        for (joint, servo) in self.joints.iter().zip(servos) {
+            if let JointKind::Reduced { multibody, dof, .. } = joint.kind
+                && let Some(mb) = self.world.multibody_joints.get_multibody_mut(multibody)
+            {
+                mb.damping_mut()[dof] = servo.damping;
+            }
+        }
+        for leg in robot.legs().iter().filter(|l| lost[l.id.index()]) {
+            let i = leg.id.index();
+            self.world.colliders[self.feet[i]].set_enabled(false);
+            for k in 0..3 {
+                let body = &mut self.world.bodies[self.joints[3 * i + k].child];
+                body.set_additional_mass_properties(mass_properties(&leg.links[k].inertial), true);
+            }
+        }
+    }
+
+    /// Whether joint `j` is in a multibody, where its servo is integrated implicitly.
+    fn is_implicit(&self, j: usize) -> bool {
+        matches!(self.joints[j].kind, JointKind::Reduced { .. })
+    }
 
     /// One step with each joint driven by `drives` (leg-major) and the external `wrenches`
     /// acting.
-    pub(crate) fn step(
+    fn step(
         &mut self,
         drives: &[Drive; NUM_JOINTS],
+        _servos: &[Servo; NUM_JOINTS],
         wrenches: &[(RobotBody, WorldWrench)],
-    ) {
+    ) -> Result<(), String> {
         for body in std::iter::once(self.base).chain(self.joints.iter().map(|j| j.child)) {
             self.world.bodies[body].reset_torques(false);
             self.world.bodies[body].reset_forces(false);
@@ -506,11 +522,12 @@ impl RapierWorld {
             }
         }
         self.world.step();
+        Ok(())
     }
 
     /// Fills the joint, base and foot sensors from the world; with `after_step`, also the
     /// contact forces of the step just taken (over the step `dt`, s).
-    pub(crate) fn read_sensors(&self, s: &mut Sensors, after_step: bool, dt: f64) {
+    fn read_sensors(&self, s: &mut Sensors, after_step: bool, dt: f64, loaded: &Robot) {
         let bodies = &self.world.bodies;
         for (j, joint) in self.joints.iter().enumerate() {
             (s.q[j], s.dq[j]) = match joint.kind {
@@ -586,5 +603,35 @@ impl RapierWorld {
             }
             s.feet[i] = contact;
         }
+        // From the model at the sensed pose (Rapier has the bodies' mass properties only once
+        // it has stepped).
+        s.com = hexapod_dyn::robot_com(loaded, &s.q, &s.base_pose());
+    }
+
+    fn configuration_and_velocity(&self, sensors: &Sensors) -> (Configuration, Tangent) {
+        sensors.dyn_state()
+    }
+
+    /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
+    fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
+        from_pose(self.world.bodies[self.joints[3 * leg.index() + k.min(2)].child].position())
+    }
+
+    /// The Rapier world, for inspection (bodies, colliders, contacts).
+    fn physics(&self) -> Option<&PhysicsWorld> {
+        Some(&self.world)
+    }
+
+    /// The largest gap (m) between the two sides of a joint.
+    fn joint_error(&self) -> f64 {
+        let bodies = &self.world.bodies;
+        self.joints
+            .iter()
+            .map(|j| {
+                let a = (*bodies[j.parent].position() * j.frame1).translation;
+                let b = (*bodies[j.child].position() * j.frame2).translation;
+                (a - b).length()
+            })
+            .fold(0.0, f64::max)
     }
 }

@@ -6,15 +6,14 @@ use hexapod_kin::{Interval, JointVector, LegId, NUM_JOINTS, Robot};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
+use crate::engine::backend::{self, Backend, Build};
 use crate::engine::geometry::{RobotShapes, geometry};
 use crate::engine::health::LOST_MASS_FRACTION;
-use crate::engine::native::NativeWorld;
-use crate::engine::rapier::RapierWorld;
 use crate::engine::state::{WarmStart, check_configuration};
 use crate::engine::wrench::WorldWrench;
 use crate::engine::{
-    ActiveWrench, Drive, Engine, Fault, FaultKind, Ground, Health, JointHealth, MAX_STEPS,
-    RobotBody, Sensors, Servo, SimConfig, SimError, SimState, Wrench, check_duration,
+    ActiveWrench, Drive, Fault, FaultKind, Ground, Health, JointHealth, MAX_STEPS, RobotBody,
+    Sensors, Servo, SimConfig, SimError, SimState, Wrench, check_duration,
 };
 
 /// A base farther than this from the origin (m), or faster than [`ESCAPE_SPEED`], has left the
@@ -22,32 +21,6 @@ use crate::engine::{
 const ESCAPE_DISTANCE: f64 = 100.0;
 /// See [`ESCAPE_DISTANCE`] (m/s).
 const ESCAPE_SPEED: f64 = 20.0;
-
-/// The engine's world inside a [`Simulation`] (boxed: the two differ in size).
-enum World {
-    Rapier(Box<RapierWorld>),
-    Native(Box<NativeWorld>),
-}
-
-/// The world of `config.engine` with `robot` at `q` moving with `v`.
-fn build_world(
-    robot: &Robot,
-    config: &SimConfig,
-    shapes: &RobotShapes,
-    ground: &Ground,
-    servos: &[Servo; NUM_JOINTS],
-    q: &Configuration,
-    v: &Tangent,
-) -> Result<World, SimError> {
-    Ok(match config.engine {
-        Engine::Rapier => World::Rapier(Box::new(RapierWorld::new(
-            robot, config, shapes, ground, servos, q, v,
-        )?)),
-        Engine::Native => World::Native(Box::new(NativeWorld::new(
-            robot, config, shapes, ground, q, v,
-        )?)),
-    })
-}
 
 /// The simulated robot and its world: built once from a [`Robot`] and a [`SimConfig`],
 /// stepped with joint targets, read through [`Simulation::sensors`]. The same API and the same
@@ -58,7 +31,8 @@ pub struct Simulation {
     config: SimConfig,
     shapes: RobotShapes,
     ground: Ground,
-    world: World,
+    /// The engine's world, behind the engine seam.
+    world: Box<dyn Backend>,
     servos: [Servo; NUM_JOINTS],
     /// The joints' and legs' faults, the servos as they leave them, and the robot as the
     /// dynamics see it (a lost leg's links all but massless).
@@ -125,15 +99,14 @@ impl Simulation {
             &UnitQuaternion::identity(),
             &robot.standing_pose(),
         );
-        let world = build_world(
+        let build = Build {
             robot,
-            &config,
-            &shapes,
-            &ground,
-            &servos,
-            &standing,
-            &Tangent::zeros(),
-        )?;
+            config: &config,
+            shapes: &shapes,
+            ground: &ground,
+            servos: &servos,
+        };
+        let world = backend::build(config.engine, &build, &standing, &Tangent::zeros())?;
         let mut sim = Simulation {
             robot: robot.clone(),
             config,
@@ -176,10 +149,14 @@ impl Simulation {
     /// The whole state at this instant (a copy: the world goes on unchanged).
     pub fn state(&self) -> SimState {
         let (q, v) = self.configuration_and_velocity();
-        let (native, rapier) = match &self.world {
-            World::Rapier(w) => (None, Some(std::sync::Arc::new(w.snapshot()))),
-            World::Native(w) => (Some(*w.last_change()), None),
+        let mut warm = WarmStart {
+            origin: Some(std::sync::Arc::new((self.robot.clone(), self.config))),
+            q,
+            v,
+            native: None,
+            rapier: None,
         };
+        self.world.save(&mut warm);
         SimState {
             time: self.time(),
             q,
@@ -187,13 +164,7 @@ impl Simulation {
             wrenches: self.wrenches.clone(),
             sensors: self.sensors,
             health: self.health,
-            warm: Some(WarmStart {
-                origin: Some(std::sync::Arc::new((self.robot.clone(), self.config))),
-                q,
-                v,
-                native,
-                rapier,
-            }),
+            warm: Some(warm),
         }
     }
 
@@ -216,25 +187,9 @@ impl Simulation {
                     .as_ref()
                     .is_none_or(|origin| origin.1 == self.config && origin.0 == self.robot)
             });
-        match (warm, &mut self.world) {
-            (
-                Some(WarmStart {
-                    rapier: Some(snapshot),
-                    ..
-                }),
-                World::Rapier(world),
-            ) => **world = snapshot.snapshot(),
-            (
-                Some(WarmStart {
-                    native: Some(change),
-                    ..
-                }),
-                World::Native(world),
-            ) => world.set_state(&state.q, &state.v, change),
-            _ => {
-                self.start_at(state.time, &state.q, &state.v, &state.wrenches)?;
-                return self.set_health(state.health);
-            }
+        if !warm.is_some_and(|warm| self.world.restore(warm)) {
+            self.start_at(state.time, &state.q, &state.v, &state.wrenches)?;
+            return self.set_health(state.health);
         }
         self.set_health(state.health)?;
         self.wrenches.clear();
@@ -257,20 +212,14 @@ impl Simulation {
         let mut q = *q;
         let unit = q.fixed_rows::<4>(3).normalize();
         q.fixed_rows_mut::<4>(3).copy_from(&unit);
-        match &mut self.world {
-            World::Native(world) => world.set_state(&q, v, &Tangent::zeros()),
-            World::Rapier(_) => {
-                self.world = build_world(
-                    &self.robot,
-                    &self.config,
-                    &self.shapes,
-                    &self.ground,
-                    &self.servos,
-                    &q,
-                    v,
-                )?
-            }
-        }
+        let build = Build {
+            robot: &self.robot,
+            config: &self.config,
+            shapes: &self.shapes,
+            ground: &self.ground,
+            servos: &self.servos,
+        };
+        self.world.restart(&build, &q, v)?;
         self.set_health(Health::default())?;
         self.wrenches.clear();
         self.wrenches.extend_from_slice(wrenches);
@@ -283,10 +232,7 @@ impl Simulation {
     /// The configuration and velocity (hexapod-dyn's layout) of the sensed state: the base's
     /// pose and twist (in the base frame) and the joints'.
     fn configuration_and_velocity(&self) -> (Configuration, Tangent) {
-        match &self.world {
-            World::Native(w) => (*w.configuration(), *w.velocity()),
-            World::Rapier(_) => self.sensors.dyn_state(),
-        }
+        self.world.configuration_and_velocity(&self.sensors)
     }
 
     /// Applies `wrench` for `duration` s (rounded to whole steps) from the next step on: in
@@ -362,11 +308,8 @@ impl Simulation {
         }
         self.health = health;
         self.effective = health.servos(&self.servos);
-        match &mut self.world {
-            World::Rapier(w) => w.set_health(&self.loaded, &health.lost, &self.effective),
-            World::Native(w) if lost_changed => w.set_lost_legs(&self.loaded, health.lost),
-            World::Native(_) => {}
-        }
+        self.world
+            .set_health(&self.loaded, &health.lost, lost_changed, &self.effective);
         Ok(())
     }
 
@@ -438,46 +381,31 @@ impl Simulation {
     /// The Rapier world, for inspection (bodies, colliders, contacts); `None` on the native
     /// engine.
     pub fn physics(&self) -> Option<&PhysicsWorld> {
-        match &self.world {
-            World::Rapier(w) => Some(w.physics()),
-            World::Native(_) => None,
-        }
+        self.world.physics()
     }
 
     /// The configuration in hexapod-dyn's layout (`nq` 25: base position, quaternion x y z w,
     /// 18 joint angles) on the native engine, whose state it is; `None` on Rapier.
     pub fn native_configuration(&self) -> Option<&hexapod_dyn::Configuration> {
-        match &self.world {
-            World::Rapier(_) => None,
-            World::Native(w) => Some(w.configuration()),
-        }
+        self.world.native_configuration()
     }
 
     /// Newton iterations of the last step's contact solve on the native engine (0 without
     /// contacts); `None` on Rapier.
     pub fn contact_iterations(&self) -> Option<usize> {
-        match &self.world {
-            World::Rapier(_) => None,
-            World::Native(w) => Some(w.solver_iterations()),
-        }
+        self.world.contact_iterations()
     }
 
     /// The largest gap (m) between the two sides of a joint: zero for reduced coordinates
     /// (the native engine, Rapier's multibody joints), the constraint solver's error for
     /// Rapier's impulse hips ([`crate::engine::Articulation::LegMultibodies`]).
     pub fn joint_error(&self) -> f64 {
-        match &self.world {
-            World::Rapier(w) => w.joint_error(),
-            World::Native(_) => 0.0,
-        }
+        self.world.joint_error()
     }
 
     /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
     pub fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
-        match &self.world {
-            World::Rapier(w) => w.link_pose(leg, k),
-            World::Native(w) => w.link_pose(leg, k),
-        }
+        self.world.link_pose(leg, k)
     }
 
     /// Advances one time step with the servos driving towards `targets` (rad, leg-major),
@@ -551,10 +479,7 @@ impl Simulation {
         }
         self.wrenches.retain(|active| active.steps_left > 0);
         for j in 0..NUM_JOINTS {
-            let implicit = match &self.world {
-                World::Rapier(w) => w.is_implicit(j),
-                World::Native(_) => true,
-            };
+            let implicit = self.world.is_implicit(j);
             let (q, rate) = (self.sensors.q[j], self.sensors.dq[j]);
             let servo = &self.effective[j];
             self.drives[j] = self
@@ -563,13 +488,9 @@ impl Simulation {
                     drive_of(j, servo, implicit, q, rate)
                 });
         }
-        let stepped = match &mut self.world {
-            World::Rapier(w) => {
-                w.step(&self.drives, &self.world_wrenches);
-                Ok(())
-            }
-            World::Native(w) => w.step(&self.drives, &self.effective, &self.world_wrenches),
-        };
+        let stepped = self
+            .world
+            .step(&self.drives, &self.effective, &self.world_wrenches);
         self.steps += 1;
         if let Err(reason) = stepped {
             return Err(SimError::Diverged {
@@ -629,15 +550,7 @@ impl Simulation {
     fn read_sensors(&mut self, after_step: bool) {
         let dt = self.config.time_step;
         let s = &mut self.sensors;
-        match &self.world {
-            World::Rapier(w) => {
-                w.read_sensors(s, after_step, dt);
-                // From the model at the sensed pose (Rapier has the bodies' mass properties
-                // only once it has stepped).
-                s.com = hexapod_dyn::robot_com(&self.loaded, &s.q, &s.base_pose());
-            }
-            World::Native(w) => w.read_sensors(s, after_step),
-        }
+        self.world.read_sensors(s, after_step, dt, &self.loaded);
         for j in 0..NUM_JOINTS {
             s.torque[j] = if after_step {
                 // The implicit spring and damper act at the end-of-step rate: both engines

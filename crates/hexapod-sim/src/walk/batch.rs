@@ -22,7 +22,6 @@ use rayon::prelude::*;
 use crate::engine::split_mix;
 use crate::engine::{SimError, SimState, Simulation};
 use crate::walk::Reference;
-use crate::walk::ScheduledFault;
 use crate::walk::{WalkConfig, planner_and_command};
 
 /// The largest control latency (simulation steps) a world may have.
@@ -294,22 +293,9 @@ impl World {
         energy: &mut f64,
     ) -> Result<(), SimError> {
         let dt = self.spec.walk.sim.time_step;
-        let step = self.steps;
-        let at_step = |time: f64| (time / dt).round() as u64;
-        for push in self
-            .spec
+        self.spec
             .walk
-            .pushes
-            .iter()
-            .filter(|p| at_step(p.time) == step)
-        {
-            self.sim.apply_wrench(push.wrench(), push.duration)?;
-        }
-        for ScheduledFault { time, fault } in &self.spec.walk.faults {
-            if at_step(*time) == step {
-                self.sim.apply_fault(fault)?;
-            }
-        }
+            .apply_scheduled(&mut self.sim, self.steps, |_, _| {})?;
         let mut given = JointVector::from_fn(|j, _| match mode {
             ActionMode::Offsets => self.plan.q[j] + action[j],
             ActionMode::Absolute => action[j],

@@ -5,7 +5,9 @@ use hexapod_kin::{GaitParams, Interval, Robot, WalkCommand};
 use nalgebra::Vector3;
 
 use crate::control::{FeedforwardFeet, GaitController, Recovery};
-use crate::engine::{RobotBody, SimConfig, SimError, Wrench, WrenchFrame, check_duration};
+use crate::engine::{
+    RobotBody, SimConfig, SimError, Simulation, Wrench, WrenchFrame, check_duration,
+};
 use crate::walk::ScheduledFault;
 
 /// A push on the robot during a walk: a force on one body for a time window.
@@ -118,6 +120,28 @@ impl WalkConfig {
 }
 
 impl WalkConfig {
+    /// Applies to `sim` the pushes and faults of this walk that start at its step `step` (the
+    /// step from walk time `step` times the time step; each event's time rounded to a whole
+    /// step): the pushes, then the faults in their order, telling `on_fault` of each fault
+    /// once it is applied. The one schedule of both [`crate::walk::rollout`] and
+    /// [`crate::walk::batch`].
+    pub(crate) fn apply_scheduled(
+        &self,
+        sim: &mut Simulation,
+        step: u64,
+        mut on_fault: impl FnMut(&Simulation, &ScheduledFault),
+    ) -> Result<(), SimError> {
+        let at_step = |time: f64| (time / self.sim.time_step).round() as u64;
+        for push in self.pushes.iter().filter(|p| at_step(p.time) == step) {
+            sim.apply_wrench(push.wrench(), push.duration)?;
+        }
+        for fault in self.faults.iter().filter(|f| at_step(f.time) == step) {
+            sim.apply_fault(&fault.fault)?;
+            on_fault(sim, fault);
+        }
+        Ok(())
+    }
+
     /// The walk's own controller of this experiment on `robot`: the gait's targets, with the
     /// feed-forward of [`WalkConfig::feedforward_feet`] when [`WalkConfig::feedforward`].
     pub fn gait_controller(&self, robot: &Robot) -> Result<GaitController, SimError> {

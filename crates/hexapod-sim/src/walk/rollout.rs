@@ -110,7 +110,6 @@ pub fn rollout_controlled(
     reference.walk()?;
 
     let steps = if failure.is_some() { 0 } else { walk_steps };
-    let at_step = |time: f64| (time / dt).round() as usize;
     let mut detector = Detector::new(config.recovery);
     let mut found = Vec::new();
     let mut events: Vec<WalkEvent> = level_plan
@@ -126,11 +125,7 @@ pub fn rollout_controlled(
     for step in 1..=steps {
         let mut advance = || -> Result<WalkSample, SimError> {
             let time = (step - 1) as f64 * dt;
-            for push in config.pushes.iter().filter(|p| at_step(p.time) == step - 1) {
-                sim.apply_wrench(push.wrench(), push.duration)?;
-            }
-            for fault in config.faults.iter().filter(|f| at_step(f.time) == step - 1) {
-                sim.apply_fault(&fault.fault)?;
+            config.apply_scheduled(&mut sim, step as u64 - 1, |sim, fault| {
                 if let (FaultKind::Lost, Some(checks)) = (fault.fault.kind, checks.as_mut()) {
                     checks.set_robot(sim.loaded_robot());
                 }
@@ -139,7 +134,7 @@ pub fn rollout_controlled(
                     time,
                     kind: WalkEventKind::Fault(fault.fault),
                 });
-            }
+            })?;
             reference.evaluate(step as f64 * dt, &mut plan)?;
             let before = *sim.sensors();
             let predicted = checks

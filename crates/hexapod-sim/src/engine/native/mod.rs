@@ -27,7 +27,9 @@ use nalgebra::{Isometry3, Matrix3, Matrix3x6, Vector3};
 
 use crate::engine::Ground;
 use crate::engine::RobotBody;
+use crate::engine::backend::{Backend, Build};
 use crate::engine::geometry::{RobotShapes, from_vec, geometry};
+use crate::engine::state::WarmStart;
 use crate::engine::wrench::WorldWrench;
 use crate::engine::{ContactModel, SimConfig, SimError};
 use crate::engine::{Drive, Servo};
@@ -157,21 +159,6 @@ impl NativeWorld {
         Ok(world)
     }
 
-    /// The configuration (hexapod-dyn's layout) at the end of the last step.
-    pub(crate) fn configuration(&self) -> &Configuration {
-        &self.q
-    }
-
-    /// The velocity (hexapod-dyn's layout) at the end of the last step.
-    pub(crate) fn velocity(&self) -> &Tangent {
-        &self.v
-    }
-
-    /// The velocity change of the last step, the next contact solve's warm start.
-    pub(crate) fn last_change(&self) -> &Tangent {
-        &self.last_change
-    }
-
     /// Puts the world at `q` moving with `v`, the next contact solve warm-started from the
     /// velocity change `change`.
     pub(crate) fn set_state(&mut self, q: &Configuration, v: &Tangent, change: &Tangent) {
@@ -180,23 +167,6 @@ impl NativeWorld {
         self.last_change = *change;
         self.foot_contacts = [None; NUM_LEGS];
         self.place_legs();
-    }
-
-    /// Loses the legs of `lost` (and only those): their feet leave the contact, and the
-    /// dynamics become those of `robot` (the robot with the lost legs' masses taken out).
-    pub(crate) fn set_lost_legs(&mut self, robot: &Robot, lost: [bool; NUM_LEGS]) {
-        self.model = DynModel::new(robot).with_gravity(self.model.gravity());
-        self.lost = lost;
-    }
-
-    /// Newton iterations of the last step's contact solve.
-    pub(crate) fn solver_iterations(&self) -> usize {
-        self.solver.iterations
-    }
-
-    /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
-    pub(crate) fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
-        self.base_pose() * self.legs[leg.index()].links[k.min(2)]
     }
 
     fn base_pose(&self) -> Isometry3<f64> {
@@ -217,65 +187,6 @@ impl NativeWorld {
             place.links = links;
             place.foot = tibia.transform_point(&self.feet[k].centre.into()).coords;
         }
-    }
-
-    /// One step with each joint driven by `drives` (leg-major) of `servos`; on failure (a
-    /// state the dynamics refuse), what went wrong.
-    pub(crate) fn step(
-        &mut self,
-        drives: &[Drive; NUM_JOINTS],
-        servos: &[Servo; NUM_JOINTS],
-        wrenches: &[(RobotBody, WorldWrench)],
-    ) -> Result<(), String> {
-        let dt = self.dt;
-        let diverged = |e: hexapod_dyn::DynError| format!("the dynamics failed: {e}");
-        let bias =
-            *nonlinear_effects(&self.model, &mut self.data, &self.q, &self.v).map_err(diverged)?;
-        self.a
-            .copy_from(crba(&self.model, &mut self.data, &self.q).map_err(diverged)?);
-        // The servos, implicit: A = M + armature + dt D + dt^2 K, and the impulse without
-        // contacts dt (tau_0 - h) - dt (D + dt K) v.
-        let mut impulse = -bias * dt;
-        for (j, (drive, servo)) in drives.iter().zip(servos).enumerate() {
-            let dof = 6 + j;
-            let (torque, stiffness, damping) = match *drive {
-                Drive::Spring { stiffness, rest } => {
-                    (stiffness * (rest - self.q[7 + j]), stiffness, servo.damping)
-                }
-                Drive::Constant { torque } => (torque, 0.0, servo.damping),
-                Drive::Explicit { torque } => (torque, 0.0, 0.0),
-            };
-            let implicit = dt * (damping + dt * stiffness);
-            self.a[(dof, dof)] += self.armature + implicit;
-            impulse[dof] += dt * torque - implicit * self.v[dof];
-        }
-        for (body, wrench) in wrenches {
-            impulse += self.generalized_force(*body, wrench) * dt;
-        }
-        self.factor.factor(&self.a).map_err(diverged)?;
-        let free = self.v + self.factor.solve(&impulse);
-
-        self.find_contacts();
-        let guess = self.v + self.last_change;
-        let problem = Problem {
-            a: &self.a,
-            free: &free,
-            tolerance: self.contact.tolerance,
-            max_iterations: self.contact.max_iterations,
-        };
-        let v = self
-            .solver
-            .solve(&problem, &guess)
-            .map_err(|e| format!("the contact solve failed: its Newton matrix: {e}"))?;
-        self.q = integrate(&self.q, &v, dt).map_err(diverged)?;
-        // Composed rotations drift from unit length by rounding; `integrate` refuses a
-        // quaternion off by more than 1e-9, which a long run would reach.
-        let quaternion = self.q.fixed_rows::<4>(3).normalize();
-        self.q.fixed_rows_mut::<4>(3).copy_from(&quaternion);
-        self.last_change = v - self.v;
-        self.v = v;
-        self.place_legs();
-        Ok(())
     }
 
     /// The generalized force (hexapod-dyn's layout) of `wrench` on `body` at `q`: its power
@@ -344,10 +255,114 @@ impl NativeWorld {
             add(None, &sphere.centre, sphere.radius);
         }
     }
+}
+
+impl Backend for NativeWorld {
+    fn restart(
+        &mut self,
+        _build: &Build<'_>,
+        q: &Configuration,
+        v: &Tangent,
+    ) -> Result<(), SimError> {
+        self.set_state(q, v, &Tangent::zeros());
+        Ok(())
+    }
+
+    fn restore(&mut self, warm: &WarmStart) -> bool {
+        match &warm.native {
+            Some(change) => {
+                self.set_state(&warm.q, &warm.v, change);
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn save(&self, warm: &mut WarmStart) {
+        warm.native = Some(self.last_change);
+    }
+
+    fn set_health(
+        &mut self,
+        loaded: &Robot,
+        lost: &[bool; NUM_LEGS],
+        lost_changed: bool,
+        _servos: &[Servo; NUM_JOINTS],
+    ) {
+        // The servos' faults reach the native engine through the drives and servos of each
+        // step; a lost leg changes the dynamics' masses and the contacts.
+        if lost_changed {
+            self.model = DynModel::new(loaded).with_gravity(self.model.gravity());
+            self.lost = *lost;
+        }
+    }
+
+    fn is_implicit(&self, _joint: usize) -> bool {
+        true
+    }
+
+    /// One step with each joint driven by `drives` (leg-major) of `servos`; on failure (a
+    /// state the dynamics refuse), what went wrong.
+    fn step(
+        &mut self,
+        drives: &[Drive; NUM_JOINTS],
+        servos: &[Servo; NUM_JOINTS],
+        wrenches: &[(RobotBody, WorldWrench)],
+    ) -> Result<(), String> {
+        let dt = self.dt;
+        let diverged = |e: hexapod_dyn::DynError| format!("the dynamics failed: {e}");
+        let bias =
+            *nonlinear_effects(&self.model, &mut self.data, &self.q, &self.v).map_err(diverged)?;
+        self.a
+            .copy_from(crba(&self.model, &mut self.data, &self.q).map_err(diverged)?);
+        // The servos, implicit: A = M + armature + dt D + dt^2 K, and the impulse without
+        // contacts dt (tau_0 - h) - dt (D + dt K) v.
+        let mut impulse = -bias * dt;
+        for (j, (drive, servo)) in drives.iter().zip(servos).enumerate() {
+            let dof = 6 + j;
+            let (torque, stiffness, damping) = match *drive {
+                Drive::Spring { stiffness, rest } => {
+                    (stiffness * (rest - self.q[7 + j]), stiffness, servo.damping)
+                }
+                Drive::Constant { torque } => (torque, 0.0, servo.damping),
+                Drive::Explicit { torque } => (torque, 0.0, 0.0),
+            };
+            let implicit = dt * (damping + dt * stiffness);
+            self.a[(dof, dof)] += self.armature + implicit;
+            impulse[dof] += dt * torque - implicit * self.v[dof];
+        }
+        for (body, wrench) in wrenches {
+            impulse += self.generalized_force(*body, wrench) * dt;
+        }
+        self.factor.factor(&self.a).map_err(diverged)?;
+        let free = self.v + self.factor.solve(&impulse);
+
+        self.find_contacts();
+        let guess = self.v + self.last_change;
+        let problem = Problem {
+            a: &self.a,
+            free: &free,
+            tolerance: self.contact.tolerance,
+            max_iterations: self.contact.max_iterations,
+        };
+        let v = self
+            .solver
+            .solve(&problem, &guess)
+            .map_err(|e| format!("the contact solve failed: its Newton matrix: {e}"))?;
+        self.q = integrate(&self.q, &v, dt).map_err(diverged)?;
+        // Composed rotations drift from unit length by rounding; `integrate` refuses a
+        // quaternion off by more than 1e-9, which a long run would reach.
+        let quaternion = self.q.fixed_rows::<4>(3).normalize();
+        self.q.fixed_rows_mut::<4>(3).copy_from(&quaternion);
+        self.last_change = v - self.v;
+        self.v = v;
+        self.place_legs();
+        Ok(())
+    }
 
     /// Fills the joint, base and foot sensors and the centre of mass from the state; with
     /// `after_step`, also the contact forces of the step just taken.
-    pub(crate) fn read_sensors(&self, s: &mut Sensors, after_step: bool) {
+    fn read_sensors(&self, s: &mut Sensors, after_step: bool, _dt: f64, _loaded: &Robot) {
         let pose = self.base_pose();
         for j in 0..NUM_JOINTS {
             s.q[j] = self.q[7 + j];
@@ -378,6 +393,23 @@ impl NativeWorld {
                 foot.contact_point = centre - n * self.feet[k].radius;
             }
         }
+    }
+
+    fn configuration_and_velocity(&self, _sensors: &Sensors) -> (Configuration, Tangent) {
+        (self.q, self.v)
+    }
+
+    /// World pose of link `k` (0 coxa, 1 femur, 2 tibia) of `leg`.
+    fn link_pose(&self, leg: LegId, k: usize) -> Isometry3<f64> {
+        self.base_pose() * self.legs[leg.index()].links[k.min(2)]
+    }
+
+    fn native_configuration(&self) -> Option<&Configuration> {
+        Some(&self.q)
+    }
+
+    fn contact_iterations(&self) -> Option<usize> {
+        Some(self.solver.iterations)
     }
 }
 
