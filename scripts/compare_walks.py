@@ -46,14 +46,19 @@ def build_walk(tree: Path, keep: Path) -> Path:
     return keep
 
 
-def run_walk(walk: Path, engine: str, out: Path) -> Path:
-    """Runs the default walk on `engine` into `out`."""
-    out.mkdir(parents=True, exist_ok=True)
+def run_walk(walk: Path, engine: str, work: Path, out: Path) -> Path:
+    """Runs the default walk on `engine` in `work` (the same folder for both sides, since the
+    log's config names its output paths) and moves what it wrote to `out`."""
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
     subprocess.run(
-        [str(walk), "--engine", engine, "--output", str(out / "walk.mcap"),
-         "--report", str(out / "report"), "--plots", str(out / "plots")],
+        [str(walk), "--engine", engine, "--output", str(work / "walk.mcap"),
+         "--report", str(work / "report"), "--plots", str(work / "plots")],
         check=True, stdout=subprocess.DEVNULL,
     )
+    out.parent.mkdir(parents=True, exist_ok=True)
+    shutil.move(work, out)
     return out
 
 
@@ -132,7 +137,7 @@ def main() -> int:
                      "new": build_walk(ROOT, tmp / "walk-new")}
             failed = False
             for engine in ("rapier", "native"):
-                outs = {side: run_walk(walk, engine, tmp / side / engine)
+                outs = {side: run_walk(walk, engine, tmp / "run", tmp / side / engine)
                         for side, walk in walks.items()}
                 found = differences(outs["base"], outs["new"])
                 print(f"{engine}: " + ("identical" if not found else "; ".join(found)))
