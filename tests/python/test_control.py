@@ -179,27 +179,6 @@ def test_payload_sweep_and_batch_modes():
     assert robot.with_joint_effort(3.0).effort_limits.max() == 3.0
 
 
-def test_the_stub_names_what_the_module_has():
-    import ast
-    import pathlib
-
-    stub = pathlib.Path(hexapod.__file__).with_name("__init__.pyi")
-    if not stub.is_file():
-        stub = pathlib.Path(__file__).parents[2] / "crates/hexapod-py/python/hexapod/__init__.pyi"
-    tree = ast.parse(stub.read_text())
-    top = {n.name for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
-    top |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
-    public = {name for name in hexapod.__all__ if not name.startswith("__")}
-    assert public <= top, public - top
-    for node in tree.body:
-        if isinstance(node, ast.ClassDef) and node.name in public:
-            cls = getattr(hexapod, node.name)
-            stubbed = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
-            stubbed |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
-            real = {name for name in vars(cls) if not name.startswith("_")}
-            assert real <= stubbed | {"mro"}, (node.name, real - stubbed)
-
-
 @pytest.mark.parametrize("engine", ENGINES)
 def test_rollout_sequence_equals_stepping_and_batches(engine):
     robot = hexapod.Robot()

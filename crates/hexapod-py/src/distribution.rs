@@ -21,11 +21,11 @@ use numpy::ndarray::{Array1, ArrayD, IxDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::Robot;
-use crate::convert::{
+use crate::common::convert::{
     Input, check_joint_vector, dict, kin_error, pose_from_slice, six_vectors, six_vectors_array,
     value_error,
 };
+use crate::kinematics::Robot;
 
 /// Any length (the batch axis) in a shape pattern.
 const N: Option<usize> = None;

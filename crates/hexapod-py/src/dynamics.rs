@@ -16,8 +16,10 @@ use numpy::{IntoPyArray, PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::Robot;
-use crate::convert::{Input, dict, outputs, parse_leg, six_vectors, value_error, write_row_major};
+use crate::common::convert::{
+    Input, dict, outputs, parse_leg, six_vectors, value_error, write_row_major,
+};
+use crate::kinematics::Robot;
 
 /// The largest gravity magnitude (m/s^2) a model takes: about 100 g, beyond any planet a
 /// robot walks on; larger ones overflow the dynamics of ordinary states.
@@ -47,7 +49,7 @@ impl fmt::Display for RowError {
     }
 }
 
-impl crate::convert::ToPyErr for RowError {
+impl crate::common::convert::ToPyErr for RowError {
     fn to_py_err(self) -> PyErr {
         value_error(self)
     }

@@ -21,10 +21,10 @@ use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedStr;
 use pyo3::types::{PyDict, PyInt};
 
-use crate::Robot;
-use crate::convert::{
+use crate::common::convert::{
     Input, dict, outputs, parse_leg, repr, six_vectors, six_vectors_array, value_error, wrong_type,
 };
+use crate::kinematics::Robot;
 
 /// Most rows a trajectory may have (a row holds about 190 numbers, 1.5 kB): longer ones are
 /// refused with a `ValueError` before anything is allocated.
@@ -66,7 +66,7 @@ fn gait_error(error: GaitError) -> PyErr {
     value_error(error)
 }
 
-impl crate::convert::ToPyErr for GaitError {
+impl crate::common::convert::ToPyErr for GaitError {
     fn to_py_err(self) -> PyErr {
         gait_error(self)
     }

@@ -150,14 +150,30 @@ fn print_config_shows_the_effective_configuration() {
     let dir = scratch("print-config");
     let out = walk(
         &dir,
-        &["--print-config", "--duration", "3.5", "--gait", "wave"],
+        &[
+            "--print-config",
+            "--duration",
+            "3.5",
+            "--gait",
+            "wave",
+            "--settle-time",
+            "0.25",
+            "--feedforward-feet",
+            "down-in-stance",
+        ],
     );
     assert_eq!(out.status.code(), Some(0));
     let text = String::from_utf8(out.stdout).unwrap();
     let config = hexapod_sim::app::run::RunConfig::from_toml(&text).unwrap();
     assert_eq!(config.duration, 3.5);
     assert_eq!(config.gait.gait, "wave");
+    assert_eq!(config.settle_time, 0.25);
+    assert_eq!(config.feedforward_feet, "down-in-stance");
     std::fs::remove_dir_all(&dir).unwrap();
+    assert_refused(
+        &["--print-config", "--feedforward-feet", "all"],
+        "feedforward_feet = \"all\" is not one of: down, down-in-stance",
+    );
 }
 
 #[test]

@@ -170,6 +170,20 @@ pub struct RobotSection {
     pub payload_com: [f64; 3],
 }
 
+impl RobotSection {
+    /// `robot` with this section's payload; unchanged without one (mass 0 and centre at the
+    /// origin). The one place a payload is applied: `walk`'s config, `rollout`'s and a
+    /// batch world's keywords. A centre without a mass is refused, not ignored.
+    pub fn apply(&self, robot: Robot) -> Result<Robot, SimError> {
+        if self.payload_mass == 0.0 && self.payload_com == [0.0; 3] {
+            return Ok(robot);
+        }
+        robot
+            .with_payload(self.payload_mass, &self.payload_com.into())
+            .map_err(SimError::Robot)
+    }
+}
+
 /// A whole run, as the TOML file has it (every field optional: the defaults are the paper's
 /// experiment).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -302,13 +316,7 @@ impl RunConfig {
             Some(path) => Robot::from_urdf_file(path)?,
             None => Robot::phantomx(),
         };
-        let payload = &self.robot;
-        if payload.payload_mass == 0.0 {
-            return Ok(robot);
-        }
-        robot
-            .with_payload(payload.payload_mass, &payload.payload_com.into())
-            .map_err(SimError::Robot)
+        self.robot.apply(robot)
     }
 
     /// The log's rates ([`LogRates::from_hz`] of `[output] log_rate` and `scene_rate` at the

@@ -87,6 +87,7 @@ pub const PARAMS: &[Param] = &[
     param("seed", "seed", Kind::Integer, ""),
     param("payload", "robot.payload_mass", Kind::Real, "kg"),
     param("feedforward", "feedforward", Kind::Bool, ""),
+    param("feedforward_feet", "feedforward_feet", Kind::Choice, ""),
     param("gait", "gait.gait", Kind::Choice, ""),
     param("support", "gait.support", Kind::Choice, ""),
     param("terrain", "sim.terrain", Kind::Choice, ""),

@@ -120,8 +120,8 @@ enum Commands {
     /// NAME is a setting of the walk's configuration, as its flag (with _ for -) or its TOML
     /// key: duration, settle_time, step_length, step_height, step_time, ramp_time, samples,
     /// forward, sideways, yaw_rate, time_step, friction, slope, rough_amplitude, seed,
-    /// payload (robot.payload_mass), feedforward (true,false), gait, support, terrain,
-    /// engine, articulation.
+    /// payload (robot.payload_mass), feedforward (true,false), feedforward_feet, gait,
+    /// support, terrain, engine, articulation.
     ///
     /// The CSV (--out) has the point's values, status (ok, failed, interrupted, not-run),
     /// the walk report's figures in SI units (steps, simulated_time s, distance m,
@@ -171,6 +171,13 @@ struct Experiment {
     /// Walking time (s) [default: 10].
     #[arg(long)]
     duration: Option<f64>,
+    /// Standing time (s) before the walk, for the robot to settle on its feet [default: 0.5].
+    #[arg(long)]
+    settle_time: Option<f64>,
+    /// The feet whose ground forces the feed-forward plans: down (in contact) or
+    /// down-in-stance (in contact and in the gait's stance) [default: down].
+    #[arg(long, value_name = "FEET")]
+    feedforward_feet: Option<String>,
     /// Gait: tripod, ripple, wave or tetrapod [default: tripod].
     #[arg(long)]
     gait: Option<String>,
@@ -260,7 +267,8 @@ impl Experiment {
             };
         }
         set!(
-            duration => duration, gait => gait.gait, step_length => gait.step_length,
+            duration => duration, settle_time => settle_time,
+            feedforward_feet => feedforward_feet, gait => gait.gait, step_length => gait.step_length,
             step_height => gait.step_height, step_time => gait.step_time,
             support => gait.support,
             sideways => command.sideways, yaw_rate => command.yaw_rate,

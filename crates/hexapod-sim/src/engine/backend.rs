@@ -32,7 +32,7 @@ pub(crate) struct Build<'a> {
 }
 
 /// One engine's world: the robot's bodies and the ground, stepped under the joints' drives.
-pub(crate) trait Backend: Send {
+pub(crate) trait Backend: Send + Sync {
     /// Starts over cold from the configuration `q` moving with `v` (checked, the quaternion
     /// unit), without any contact history.
     fn restart(

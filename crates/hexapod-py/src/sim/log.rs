@@ -14,10 +14,12 @@ use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::Robot;
-use crate::convert::{Input, six_vectors, value_error};
+use crate::common::arrays::{array, joint_vector, vector3};
+use crate::common::convert::{Input, six_vectors, value_error};
 use crate::distribution::stance_row;
-use crate::sim::{Simulation, array, joint_vector, robot_or_default, vector3};
+use crate::kinematics::Robot;
+use crate::kinematics::robot_or_default;
+use crate::sim::simulation::Simulation;
 
 /// The result dict of `read_log`.
 fn into_dict<'py>(

@@ -9,10 +9,13 @@ use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::Robot;
-use crate::convert::{Input, sim_error, value_error, wrong_type};
-use crate::sim::{WalkArgs, robot_or_default, vector3};
-use crate::state::SimState;
+use crate::common::arrays::vector3;
+use crate::common::convert::{Input, sim_error, value_error, wrong_type};
+use crate::kinematics::Robot;
+use crate::kinematics::robot_or_default;
+use crate::sim::state::SimState;
+use crate::sim::walk_args::WalkArgs;
+use hexapod_sim::app::run::RobotSection;
 
 /// Writes one world's values of an observation array into its row.
 type Column = fn(&Observation, &mut [f64]);
@@ -142,16 +145,15 @@ fn world_spec(
     };
     let payload_mass = float(take("payload_mass")?, "payload_mass")?.unwrap_or(0.0);
     let payload_com = match take("payload_com")? {
-        Some(value) => vector3(&value, "payload_com")?,
-        None => nalgebra::Vector3::zeros(),
+        Some(value) => vector3(&value, "payload_com")?.into(),
+        None => [0.0; 3],
     };
-    let robot = if payload_mass != 0.0 || payload_com != nalgebra::Vector3::zeros() {
-        robot
-            .with_payload(payload_mass, &payload_com)
-            .map_err(|e| value_error(format!("payload: {e}")))?
-    } else {
-        robot
-    };
+    let robot = RobotSection {
+        payload_mass,
+        payload_com,
+    }
+    .apply(robot)
+    .map_err(|e| value_error(e.to_string()))?;
     let latency = match take("latency")? {
         Some(value) => value
             .extract::<i64>()

@@ -10,13 +10,13 @@ use numpy::{PyArray1, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice, PyTuple};
 
-use crate::Robot;
-use crate::convert::{Input, dict, sim_err, sim_error, value_error, wrong_type};
-use crate::sim::{
-    Columns, MAX_STEPS, NS, Options, SENSOR_FIELDS, SIM_KEYWORDS, joint_vector, robot_or_default,
-    sensor_values, sim_config,
-};
-use crate::state::SimState;
+use crate::common::arrays::joint_vector;
+use crate::common::columns::{Columns, NS, SENSOR_FIELDS, sensor_values};
+use crate::common::convert::{Input, dict, sim_err, sim_error, value_error, wrong_type};
+use crate::common::options::{MAX_STEPS, Options, SIM_KEYWORDS, sim_config};
+use crate::kinematics::Robot;
+use crate::kinematics::robot_or_default;
+use crate::sim::state::SimState;
 
 /// The dict a Python controller gets, made once and refilled in place at every call: its
 /// arrays are the same objects from call to call, views of two buffers (one float64, one

@@ -11,8 +11,9 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-use crate::convert::{Input, sim_err, value_error};
-use crate::sim::{Array, sensors_dict};
+use crate::common::arrays::Array;
+use crate::common::columns::sensors_dict;
+use crate::common::convert::{Input, sim_err, value_error};
 
 /// Everything a simulation is at one instant (the Rust ``hexapod_sim::SimState``): ``time``
 /// (s), ``q`` (25,) and ``v`` (24,) in hexapod-dyn's layout (see ``Simulation.reset_to``),
