@@ -100,7 +100,15 @@ def test_each_stubbed_signature_is_the_module_s(name, node, real, method):
     own = module_parameters(real)
     if own is None:
         pytest.skip(f"{name}: the module gives Python no signature to compare")
-    assert stub_parameters(node, method) == own, name
+    stubbed = stub_parameters(node, method)
+    if own and own[-1][1] == "var" and (not stubbed or stubbed[-1] != own[-1]):
+        # The module takes `**config`: the stub spells those keywords out, keyword-only,
+        # after the module's own named parameters.
+        named = own[:-1]
+        assert stubbed[:len(named)] == named, name
+        assert all(kind == "keyword" for _, kind in stubbed[len(named):]), name
+    else:
+        assert stubbed == own, name
 
 
 def test_the_signature_check_finds_a_wrong_stub():

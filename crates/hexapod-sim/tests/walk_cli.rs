@@ -791,7 +791,7 @@ fn bad_sweeps_are_refused_before_anything_is_written() {
     sweep(
         &["--param", "speed=1:2:3"],
         "--param 'speed=1:2:3': unknown setting 'speed': allowed are duration, settle_time, \
-         step_length, step_height, step_time,",
+         feedforward, feedforward_feet, seed, payload, gait, step_length,",
     );
     sweep(
         &["--param", "step_height=0.01:0.05"],
@@ -872,5 +872,60 @@ fn bad_sweeps_are_refused_before_anything_is_written() {
     assert_refused(
         &["--duration", "1", "sweep", "--param", "friction=0.5"],
         "sweep",
+    );
+}
+
+/// The long flags that `text` (a help page) lists: the `--name` of each option line, not
+/// the flags its help text mentions.
+fn help_flags(text: &str) -> std::collections::BTreeSet<String> {
+    text.lines()
+        .map(str::trim_start)
+        .filter(|line| line.starts_with('-'))
+        .flat_map(|line| {
+            line.split_whitespace()
+                .take_while(|word| word.starts_with('-'))
+                .filter_map(|word| word.trim_end_matches(',').strip_prefix("--"))
+                .map(String::from)
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+#[test]
+fn every_flag_of_walk_is_a_setting_of_the_table_and_every_setting_s_flag_exists() {
+    use hexapod_sim::app::settings::SETTINGS;
+    let dir = scratch("help-flags");
+    let out = walk(&dir, &["--help"]);
+    assert_eq!(out.status.code(), Some(0));
+    let flags = help_flags(&String::from_utf8(out.stdout).unwrap());
+    std::fs::remove_dir_all(&dir).unwrap();
+    // What `walk` does besides setting the walk: its modes, the live view, the config file.
+    let not_settings = [
+        "config",
+        "help",
+        "live",
+        "live-port",
+        "print-config",
+        "real-time",
+        "statics",
+        "version",
+    ];
+    let tabled: std::collections::BTreeSet<String> = SETTINGS
+        .iter()
+        .filter_map(|s| s.flag)
+        .map(String::from)
+        .collect();
+    let untabled: Vec<&String> = flags
+        .iter()
+        .filter(|f| !tabled.contains(*f) && !not_settings.contains(&f.as_str()))
+        .collect();
+    assert!(
+        untabled.is_empty(),
+        "walk's flags missing from SETTINGS: {untabled:?}"
+    );
+    let missing: Vec<&String> = tabled.iter().filter(|f| !flags.contains(*f)).collect();
+    assert!(
+        missing.is_empty(),
+        "SETTINGS' flags walk does not have: {missing:?}"
     );
 }

@@ -631,3 +631,19 @@ pub(crate) fn parse_body(name: &str) -> PyResult<RobotBody> {
         ))
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use hexapod_sim::app::settings::SETTINGS;
+
+    use super::{SIM_KEYWORDS, WALK_KEYWORDS};
+
+    #[test]
+    fn the_keywords_are_the_settings_table_s_python_column() {
+        let mut keywords: Vec<&str> = SIM_KEYWORDS.iter().chain(&WALK_KEYWORDS).copied().collect();
+        let mut tabled: Vec<&str> = SETTINGS.iter().filter_map(|s| s.python).collect();
+        keywords.sort_unstable();
+        tabled.sort_unstable();
+        assert_eq!(keywords, tabled);
+    }
+}

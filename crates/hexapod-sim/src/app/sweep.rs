@@ -16,6 +16,7 @@
 use std::borrow::Cow;
 use std::fmt;
 use std::path::{Path, PathBuf};
+use std::sync::LazyLock;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use hexapod_kin::Robot;
@@ -26,6 +27,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::app::plots::{FONT, Figure, LEGEND_WIDTH, PlotError, REFERENCE, SIZE, register_font};
 use crate::app::run::{RobotSection, RunConfig};
+use crate::app::settings::{self, SETTINGS};
 use crate::engine::SimError;
 use crate::walk::{self, WalkConfig, WalkSeries, WalkSummary};
 
@@ -58,42 +60,32 @@ pub struct Param {
     pub unit: &'static str,
 }
 
-const fn param(name: &'static str, key: &'static str, kind: Kind, unit: &'static str) -> Param {
-    Param {
-        name,
-        key,
-        kind,
-        unit,
-    }
-}
-
-/// Every setting a sweep can vary, with its TOML key and unit: the walk's durations, gait,
-/// command, world, payload and feed-forward.
-pub const PARAMS: &[Param] = &[
-    param("duration", "duration", Kind::Real, "s"),
-    param("settle_time", "settle_time", Kind::Real, "s"),
-    param("step_length", "gait.step_length", Kind::Real, "m"),
-    param("step_height", "gait.step_height", Kind::Real, "m"),
-    param("step_time", "gait.step_time", Kind::Real, "s"),
-    param("ramp_time", "gait.ramp_time", Kind::Real, "s"),
-    param("samples", "gait.samples", Kind::Integer, ""),
-    param("forward", "command.forward", Kind::Real, "m/s"),
-    param("sideways", "command.sideways", Kind::Real, "m/s"),
-    param("yaw_rate", "command.yaw_rate", Kind::Real, "rad/s"),
-    param("time_step", "sim.time_step", Kind::Real, "s"),
-    param("friction", "sim.friction", Kind::Real, ""),
-    param("slope", "sim.slope", Kind::Real, "rad"),
-    param("rough_amplitude", "sim.rough_amplitude", Kind::Real, "m"),
-    param("seed", "seed", Kind::Integer, ""),
-    param("payload", "robot.payload_mass", Kind::Real, "kg"),
-    param("feedforward", "feedforward", Kind::Bool, ""),
-    param("feedforward_feet", "feedforward_feet", Kind::Choice, ""),
-    param("gait", "gait.gait", Kind::Choice, ""),
-    param("support", "gait.support", Kind::Choice, ""),
-    param("terrain", "sim.terrain", Kind::Choice, ""),
-    param("engine", "sim.engine", Kind::Choice, ""),
-    param("articulation", "sim.articulation", Kind::Choice, ""),
-];
+/// Every setting a sweep can vary, with its TOML key and unit: the rows of the settings table
+/// ([`SETTINGS`]) that have a sweep name (the walk's durations, gait, command, world, payload
+/// and feed-forward).
+pub static PARAMS: LazyLock<Vec<Param>> = LazyLock::new(|| {
+    SETTINGS
+        .iter()
+        .filter_map(|setting| {
+            let kind = match setting.kind {
+                settings::Kind::Real => Kind::Real,
+                settings::Kind::Integer => Kind::Integer,
+                settings::Kind::Bool => Kind::Bool,
+                settings::Kind::Choice => Kind::Choice,
+                // Not sweepable (the settings table's tests keep sweep names off these).
+                settings::Kind::Path | settings::Kind::Vector | settings::Kind::Table => {
+                    return None;
+                }
+            };
+            Some(Param {
+                name: setting.sweep?,
+                key: setting.toml?,
+                kind,
+                unit: setting.unit,
+            })
+        })
+        .collect()
+});
 
 impl Param {
     /// The setting called `name`: a [`Param::name`] (dashes for its underscores allowed, as
@@ -1750,7 +1742,7 @@ mod tests {
     #[test]
     fn every_param_sets_its_toml_key() {
         let base = RunConfig::default();
-        for param in PARAMS {
+        for param in PARAMS.iter() {
             let value = match param.kind {
                 Kind::Real => Value::Number(0.125),
                 Kind::Integer => Value::Number(7.0),
