@@ -3,8 +3,7 @@
 //! without a panic.
 #![no_main]
 
-use hexapod_sim::rollout;
-use hexapod_sim::run::RunConfig;
+use hexapod_sim::app::run::RunConfig;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -23,6 +22,6 @@ fuzz_target!(|data: &[u8]| {
         ..config
     };
     if let (Ok(robot), Ok(walk)) = (config.robot(), config.walk_config()) {
-        let _ = rollout::check(&robot, &walk);
+        let _ = hexapod_sim::walk::check(&robot, &walk);
     }
 });

@@ -3,7 +3,7 @@
 //! -malloc_limit_mb catch one).
 #![no_main]
 
-use hexapod_sim::log_reader::{FIELDS, read_log_from};
+use hexapod_sim::log::reader::{FIELDS, read_log_from};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
