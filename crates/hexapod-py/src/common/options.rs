@@ -346,22 +346,12 @@ pub(crate) fn parse_terrain(value: &Bound<'_, PyAny>) -> PyResult<Terrain> {
             .float(key)?
             .ok_or_else(|| bad(format!("a {kind} terrain needs '{key}'")))
     };
-    let terrain = match kind.as_str() {
-        "flat" => Terrain::Flat,
-        "slope" => Terrain::Slope {
-            angle: number("angle")?,
-        },
-        "rough" => Terrain::Rough {
-            amplitude: number("amplitude")?,
-            cell: number("cell")?,
-            size: number("size")?,
-            seed: match fields.take("seed")? {
-                Some(seed) => terrain_seed(&seed)?,
-                None => 0,
-            },
-        },
-        _ => return Err(bad(format!("got the kind '{kind}'"))),
+    let seed = || match fields.take("seed")? {
+        Some(seed) => terrain_seed(&seed),
+        None => Ok(0),
     };
+    let terrain = Terrain::from_parts(&kind, number, seed)
+        .unwrap_or_else(|| Err(bad(format!("got the kind '{kind}'"))))?;
     match fields.left() {
         Some(key) => Err(bad(format!("a {kind} terrain has no field {}", repr(&key)))),
         None => Ok(terrain),

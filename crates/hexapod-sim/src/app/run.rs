@@ -442,19 +442,25 @@ impl RunConfig {
                     &FeedforwardFeet::ALL.map(FeedforwardFeet::name).join(", "),
                 )
             })?;
-        let terrain = match self.sim.terrain.as_str() {
-            "flat" => Terrain::Flat,
-            "slope" => Terrain::Slope {
-                angle: self.sim.slope,
-            },
-            "rough" => Terrain::Rough {
-                amplitude: self.sim.rough_amplitude,
-                cell: self.sim.rough_cell,
-                size: self.sim.rough_size,
-                seed: self.seed,
-            },
-            other => return Err(unknown("sim.terrain", other, &Terrain::KINDS.join(", "))),
+        let sim = &self.sim;
+        let part = |name: &str| {
+            Ok(match name {
+                "angle" => sim.slope,
+                "amplitude" => sim.rough_amplitude,
+                "cell" => sim.rough_cell,
+                "size" => sim.rough_size,
+                // Not a field of any terrain: refused by the ranges' check.
+                _ => f64::NAN,
+            })
         };
+        let terrain =
+            Terrain::from_parts(&sim.terrain, part, || Ok(self.seed)).unwrap_or_else(|| {
+                Err(unknown(
+                    "sim.terrain",
+                    &sim.terrain,
+                    &Terrain::KINDS.join(", "),
+                ))
+            })?;
         let paper = WalkConfig::paper();
         Ok(WalkConfig {
             sim: SimConfig {

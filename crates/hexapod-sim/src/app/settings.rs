@@ -203,6 +203,10 @@ mod tests {
             "a swept row without a TOML key or sweepable kind"
         );
         for (param, setting) in PARAMS.iter().zip(named) {
+            assert!(
+                matches!(param.kind, Real | Integer | Bool | Choice),
+                "{setting:?} cannot be swept"
+            );
             assert_eq!(Some(param.name), setting.sweep);
             assert_eq!(Some(param.key), setting.toml);
             assert_eq!(param.unit, setting.unit);

@@ -27,23 +27,10 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::app::plots::{FONT, Figure, LEGEND_WIDTH, PlotError, REFERENCE, SIZE, register_font};
 use crate::app::run::{RobotSection, RunConfig};
-use crate::app::settings::{self, SETTINGS};
+pub use crate::app::settings::Kind;
+use crate::app::settings::SETTINGS;
 use crate::engine::SimError;
 use crate::walk::{self, WalkConfig, WalkSeries, WalkSummary};
-
-/// What values a swept setting takes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    /// A real number, in the setting's unit: ranges and lists.
-    Real,
-    /// A whole number: ranges with whole ends (every grid value whole) and lists.
-    Integer,
-    /// `true` or `false`: lists.
-    Bool,
-    /// A name among the setting's choices (`tripod`, `ripple`...): lists, the names checked by
-    /// [`RunConfig::walk_config`].
-    Choice,
-}
 
 /// A setting that a sweep can vary.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -67,20 +54,10 @@ pub static PARAMS: LazyLock<Vec<Param>> = LazyLock::new(|| {
     SETTINGS
         .iter()
         .filter_map(|setting| {
-            let kind = match setting.kind {
-                settings::Kind::Real => Kind::Real,
-                settings::Kind::Integer => Kind::Integer,
-                settings::Kind::Bool => Kind::Bool,
-                settings::Kind::Choice => Kind::Choice,
-                // Not sweepable (the settings table's tests keep sweep names off these).
-                settings::Kind::Path | settings::Kind::Vector | settings::Kind::Table => {
-                    return None;
-                }
-            };
             Some(Param {
                 name: setting.sweep?,
                 key: setting.toml?,
-                kind,
+                kind: setting.kind,
                 unit: setting.unit,
             })
         })
@@ -449,6 +426,9 @@ fn parse_value(param: &Param, text: &str) -> Result<Value, String> {
             Err("a value is empty (two commas in a row, or one at an end)".into())
         }
         Kind::Choice => Ok(Value::Text(text.into())),
+        // Paths, vectors and tables are no sweep's (the settings table gives them no sweep
+        // name).
+        Kind::Path | Kind::Vector | Kind::Table => Err(format!("{} cannot be swept", param.name)),
     }
 }
 
@@ -1748,6 +1728,7 @@ mod tests {
                 Kind::Integer => Value::Number(7.0),
                 Kind::Bool => Value::Text("false".into()),
                 Kind::Choice => Value::Text("x".into()),
+                Kind::Path | Kind::Vector | Kind::Table => unreachable!("swept: {}", param.name),
             };
             let axes = [Axis {
                 param,
@@ -1762,6 +1743,7 @@ mod tests {
                 Kind::Integer => format!("{key} = 7"),
                 Kind::Bool => format!("{key} = false"),
                 Kind::Choice => format!("{key} = \"x\""),
+                Kind::Path | Kind::Vector | Kind::Table => unreachable!("swept: {}", param.name),
             };
             let in_section = toml
                 .split("\n[")

@@ -33,6 +33,34 @@ impl Terrain {
     /// The kinds of terrain, by name: `flat`, `slope`, `rough`.
     pub const KINDS: [&'static str; 3] = ["flat", "slope", "rough"];
 
+    /// The terrain of kind `kind` (one of [`Terrain::KINDS`]) with the fields `field` gives by
+    /// name (`angle`, rad, for a slope; `amplitude`, `cell` and `size`, m, for rough ground)
+    /// and, for rough ground, the seed `seed` gives; `None` for a kind that is not one. The
+    /// one reading of a terrain from its parts: `walk`'s configuration (`sim.terrain` with
+    /// `sim.slope`, `sim.rough_*` and `seed`) and Python's `terrain` keyword both build
+    /// through it (serde reads the tagged form itself). Each field is asked for once, in that
+    /// order; its range is [`SimConfig::validate`]'s to check.
+    pub fn from_parts<E>(
+        kind: &str,
+        mut field: impl FnMut(&'static str) -> Result<f64, E>,
+        seed: impl FnOnce() -> Result<u64, E>,
+    ) -> Option<Result<Terrain, E>> {
+        let rough = || {
+            Ok(Terrain::Rough {
+                amplitude: field("amplitude")?,
+                cell: field("cell")?,
+                size: field("size")?,
+                seed: seed()?,
+            })
+        };
+        Some(match kind {
+            "flat" => Ok(Terrain::Flat),
+            "slope" => field("angle").map(|angle| Terrain::Slope { angle }),
+            "rough" => rough(),
+            _ => return None,
+        })
+    }
+
     /// This terrain's kind, one of [`Terrain::KINDS`].
     pub fn kind(&self) -> &'static str {
         match self {
