@@ -98,8 +98,7 @@ def test_the_stub_names_what_the_module_has():
 def test_each_stubbed_signature_is_the_module_s(name, node, real, method):
     assert real is not None, f"{name} is stubbed but the module has no such attribute"
     own = module_parameters(real)
-    if own is None:
-        pytest.skip(f"{name}: the module gives Python no signature to compare")
+    assert own is not None, f"{name}: the module gives Python no signature (text_signature)"
     stubbed = stub_parameters(node, method)
     if own and own[-1][1] == "var" and (not stubbed or stubbed[-1] != own[-1]):
         # The module takes `**config`: the stub spells those keywords out, keyword-only,

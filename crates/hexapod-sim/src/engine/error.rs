@@ -3,9 +3,9 @@
 use hexapod_kin::{Interval, Quoted};
 use thiserror::Error;
 
-/// The most steps a rollout runs (settling and walk): it keeps every step in memory, about
-/// 2 kB each; [`Simulation::hold`](crate::engine::Simulation::hold) holds at most as long.
-/// Longer runs step a [`Simulation`](crate::engine::Simulation) directly.
+/// The most steps a rollout runs (settling and walk: it keeps every step in memory, about
+/// 2 kB each), and the longest [`Simulation::hold`](crate::engine::Simulation::hold). Longer
+/// runs step a [`Simulation`](crate::engine::Simulation) directly.
 pub const MAX_STEPS: u64 = 2_000_000;
 
 /// Checks that `value` is a number in `[lower, upper]`.
@@ -93,7 +93,7 @@ pub enum SimError {
     TooLong {
         /// Steps the walk would take.
         steps: u64,
-        /// The limit, [`crate::walk::MAX_STEPS`].
+        /// The limit, [`MAX_STEPS`].
         max: u64,
     },
     /// A setting that names no known choice.
@@ -192,7 +192,7 @@ pub enum SimError {
         reason: String,
     },
     /// A duration out of its range: a walk of at least one time step, a settling of at least
-    /// zero, both at most [`crate::walk::MAX_STEPS`] time steps.
+    /// zero, both at most [`MAX_STEPS`] time steps.
     #[error("{name} = {} s is not allowed: the allowed range is {allowed} s", Quoted(*.value))]
     BadDuration {
         /// The duration's name.
