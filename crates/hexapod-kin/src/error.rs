@@ -31,41 +31,130 @@ pub enum UrdfError {
         /// The repeated name.
         name: String,
     },
-    /// A joint the hexapod needs is not in the URDF.
-    #[error(
-        "URDF has no joint '{name}': a hexapod needs legN_coxa_joint, legN_femur_joint, \
-         legN_tibia_joint (revolute) and legN_foot_joint (fixed) for N = 1..6"
-    )]
-    MissingJoint {
-        /// Name of the missing joint.
-        name: String,
-    },
-    /// The URDF has a joint the hexapod model does not know.
-    #[error(
-        "URDF joint '{name}' is not part of the hexapod model: only legN_coxa_joint, \
-         legN_femur_joint, legN_tibia_joint and legN_foot_joint for N = 1..6 are allowed"
-    )]
-    UnexpectedJoint {
-        /// Name of the extra joint.
-        name: String,
-    },
-    /// A link the hexapod needs is not in the URDF.
-    #[error(
-        "URDF has no link '{name}': a hexapod needs base_link and legN_coxa, legN_femur, \
-         legN_tibia, legN_foot for N = 1..6"
-    )]
+    /// A link named by a model change is not in the URDF.
+    #[error("URDF has no link '{name}'")]
     MissingLink {
         /// Name of the missing link.
         name: String,
     },
-    /// The URDF has a link the hexapod model does not know.
+    /// A joint names a link the URDF does not have.
+    #[error("URDF joint '{joint}' has {end} link '{link}', which is not in the URDF")]
+    JointToMissingLink {
+        /// Joint name.
+        joint: String,
+        /// "parent" or "child".
+        end: &'static str,
+        /// The missing link.
+        link: String,
+    },
+    /// A link is the child of two joints.
+    #[error("URDF link '{link}' is the child of two joints, '{}' and '{}': a URDF is a tree", .joints[0], .joints[1])]
+    TwoParents {
+        /// Link name.
+        link: String,
+        /// The two joints.
+        joints: [String; 2],
+    },
+    /// The URDF has no root link, or several.
+    #[error("URDF must have exactly one root link (a link no joint moves), it has {roots:?}")]
+    NotOneRoot {
+        /// The links without a parent joint.
+        roots: Vec<String>,
+    },
+    /// Links joined in a cycle.
+    #[error("URDF link '{link}' is in a cycle of joints: a URDF is a tree")]
+    Cycle {
+        /// A link of the cycle.
+        link: String,
+    },
+    /// A joint's axis is zero.
+    #[error("URDF joint '{joint}' has a zero axis: it must be a non-zero vector")]
+    ZeroAxis {
+        /// Joint name.
+        joint: String,
+    },
+    /// The body does not have six legs.
     #[error(
-        "URDF link '{name}' is not part of the hexapod model: only base_link and legN_coxa, \
-         legN_femur, legN_tibia, legN_foot for N = 1..6 are allowed"
+        "URDF body '{body}' has {found} chains of moving joints ({chains:?}): a hexapod has six \
+         legs of three revolute joints (and, beside them, only chains of one or two joints, \
+         which are held fixed)"
     )]
-    UnexpectedLink {
-        /// Name of the extra link.
-        name: String,
+    LegCount {
+        /// The body link.
+        body: String,
+        /// How many chains leave it.
+        found: usize,
+        /// The first joint of each.
+        chains: Vec<String>,
+    },
+    /// A leg branches.
+    #[error(
+        "URDF link '{link}' of a leg has {} moving joints ({joints:?}): a leg is one chain",
+        .joints.len()
+    )]
+    BranchingLeg {
+        /// The link where the chain branches.
+        link: String,
+        /// The joints that leave it.
+        joints: Vec<String>,
+    },
+    /// A leg of other than three joints.
+    #[error(
+        "the leg that starts at URDF joint '{first_joint}' has {} moving joints ({joints:?}): \
+         a leg has three revolute joints (coxa, femur, tibia)",
+        .joints.len()
+    )]
+    LegJointCount {
+        /// The leg's first joint.
+        first_joint: String,
+        /// Its moving joints.
+        joints: Vec<String>,
+    },
+    /// A coxa axis too far from the body's vertical.
+    #[error(
+        "URDF joint '{joint}' is a leg's first joint (the coxa) but its axis is {:.1} deg from \
+         the body's vertical: allowed is up to 30 deg",
+        .tilt.to_degrees()
+    )]
+    CoxaNotVertical {
+        /// The coxa joint.
+        joint: String,
+        /// Angle between its axis and the body's z axis (rad).
+        tilt: f64,
+    },
+    /// A leg whose joint axes do not have the closed form's structure.
+    #[error(
+        "{leg} (first joint '{first_joint}') does not have the structure this version solves: \
+         the coxa axis parallel to the body's z, the femur axis at right angles to it and the \
+         tibia axis parallel to the femur's (to 1e-9)"
+    )]
+    UnsupportedLeg {
+        /// The leg.
+        leg: LegId,
+        /// Its first joint.
+        first_joint: String,
+    },
+    /// No foot point could be found.
+    #[error(
+        "{leg}: no foot found on its last link '{link}' (no fixed child frame, no sphere, box, \
+         cylinder or capsule collision): give the foot point with --foot-offset X,Y,Z (m, in \
+         that link's frame; TOML [robot] foot_offset, Python feet=)"
+    )]
+    NoFoot {
+        /// The leg.
+        leg: LegId,
+        /// Its last link.
+        link: String,
+    },
+    /// A foot point was given for a link that ends no leg.
+    #[error(
+        "a foot point is given for link '{link}', which is not a leg's last link: those are {last_links:?}"
+    )]
+    FootOfNoLeg {
+        /// The link named.
+        link: String,
+        /// Each leg's last link.
+        last_links: Vec<String>,
     },
     /// A joint has the wrong type.
     #[error("URDF joint '{joint}' is {found}, it must be {expected}")]
@@ -77,34 +166,11 @@ pub enum UrdfError {
         /// Type found.
         found: String,
     },
-    /// A joint connects the wrong links (the tree is not six coxa-femur-tibia-foot chains
-    /// hanging from `base_link`).
-    #[error("URDF joint '{joint}' has {end} link '{found}', it must be '{expected}'")]
-    WrongTopology {
-        /// Joint name.
-        joint: String,
-        /// "parent" or "child".
-        end: &'static str,
-        /// Required link.
-        expected: String,
-        /// Link found.
-        found: String,
-    },
-    /// A joint's frame or axis does not follow the paper's Table 1 (modified DH) structure,
-    /// which the closed-form kinematics relies on.
-    #[error(
-        "URDF joint '{joint}' does not follow the DH structure of Table 1: {requirement}; it has {found}"
-    )]
-    NotDhChain {
-        /// Joint name.
-        joint: String,
-        /// What the joint must satisfy.
-        requirement: &'static str,
-        /// What the joint has: its origin and axis.
-        found: String,
-    },
     /// A link of the leg has zero length.
-    #[error("URDF link '{link}' has zero length: the joint after it must be offset along +x")]
+    #[error(
+        "URDF link '{link}' has zero length: the next joint axis (or the foot) must lie away \
+         from its own axis"
+    )]
     ZeroLengthLink {
         /// Link name.
         link: String,
@@ -149,7 +215,8 @@ pub enum UrdfError {
     /// A link that must carry mass has none, a negative one, or more than
     /// [`crate::MAX_LINK_MASS`].
     #[error(
-        "URDF link '{link}' has mass {} kg: allowed is (0, {:e}] kg",
+        "URDF link '{link}' has mass {} kg: allowed is (0, {:e}] kg (repair: --bound-mass KG, \
+         or --inertia-from-geometry DENSITY)",
         Quoted(*.mass),
         crate::MAX_LINK_MASS
     )]
@@ -159,20 +226,11 @@ pub enum UrdfError {
         /// Mass read (kg).
         mass: f64,
     },
-    /// A foot frame carries mass; the model keeps feet as massless frames.
-    #[error(
-        "URDF link '{link}' has mass {mass} kg: foot frames must be massless (put the mass in the tibia)"
-    )]
-    MassiveFoot {
-        /// Link name.
-        link: String,
-        /// Mass read (kg).
-        mass: f64,
-    },
     /// An inertia tensor is not positive definite.
     #[error(
         "URDF link '{link}' has an inertia tensor that is not positive definite \
-         (principal moments {principal:?} kg.m^2)"
+         (principal moments {principal:?} kg.m^2; repair: --bound-inertia KGM2, or \
+         --inertia-from-geometry DENSITY)"
     )]
     InertiaNotPositiveDefinite {
         /// Link name.
@@ -195,7 +253,8 @@ pub enum UrdfError {
     /// An inertia tensor breaks the triangle inequality (no rigid body has it).
     #[error(
         "URDF link '{link}' has principal moments {principal:?} kg.m^2 that violate the \
-         triangle inequality (each must be at most the sum of the other two)"
+         triangle inequality (each must be at most the sum of the other two; repair: \
+         --balance-inertia)"
     )]
     InertiaTriangleInequality {
         /// Link name.
@@ -233,6 +292,18 @@ pub enum KinError {
         max: f64,
         /// How far outside the range the target is (m, positive).
         excess: f64,
+    },
+    /// On a leg solved on its exact chain, the polish of the closed form's guess did not
+    /// converge: the target is at the edge of reach, or beyond it.
+    #[error(
+        "foot target of {leg} is unreachable on its exact chain: the closed form's guess is \
+         {residual:.6} m from it and Newton's method did not converge"
+    )]
+    ChainUnreachable {
+        /// The leg.
+        leg: LegId,
+        /// Distance of the guess's foot from the target (m).
+        residual: f64,
     },
     /// The inverse kinematics needs a joint angle outside its limits.
     #[error(

@@ -9,11 +9,15 @@ use crate::{Frame, JointVector, Leg, LegId, NUM_LEGS, Robot};
 
 impl Leg {
     /// Foot position in the hip frame (m) for joint angles `q` = (coxa, femur, tibia) (rad):
-    /// `(r cos t1, r sin t1, z)` with `r = Lc + Lf cos t2 + Lt cos(t2 + t3)` and
-    /// `z = Lf sin t2 + Lt sin(t2 + t3)` (Eq. 1 with Table 1).
+    /// `(r cos t1 - d sin t1, r sin t1 + d cos t1, z)` with `r = Lc + Lf cos t2 + Lt cos(t2 +
+    /// t3)` and `z = Lf sin t2 + Lt sin(t2 + t3)` (Eq. 1 with Table 1; `t` the closed form's
+    /// angles of `q`, `d` the lateral offset, 0 for the PhantomX).
     #[inline]
     pub fn foot_in_hip(&self, q: &Vector3<f64>) -> Vector3<f64> {
-        LegTerms::new(&self.lengths, q).foot()
+        match &self.chain {
+            None => LegTerms::new(self, q).foot(),
+            Some(chain) => chain.foot(q),
+        }
     }
 
     /// A vector given in the hip frame, expressed in the body frame (rotation by the mounting

@@ -16,9 +16,7 @@ use wide::f64x8;
 
 use crate::jacobian::check_vector;
 use crate::lanes::Lanes;
-use crate::{
-    BodyPose, Frame, JointVector, KinError, Leg, LegId, LegJoint, LegLengths, NUM_LEGS, Robot,
-};
+use crate::{BodyPose, Frame, JointVector, KinError, Leg, LegId, LegJoint, NUM_LEGS, Robot};
 
 /// SIMD width of the vectorized paths.
 const LANES: usize = 8;
@@ -37,31 +35,61 @@ struct IkConstants<T> {
     sum_of_squares: T,
     /// `1 / (2 Lf Lt)` (1/m^2).
     inv_two_products: T,
+    /// The lateral offset `d` (m) and its square, if any lane's is not zero.
+    lateral: Option<(T, T)>,
+    /// The angle map's signs and offsets, if any lane's is not the identity.
+    map: Option<([T; 3], [T; 3])>,
 }
 
 impl IkConstants<f64> {
-    fn new(l: &LegLengths) -> Self {
+    fn new(leg: &Leg) -> Self {
+        let l = &leg.lengths;
+        let d = leg.lateral_offset;
         Self {
             coxa: l.coxa,
             femur: l.femur,
             tibia: l.tibia,
             sum_of_squares: l.femur * l.femur + l.tibia * l.tibia,
             inv_two_products: 0.5 / (l.femur * l.tibia),
+            lateral: (d != 0.0).then_some((d, d * d)),
+            map: (!leg.angle_map.is_identity())
+                .then_some((leg.angle_map.sign, leg.angle_map.offset)),
         }
     }
 }
 
 impl IkConstants<f64x8> {
     /// Constants of eight legs, one per lane.
-    fn gather(legs: [&LegLengths; LANES]) -> Self {
+    fn gather(legs: [&Leg; LANES]) -> Self {
         let c = legs.map(IkConstants::new);
-        let lane = |f: fn(&IkConstants<f64>) -> f64| f64x8::new(std::array::from_fn(|i| f(&c[i])));
+        let lane =
+            |f: &dyn Fn(&IkConstants<f64>) -> f64| f64x8::new(std::array::from_fn(|i| f(&c[i])));
+        let lateral = c.iter().any(|c| c.lateral.is_some()).then(|| {
+            (
+                lane(&|c| c.lateral.map_or(0.0, |l| l.0)),
+                lane(&|c| c.lateral.map_or(0.0, |l| l.1)),
+            )
+        });
+        let map = c.iter().any(|c| c.map.is_some()).then(|| {
+            let part = |k: usize, which: usize| {
+                lane(&move |c: &IkConstants<f64>| match c.map {
+                    Some(m) => [m.0, m.1][which][k],
+                    None => [1.0, 0.0][which],
+                })
+            };
+            (
+                std::array::from_fn(|k| part(k, 0)),
+                std::array::from_fn(|k| part(k, 1)),
+            )
+        });
         Self {
-            coxa: lane(|c| c.coxa),
-            femur: lane(|c| c.femur),
-            tibia: lane(|c| c.tibia),
-            sum_of_squares: lane(|c| c.sum_of_squares),
-            inv_two_products: lane(|c| c.inv_two_products),
+            coxa: lane(&|c| c.coxa),
+            femur: lane(&|c| c.femur),
+            tibia: lane(&|c| c.tibia),
+            sum_of_squares: lane(&|c| c.sum_of_squares),
+            inv_two_products: lane(&|c| c.inv_two_products),
+            lateral,
+            map,
         }
     }
 }
@@ -75,11 +103,19 @@ struct IkLanes<T> {
     cos_knee: T,
 }
 
-/// The closed form on hip-frame targets `(x, y, z)` (m), lane by lane.
+/// The closed form on hip-frame targets `(x, y, z)` (m), lane by lane, as joint angles.
+/// With a lateral offset `d` the foot is `d` beside the coxa's radial line, so the coxa
+/// turns by `atan2(y, x) - atan2(d, r)` with `r = sqrt(x^2 + y^2 - d^2)`.
 #[inline(always)]
 fn solve_lanes<T: Lanes>(x: T, y: T, z: T, k: &IkConstants<T>) -> IkLanes<T> {
-    let coxa = y.atan2(x);
-    let rho = (x * x + y * y).sqrt() - k.coxa;
+    let (coxa, radial) = match k.lateral {
+        None => (y.atan2(x), (x * x + y * y).sqrt()),
+        Some((d, d2)) => {
+            let r = (x * x + y * y - d2).max(T::splat(0.0)).sqrt();
+            (y.atan2(x) - d.atan2(r), r)
+        }
+    };
+    let rho = radial - k.coxa;
     let cos_knee = (rho * rho + z * z - k.sum_of_squares) * k.inv_two_products;
     let sin_knee = -(T::splat(1.0) - cos_knee * cos_knee)
         .max(T::splat(0.0))
@@ -88,6 +124,17 @@ fn solve_lanes<T: Lanes>(x: T, y: T, z: T, k: &IkConstants<T>) -> IkLanes<T> {
     let a = k.femur + k.tibia * cos_knee;
     let b = k.tibia * sin_knee;
     let femur = (z * a - rho * b).atan2(rho * a + z * b);
+    let [coxa, femur, tibia] = match &k.map {
+        None => [coxa, femur, tibia],
+        Some((sign, offset)) => {
+            let theta = [coxa, femur, tibia];
+            std::array::from_fn(|j| {
+                let q = sign[j] * (theta[j] - offset[j]);
+                q - T::splat(std::f64::consts::TAU)
+                    * (q * T::splat(1.0 / std::f64::consts::TAU)).round()
+            })
+        }
+    };
     IkLanes {
         coxa,
         femur,
@@ -157,19 +204,22 @@ fn world_to_body_parts(pose: &BodyPose) -> ([[f64; 3]; 3], Vector3<f64>) {
     )
 }
 
-/// Checks one leg's solution for reachability and joint limits.
+/// Checks one leg's solution for reachability and joint limits; on a leg whose closed form
+/// is only approximate, polishes it on the exact chain first.
 #[inline]
 fn check_solution(
     leg: &Leg,
     hip_target: &Vector3<f64>,
-    angles: [f64; 3],
+    mut angles: [f64; 3],
     cos_knee: f64,
 ) -> Result<Vector3<f64>, KinError> {
     // Written so that a NaN knee cosine also counts as unreachable.
-    let reachable = cos_knee.abs() <= 1.0 + REACH_TOLERANCE;
+    let d = leg.lateral_offset;
+    let reachable =
+        cos_knee.abs() <= 1.0 + REACH_TOLERANCE && hip_target.xy().norm_squared() >= d * d;
     if !reachable {
         let l = &leg.lengths;
-        let rho = hip_target.xy().norm() - l.coxa;
+        let rho = (hip_target.xy().norm_squared() - d * d).max(0.0).sqrt() - l.coxa;
         let distance = rho.hypot(hip_target.z);
         let (min, max) = (l.min_reach(), l.max_reach());
         return Err(KinError::Unreachable {
@@ -183,6 +233,16 @@ fn check_solution(
                 min - distance
             },
         });
+    }
+    if let Some(chain) = &leg.chain {
+        let polished = chain.polish(hip_target, &Vector3::from(angles));
+        let Some(q) = polished else {
+            return Err(KinError::ChainUnreachable {
+                leg: leg.id,
+                residual: (hip_target - chain.foot(&Vector3::from(angles))).norm(),
+            });
+        };
+        angles = std::array::from_fn(|k| crate::compile::wrap(q[k]));
     }
     for joint in LegJoint::ALL {
         let limits = &leg.joints[joint.index()].limits;
@@ -224,7 +284,7 @@ impl Robot {
         check_frame(frame)?;
         let leg = self.leg(leg);
         let hip = Vector3::from(ToHip::new(leg, frame).apply([target.x, target.y, target.z]));
-        let s = solve_lanes(hip.x, hip.y, hip.z, &IkConstants::new(&leg.lengths));
+        let s = solve_lanes(hip.x, hip.y, hip.z, &IkConstants::new(leg));
         check_solution(leg, &hip, [s.coxa, s.femur, s.tibia], s.cos_knee)
     }
 
@@ -252,7 +312,7 @@ impl Robot {
         let lane_leg = |lane: usize| lane % NUM_LEGS;
         let pick =
             |f: fn(&Vector3<f64>) -> f64| f64x8::new(std::array::from_fn(|l| f(&hip[lane_leg(l)])));
-        let k = IkConstants::gather(std::array::from_fn(|l| &legs[lane_leg(l)].lengths));
+        let k = IkConstants::gather(std::array::from_fn(|l| &legs[lane_leg(l)]));
         let s = solve_lanes(pick(|p| p.x), pick(|p| p.y), pick(|p| p.z), &k);
         let (coxa, femur, tibia, cos_knee) = (
             s.coxa.to_array(),
@@ -384,6 +444,10 @@ impl Robot {
 struct LegBatch {
     to_hip: ToHip,
     constants: IkConstants<f64x8>,
+    /// `d^2` (m^2): a target nearer the coxa axis than the lateral offset is unreachable.
+    lateral_squared: f64x8,
+    /// Whether the leg's closed form is only approximate (the scalar path polishes it).
+    exact_chain: bool,
     lower: [f64x8; 3],
     upper: [f64x8; 3],
 }
@@ -392,7 +456,9 @@ impl LegBatch {
     fn new(leg: &Leg, frame: Frame) -> Self {
         Self {
             to_hip: ToHip::new(leg, frame),
-            constants: IkConstants::gather([&leg.lengths; LANES]),
+            constants: IkConstants::gather([leg; LANES]),
+            lateral_squared: f64x8::splat(leg.lateral_offset * leg.lateral_offset),
+            exact_chain: leg.chain.is_some(),
             lower: leg.joints.each_ref().map(|j| f64x8::splat(j.limits.lower)),
             upper: leg.joints.each_ref().map(|j| f64x8::splat(j.limits.upper)),
         }
@@ -412,6 +478,10 @@ impl LegBatch {
         count: usize,
         out: &mut [[f64; 3]],
     ) -> bool {
+        if self.exact_chain {
+            // The scalar path polishes each row on the exact chain.
+            return false;
+        }
         // A short final chunk repeats its last row in the unused lanes.
         let input: [[f64; 3]; LANES] =
             std::array::from_fn(|lane| targets[start + stride * (first + lane.min(count - 1))]);
@@ -424,7 +494,8 @@ impl LegBatch {
             & z.is_finite()
             & s.cos_knee
                 .abs()
-                .simd_le(f64x8::splat(1.0 + REACH_TOLERANCE));
+                .simd_le(f64x8::splat(1.0 + REACH_TOLERANCE))
+            & (hx * hx + hy * hy).simd_ge(self.lateral_squared);
         for ((angle, lower), upper) in angles.iter().zip(&self.lower).zip(&self.upper) {
             valid = valid & angle.simd_ge(*lower) & angle.simd_le(*upper);
         }

@@ -17,6 +17,9 @@ pub(crate) trait Lanes:
     fn atan2(self, x: Self) -> Self;
     /// Larger of the two, lane by lane.
     fn max(self, other: Self) -> Self;
+    /// Nearest integer of each lane (half away from zero for `f64`, to even for lanes; the
+    /// angle wrap that uses it only needs a nearest one).
+    fn round(self) -> Self;
 }
 
 impl Lanes for f64 {
@@ -36,6 +39,10 @@ impl Lanes for f64 {
     fn max(self, other: Self) -> Self {
         f64::max(self, other)
     }
+    #[inline(always)]
+    fn round(self) -> Self {
+        f64::round(self)
+    }
 }
 
 impl Lanes for f64x8 {
@@ -54,5 +61,9 @@ impl Lanes for f64x8 {
     #[inline(always)]
     fn max(self, other: Self) -> Self {
         f64x8::max(self, other)
+    }
+    #[inline(always)]
+    fn round(self) -> Self {
+        f64x8::round(self)
     }
 }

@@ -30,6 +30,8 @@
 //! # Ok::<(), hexapod_kin::KinError>(())
 //! ```
 
+mod chain;
+pub mod compile;
 mod error;
 mod fk;
 mod gait;
@@ -40,6 +42,7 @@ mod leg;
 mod pose;
 mod robot;
 
+pub use compile::{FootSource, LoadOptions, MassRepair, RobotReport};
 pub use error::{KinError, UrdfError};
 pub use gait::{
     Gait, GaitError, GaitKind, GaitParams, GaitPlanner, GaitSample, GaitState, GaitTable,
@@ -51,6 +54,6 @@ pub use jacobian::SINGULARITY_TOLERANCE;
 pub use leg::{JointVector, LegId, LegJoint, NUM_JOINTS, NUM_LEGS, joint_index};
 pub use pose::{BodyPose, Frame};
 pub use robot::{
-    Inertial, Joint, JointLimits, Leg, LegLengths, Link, MAX_LINK_INERTIA, MAX_LINK_MASS, Robot,
-    STANDING_LEG_ANGLES,
+    AngleMap, Collision, Inertial, Joint, JointLimits, Leg, LegLengths, Link, MAX_LINK_INERTIA,
+    MAX_LINK_MASS, Robot, RobotSource, STANDING_LEG_ANGLES, Shape, UrdfJoint,
 };

@@ -1,25 +1,20 @@
-//! The robot model: built once from a URDF, validated, then read-only.
+//! The robot model: compiled once from a URDF ([`crate::compile`]), then read-only.
 
-use std::collections::HashMap;
 use std::path::Path;
 
-use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Unit, UnitQuaternion, Vector3};
 
-use crate::{JointVector, LegId, NUM_LEGS, UrdfError};
+use crate::compile::{FootSource, LoadOptions, RobotReport};
+use crate::{Frame, JointVector, LegId, NUM_LEGS, UrdfError};
 
-/// Joint angles (coxa, femur, tibia; rad) of each leg in the standing pose: femur level and
-/// tibia vertical, the foot `Lc + Lf` out from the hip and `Lt` below it (for the PhantomX,
-/// 134 mm and 140 mm: the check value of `docs/paper-errata.md`).
+/// Angles (rad) of each leg's closed form in the standing pose: femur level and tibia
+/// vertical, the foot `Lc + Lf` out from the hip and `Lt` below it (for the PhantomX,
+/// 134 mm and 140 mm: the check value of `docs/paper-errata.md`). For the PhantomX these are
+/// its joint angles; another robot's are these through its [`AngleMap`].
 pub const STANDING_LEG_ANGLES: [f64; 3] = [0.0, 0.0, -std::f64::consts::FRAC_PI_2];
 
 /// The built-in robot description, `assets/phantomx.urdf`.
 const PHANTOMX_URDF: &str = include_str!("../../../assets/phantomx.urdf");
-
-/// Name of the floating body link.
-const BASE_LINK: &str = "base_link";
-
-/// Tolerance (rad, and m for offsets that must vanish) for the DH structure of the URDF.
-const DH_TOLERANCE: f64 = 1e-9;
 
 /// The heaviest link (kg) a robot may have: 10 t, far above any walking machine's part; more
 /// is a typo or a unit error, and the simulation's sums overflow near 1e308.
@@ -47,21 +42,23 @@ impl JointLimits {
     }
 }
 
-/// One revolute joint of a leg.
+/// One revolute joint of a leg, in the toolkit's frames: the joint frame turned from the
+/// URDF's so that its axis is `+z` (the same joint angle turns the same way).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
-    /// URDF name, `legN_<coxa|femur|tibia>_joint`.
+    /// URDF name.
     pub name: String,
-    /// Pose of the joint frame in the parent link's frame at zero angle (URDF `<origin>`).
+    /// Pose of the joint frame in the parent's (turned) frame at zero angle: the URDF
+    /// `<origin>` with fixed links between them composed in, and both frames turned.
     pub origin: Isometry3<f64>,
-    /// Rotation axis in the joint frame (unit; `+z` for this model).
+    /// Rotation axis in the joint frame (unit; always `+z`).
     pub axis: Unit<Vector3<f64>>,
     /// Angle, effort and velocity limits.
     pub limits: JointLimits,
 }
 
 /// Mass properties of a link, in the link's frame (which is the frame of the joint that moves
-/// it, the DH frame for the leg links).
+/// it, the DH frame for the PhantomX's leg links).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
     /// Mass (kg).
@@ -72,13 +69,163 @@ pub struct Inertial {
     pub inertia: Matrix3<f64>,
 }
 
-/// A rigid link with mass.
+impl Inertial {
+    /// No mass.
+    pub const ZERO: Inertial = Inertial {
+        mass: 0.0,
+        com: Vector3::new(0.0, 0.0, 0.0),
+        inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+
+    /// The same body seen from a frame in which this one has pose `pose`.
+    pub fn moved(&self, pose: &Isometry3<f64>) -> Inertial {
+        let r = pose.rotation.to_rotation_matrix();
+        Inertial {
+            mass: self.mass,
+            com: (pose * nalgebra::Point3::from(self.com)).coords,
+            inertia: r * self.inertia * r.transpose(),
+        }
+    }
+
+    /// The two bodies (in one frame) as one: masses summed, the centre their weighted mean,
+    /// the inertias about it by the parallel-axis theorem.
+    pub fn combined(&self, other: &Inertial) -> Inertial {
+        let mass = self.mass + other.mass;
+        if mass == 0.0 {
+            return Inertial::ZERO;
+        }
+        if other.mass == 0.0 {
+            return *self;
+        }
+        if self.mass == 0.0 {
+            return *other;
+        }
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        let shifted = |m: f64, d: Vector3<f64>| {
+            (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m
+        };
+        Inertial {
+            mass,
+            com,
+            inertia: self.inertia
+                + other.inertia
+                + shifted(self.mass, self.com - com)
+                + shifted(other.mass, other.com - com),
+        }
+    }
+}
+
+/// A collision shape of a link, in the link's (turned) frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Collision {
+    /// Pose of the shape in the link frame (its centre; cylinders and capsules along its z).
+    pub origin: Isometry3<f64>,
+    /// The shape.
+    pub shape: Shape,
+}
+
+/// A URDF collision shape (m).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// A box of edge lengths `size`.
+    Box {
+        /// Edge lengths along x, y, z (m).
+        size: Vector3<f64>,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A cylinder along z.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// A capsule along z: a cylinder of `length` with hemispherical ends.
+    Capsule {
+        /// Radius (m).
+        radius: f64,
+        /// Length of the cylindrical part (m).
+        length: f64,
+    },
+    /// A mesh file, as the URDF names it (unresolved).
+    Mesh {
+        /// The URDF's file name (`package://`, relative or absolute).
+        filename: String,
+        /// Scale along x, y, z.
+        scale: Vector3<f64>,
+    },
+}
+
+/// A rigid body of the model: a URDF link with the links fixed to it merged in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link {
-    /// URDF name.
+    /// URDF name of the link whose frame the body has.
     pub name: String,
-    /// Mass properties.
+    /// Mass properties of the whole body (every merged link), in its frame.
     pub inertial: Inertial,
+    /// Collision shapes of the whole body, in its frame.
+    pub collisions: Vec<Collision>,
+    /// URDF names of the links merged into it by fixed joints.
+    pub merged: Vec<String>,
+}
+
+/// How a leg's joint angles `q` map to the angles `theta` of its closed form:
+/// `theta_k = sign_k q_k + offset_k`. The identity for the PhantomX, whose joint frames are
+/// the paper's DH frames.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngleMap {
+    /// `+1` or `-1` for each of coxa, femur, tibia.
+    pub sign: [f64; 3],
+    /// Offsets (rad): each closed-form angle at zero joint angle.
+    pub offset: [f64; 3],
+}
+
+impl AngleMap {
+    /// `theta = q`.
+    pub const IDENTITY: AngleMap = AngleMap {
+        sign: [1.0; 3],
+        offset: [0.0; 3],
+    };
+
+    /// Whether this is [`AngleMap::IDENTITY`].
+    #[inline]
+    pub fn is_identity(&self) -> bool {
+        *self == Self::IDENTITY
+    }
+
+    /// The closed form's angles (rad) of joint angles `q` (rad).
+    #[inline]
+    pub fn to_theta(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::from_fn(|k, _| self.sign[k] * q[k] + self.offset[k])
+    }
+
+    /// The joint angles (rad) of closed-form angles `theta` (rad), not wrapped.
+    #[inline]
+    pub fn to_joint(&self, theta: [f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|k| self.sign[k] * (theta[k] - self.offset[k]))
+    }
+}
+
+/// A joint of the URDF as written (for drawing the user's robot from its own file).
+#[derive(Debug, Clone, PartialEq)]
+pub struct UrdfJoint {
+    /// Joint name.
+    pub name: String,
+    /// Parent link name.
+    pub parent: String,
+    /// Child link name.
+    pub child: String,
+    /// The URDF `<origin>`: the child frame in the parent's at zero angle.
+    pub origin: Isometry3<f64>,
+    /// The URDF `<axis>` (unit; `+z` for joints that do not move).
+    pub axis: Unit<Vector3<f64>>,
+    /// Index in a [`JointVector`] of the coordinate that turns it; `None` for joints that do
+    /// not move (fixed, or held as extra).
+    pub coordinate: Option<usize>,
 }
 
 /// Segment lengths of a leg (the paper's Table 1 `a_{i-1}`), m.
@@ -104,8 +251,14 @@ impl LegLengths {
     }
 }
 
-/// One leg: where it is mounted, its DH lengths, and its URDF joints and links. A read-only
-/// view of a validated model: change the URDF and load it again rather than a copy's fields.
+/// One leg: where it is mounted, its closed form's lengths and angle map, and its joints and
+/// links. A read-only view of a validated model: change the URDF and load it again rather
+/// than a copy's fields.
+///
+/// The closed form, in the hip frame (origin on the coxa axis at the femur axis' height, x
+/// out towards the foot at zero coxa angle, z up): with `theta` the [`AngleMap`] of the joint
+/// angles, `r = Lc + Lf cos t2 + Lt cos(t2 + t3)`, `z = Lf sin t2 + Lt sin(t2 + t3)`, the foot
+/// is `Rz(t1) (r, d, z)`, `d` the lateral offset.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Leg {
     /// Which leg.
@@ -114,48 +267,146 @@ pub struct Leg {
     pub hip_position: Vector3<f64>,
     /// Mounting yaw of the hip frame about the body's z axis (rad), the paper's `gamma_k`.
     pub hip_yaw: f64,
-    /// Segment lengths.
+    /// Segment lengths of the closed form.
     pub lengths: LegLengths,
+    /// Joint angles to the closed form's angles.
+    pub angle_map: AngleMap,
+    /// The foot's offset along the femur axis from the plane of the coxa axis (m), `d`.
+    pub lateral_offset: f64,
     /// Coxa, femur and tibia joints.
     pub joints: [Joint; 3],
-    /// Coxa, femur and tibia links, each in its DH frame.
+    /// Coxa, femur and tibia bodies, each in its joint's (turned) frame.
     pub links: [Link; 3],
-    /// URDF name of the foot frame, `legN_foot`.
+    /// Name of the foot frame: its URDF link, or `<last link>_foot` where the URDF has none.
     pub foot_name: String,
-    /// Pose of the foot frame in the tibia frame (a translation by the tibia length).
+    /// Pose of the foot frame in the tibia frame (a translation: the foot point).
     pub foot_origin: Isometry3<f64>,
+    /// Radius of the foot's contact sphere, centred on the foot point (m).
+    pub foot_radius: f64,
+    /// How the foot point was found.
+    pub foot_source: FootSource,
+    /// The turn of each link's frame from its URDF frame (taking `+z` to the URDF axis).
+    pub urdf_turns: [UnitQuaternion<f64>; 3],
+    /// The exact chain, where the closed form is only approximate (axes off its structure
+    /// by more than rounding): forward kinematics and Jacobian from it, inverse kinematics
+    /// from the closed form polished on it. `None` where the closed form is exact.
+    pub(crate) chain: Option<crate::chain::ChainKinematics>,
     /// `cos(hip_yaw)`.
     pub(crate) hip_cos: f64,
     /// `sin(hip_yaw)`.
     pub(crate) hip_sin: f64,
 }
 
-/// The hexapod model, built from a URDF and validated: the body, six legs of three revolute
-/// joints each, in the order of [`LegId::ALL`]. It serializes as its URDF text (and
-/// deserializes by parsing and validating it again).
+impl Leg {
+    /// Whether the closed form is exact for this leg (its joint axes have the structure to
+    /// rounding); if not, the kinematics runs on the exact chain (see [`Leg`]).
+    pub fn closed_form_is_exact(&self) -> bool {
+        self.chain.is_none()
+    }
+
+    /// The leg of `structure` (from the compiler).
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the compiler's parts, named at its one call"
+    )]
+    pub(crate) fn new(
+        id: LegId,
+        structure: &crate::compile::Structure,
+        joints: [Joint; 3],
+        links: [Link; 3],
+        foot_name: String,
+        foot: Vector3<f64>,
+        foot_radius: f64,
+        foot_source: FootSource,
+        urdf_turns: [UnitQuaternion<f64>; 3],
+    ) -> Leg {
+        let chain = (!structure.exact).then(|| {
+            let hip = Isometry3::from_parts(
+                nalgebra::Translation3::from(structure.hip_position),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), structure.hip_yaw),
+            );
+            let origins = joints.each_ref().map(|j| j.origin);
+            crate::chain::ChainKinematics::new(&hip, &origins, &foot)
+        });
+        Leg {
+            chain,
+            id,
+            hip_position: structure.hip_position,
+            hip_yaw: structure.hip_yaw,
+            lengths: structure.lengths,
+            angle_map: structure.angle_map,
+            lateral_offset: structure.lateral_offset,
+            joints,
+            links,
+            foot_name,
+            foot_origin: Isometry3::translation(foot.x, foot.y, foot.z),
+            foot_radius,
+            foot_source,
+            urdf_turns,
+            hip_cos: structure.hip_yaw.cos(),
+            hip_sin: structure.hip_yaw.sin(),
+        }
+    }
+}
+
+/// The hexapod model, compiled from a URDF and validated: the body, six legs of three
+/// revolute joints each, in the order of [`LegId::ALL`]. It serializes as its URDF text with
+/// the options it was read with (and deserializes by compiling them again).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(into = "String", try_from = "String")]
+#[serde(into = "RobotSource", try_from = "RobotSource")]
 pub struct Robot {
     name: String,
     base: Link,
     legs: [Leg; NUM_LEGS],
     total_mass: f64,
     urdf: String,
+    options: LoadOptions,
+    report: RobotReport,
+    urdf_joints: Vec<UrdfJoint>,
+    standing: JointVector,
 }
 
-impl From<Robot> for String {
-    /// The robot's URDF text.
-    fn from(robot: Robot) -> String {
-        robot.urdf
+/// What a [`Robot`] is compiled from: a URDF text and the options; as data, either the text
+/// alone (read with the default options) or both.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(untagged)]
+pub enum RobotSource {
+    /// A URDF text, read with [`LoadOptions::default`].
+    Text(String),
+    /// A URDF text and the options to read it with.
+    WithOptions {
+        /// The URDF text.
+        urdf: String,
+        /// The options.
+        options: LoadOptions,
+    },
+}
+
+impl From<Robot> for RobotSource {
+    /// The robot's URDF text, with its options where they are not the default.
+    fn from(robot: Robot) -> RobotSource {
+        if robot.options == LoadOptions::default() {
+            RobotSource::Text(robot.urdf)
+        } else {
+            RobotSource::WithOptions {
+                urdf: robot.urdf,
+                options: robot.options,
+            }
+        }
     }
 }
 
-impl TryFrom<String> for Robot {
+impl TryFrom<RobotSource> for Robot {
     type Error = UrdfError;
 
-    /// The robot of a URDF text, as [`Robot::from_urdf_str`].
-    fn try_from(text: String) -> Result<Robot, UrdfError> {
-        Robot::from_urdf_str(&text)
+    /// The robot compiled from its source.
+    fn try_from(source: RobotSource) -> Result<Robot, UrdfError> {
+        match source {
+            RobotSource::Text(text) => Robot::from_urdf_str(&text),
+            RobotSource::WithOptions { urdf, options } => {
+                Robot::from_urdf_str_with(&urdf, &options)
+            }
+        }
     }
 }
 
@@ -166,47 +417,95 @@ impl Robot {
         Self::from_urdf_str(PHANTOMX_URDF).expect("the built-in assets/phantomx.urdf is valid")
     }
 
-    /// Reads and validates a URDF file.
+    /// Reads and compiles a URDF file with the default options.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Robot, UrdfError> {
+        Self::from_urdf_file_with(path, &LoadOptions::default())
+    }
+
+    /// Reads and compiles a URDF file with `options`.
+    pub fn from_urdf_file_with(
+        path: impl AsRef<Path>,
+        options: &LoadOptions,
+    ) -> Result<Robot, UrdfError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| UrdfError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::from_urdf_str(&text)
+        Self::from_urdf_str_with(&text, options)
     }
 
-    /// Parses (with urdf-rs) and validates a URDF document. The tree must be `base_link` with
-    /// six chains `legN_coxa_joint -> legN_coxa -> legN_femur_joint -> legN_femur ->
-    /// legN_tibia_joint -> legN_tibia -> legN_foot_joint -> legN_foot` (N = 1..6), nothing else,
-    /// with the DH structure of the paper's Table 1, positive masses and physical inertias.
+    /// Parses (with urdf-rs) and compiles a URDF document with the default options: any
+    /// names and joint frames; the body is the root link (or the first with mass under an
+    /// empty root), the legs are the six chains of three revolute joints that leave it (see
+    /// [`crate::compile`]).
     pub fn from_urdf_str(text: &str) -> Result<Robot, UrdfError> {
-        let urdf = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
-            message: e.to_string(),
-        })?;
-        let links = index_by_name("link", urdf.links.iter().map(|l| (l.name.as_str(), l)))?;
-        let joints = index_by_name("joint", urdf.joints.iter().map(|j| (j.name.as_str(), j)))?;
-        check_names(&links, &joints)?;
+        Self::from_urdf_str_with(text, &LoadOptions::default())
+    }
 
-        let base = read_link(links[BASE_LINK])?;
-        let mut legs = Vec::with_capacity(NUM_LEGS);
-        for id in LegId::ALL {
-            legs.push(read_leg(id, &links, &joints)?);
-        }
-        let legs: [Leg; NUM_LEGS] = legs.try_into().expect("exactly six legs were read");
+    /// [`Robot::from_urdf_str`] with `options` (foot points, mass repairs).
+    pub fn from_urdf_str_with(text: &str, options: &LoadOptions) -> Result<Robot, UrdfError> {
+        crate::compile::compile(text, options)
+    }
+
+    /// The robot of the compiler's parts.
+    pub(crate) fn from_parts(
+        name: String,
+        base: Link,
+        legs: [Leg; NUM_LEGS],
+        urdf: String,
+        options: LoadOptions,
+        report: RobotReport,
+        urdf_joints: Vec<UrdfJoint>,
+    ) -> Robot {
         let total_mass = base.inertial.mass
             + legs
                 .iter()
                 .flat_map(|leg| leg.links.iter())
                 .map(|link| link.inertial.mass)
                 .sum::<f64>();
-        Ok(Robot {
-            name: urdf.name,
+        let mut robot = Robot {
+            name,
             base,
             legs,
             total_mass,
-            urdf: text.to_owned(),
-        })
+            urdf,
+            options,
+            report,
+            urdf_joints,
+            standing: JointVector::zeros(),
+        };
+        robot.standing = robot.level_standing_pose();
+        robot
+    }
+
+    /// The standing pose: each leg's closed form at [`STANDING_LEG_ANGLES`] (femur level,
+    /// tibia vertical); where the hips are not at one height, the higher legs' feet are moved
+    /// down to the lowest foot's level (by the inverse kinematics, if they reach it).
+    fn level_standing_pose(&self) -> JointVector {
+        let mut q = JointVector::zeros();
+        for (i, leg) in self.legs.iter().enumerate() {
+            let angles = leg.angle_map.to_joint(STANDING_LEG_ANGLES);
+            for k in 0..3 {
+                q[3 * i + k] = if leg.angle_map.is_identity() {
+                    angles[k]
+                } else {
+                    crate::compile::wrap(angles[k])
+                };
+            }
+        }
+        let feet = self.feet_positions(&q, Frame::Body);
+        let lowest = feet.iter().map(|f| f.z).fold(f64::INFINITY, f64::min);
+        for leg in LegId::ALL {
+            let foot = feet[leg.index()];
+            if foot.z - lowest > 1e-12 {
+                let target = Vector3::new(foot.x, foot.y, lowest);
+                if let Ok(angles) = self.leg_ik(leg, &target, Frame::Body) {
+                    q.fixed_rows_mut::<3>(3 * leg.index()).copy_from(&angles);
+                }
+            }
+        }
+        q
     }
 
     /// The URDF robot name.
@@ -214,7 +513,7 @@ impl Robot {
         &self.name
     }
 
-    /// The body link (`base_link`), with its mass properties in the body frame.
+    /// The body, with its mass properties in the body frame (its URDF link's frame).
     pub fn base(&self) -> &Link {
         &self.base
     }
@@ -229,7 +528,7 @@ impl Robot {
         &self.legs[id.index()]
     }
 
-    /// Mass of the body and all 18 leg links (kg).
+    /// Mass of the body and all 18 leg bodies (kg).
     pub fn total_mass(&self) -> f64 {
         self.total_mass
     }
@@ -239,15 +538,31 @@ impl Robot {
         &self.urdf
     }
 
-    /// The standing pose: every leg at [`STANDING_LEG_ANGLES`] (femur level, tibia vertical).
+    /// The options the URDF was read with.
+    pub fn options(&self) -> &LoadOptions {
+        &self.options
+    }
+
+    /// What the loader understood and chose: merged links, extra joints, repairs, warnings.
+    pub fn report(&self) -> &RobotReport {
+        &self.report
+    }
+
+    /// Every joint of the URDF as written, for drawing the robot from its own file.
+    pub fn urdf_joints(&self) -> &[UrdfJoint] {
+        &self.urdf_joints
+    }
+
+    /// The standing pose (rad, leg-major): femur level and tibia vertical in every leg's
+    /// closed form, the feet on one level (see [`STANDING_LEG_ANGLES`]).
     pub fn standing_pose(&self) -> JointVector {
-        JointVector::from_fn(|i, _| STANDING_LEG_ANGLES[i % 3])
+        self.standing
     }
 
     /// This robot carrying a payload: a point mass of `mass` kg (> 0, finite) at `com` (m,
-    /// body frame) fixed to the body, merged into `base_link`'s `<inertial>` (its mass, centre
-    /// and inertia about the new centre, by the parallel-axis theorem). The URDF of the result
-    /// says so ([`Robot::urdf`]), so that every engine and tool sees the same robot.
+    /// body frame) fixed to the body, merged into the body link's `<inertial>` (its mass,
+    /// centre and inertia about the new centre, by the parallel-axis theorem). The URDF of the
+    /// result says so ([`Robot::urdf`]), so that every engine and tool sees the same robot.
     pub fn with_payload(&self, mass: f64, com: &Vector3<f64>) -> Result<Robot, UrdfError> {
         if !(mass > 0.0 && mass <= MAX_LINK_MASS) {
             return Err(UrdfError::BadParameter {
@@ -265,17 +580,17 @@ impl Robot {
                 });
             }
         }
-        let body = self.base.inertial;
-        let total = body.mass + mass;
-        let centre = (body.com * body.mass + com * mass) / total;
-        let shifted = |m: f64, d: Vector3<f64>| {
-            (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m
-        };
-        let inertia =
-            body.inertia + shifted(body.mass, body.com - centre) + shifted(mass, com - centre);
+        let name = self.base.name.clone();
         self.edited(|urdf| {
-            let link = find_link(urdf, BASE_LINK)?;
-            set_inertial(link, total, &centre, &inertia);
+            let link = find_link(urdf, &name)?;
+            let own = crate::compile::read_inertial(link)?;
+            let point = Inertial {
+                mass,
+                com: *com,
+                inertia: Matrix3::zeros(),
+            };
+            let both = own.combined(&point);
+            set_inertial(link, both.mass, &both.com, &both.inertia);
             Ok(())
         })
     }
@@ -284,45 +599,38 @@ impl Robot {
     /// the same shapes, denser or lighter.
     pub fn with_mass_scale(&self, factor: f64) -> Result<Robot, UrdfError> {
         check_parameter("mass scale", factor, "a finite number > 0")?;
-        let links: Vec<String> = std::iter::once(&self.base)
-            .chain(self.legs.iter().flat_map(|leg| leg.links.iter()))
-            .map(|link| link.name.clone())
-            .collect();
         self.edited(|urdf| {
-            for name in &links {
-                scale_inertial(find_link(urdf, name)?, factor);
+            for link in &mut urdf.links {
+                scale_inertial(link, factor);
             }
             Ok(())
         })
     }
 
-    /// This robot with link `link` (a URDF link name with mass: `base_link`, `legN_coxa`,
-    /// `legN_femur`, `legN_tibia`) of `mass` kg (> 0, finite), its inertia scaled with it and
-    /// its centre of mass where it was.
+    /// This robot with link `link` (a URDF link name with mass) of `mass` kg (> 0, finite),
+    /// its inertia scaled with it and its centre of mass where it was.
     pub fn with_link_mass(&self, link: &str, mass: f64) -> Result<Robot, UrdfError> {
         check_parameter(
             &format!("mass of link '{link}' (kg)"),
             mass,
             "a finite number > 0",
         )?;
-        let Some(old) = std::iter::once(&self.base)
-            .chain(self.legs.iter().flat_map(|leg| leg.links.iter()))
-            .find(|l| l.name == link)
-        else {
-            return Err(UrdfError::MissingLink {
-                name: link.to_owned(),
-            });
-        };
-        let factor = mass / old.inertial.mass;
         self.edited(|urdf| {
             let urdf_link = find_link(urdf, link)?;
-            scale_inertial(urdf_link, factor);
+            let old = urdf_link.inertial.mass.value;
+            if old <= 0.0 {
+                return Err(UrdfError::MassOutOfRange {
+                    link: link.to_owned(),
+                    mass: old,
+                });
+            }
+            scale_inertial(urdf_link, mass / old);
             urdf_link.inertial.mass.value = mass;
             Ok(())
         })
     }
 
-    /// This robot with every joint's effort limit, the servo's stall torque (N.m), set to
+    /// This robot with every leg joint's effort limit, the servo's stall torque (N.m), set to
     /// `effort` (> 0, finite); for example a stronger or weaker servo than the AX-12's 1.5.
     pub fn with_joint_effort(&self, effort: f64) -> Result<Robot, UrdfError> {
         check_parameter("joint effort (N.m)", effort, "a finite number > 0")?;
@@ -340,7 +648,8 @@ impl Robot {
         })
     }
 
-    /// The robot of this robot's URDF after `edit`, written out and validated again.
+    /// The robot of this robot's URDF after `edit`, written out and compiled again with the
+    /// same options.
     fn edited(
         &self,
         edit: impl FnOnce(&mut urdf_rs::Robot) -> Result<(), UrdfError>,
@@ -350,7 +659,10 @@ impl Robot {
         };
         let mut urdf = urdf_rs::read_from_string(&self.urdf).map_err(to_error)?;
         edit(&mut urdf)?;
-        Robot::from_urdf_str(&urdf_rs::write_to_string(&urdf).map_err(to_error)?)
+        Robot::from_urdf_str_with(
+            &urdf_rs::write_to_string(&urdf).map_err(to_error)?,
+            &self.options,
+        )
     }
 }
 
@@ -402,326 +714,4 @@ fn scale_inertial(link: &mut urdf_rs::Link, factor: f64) {
     ] {
         *value *= factor;
     }
-}
-
-/// The URDF names of leg `id`: links coxa, femur, tibia, foot, and the joints that move them.
-fn leg_names(id: LegId) -> ([String; 4], [String; 4]) {
-    let n = id.number();
-    let parts = ["coxa", "femur", "tibia", "foot"];
-    (
-        parts.map(|p| format!("leg{n}_{p}")),
-        parts.map(|p| format!("leg{n}_{p}_joint")),
-    )
-}
-
-fn index_by_name<'a, T>(
-    kind: &'static str,
-    items: impl Iterator<Item = (&'a str, &'a T)>,
-) -> Result<HashMap<&'a str, &'a T>, UrdfError> {
-    let mut map = HashMap::new();
-    for (name, item) in items {
-        if map.insert(name, item).is_some() {
-            return Err(UrdfError::DuplicateName {
-                kind,
-                name: name.to_owned(),
-            });
-        }
-    }
-    Ok(map)
-}
-
-/// Checks that the URDF has exactly the links and joints of the hexapod model.
-fn check_names(
-    links: &HashMap<&str, &urdf_rs::Link>,
-    joints: &HashMap<&str, &urdf_rs::Joint>,
-) -> Result<(), UrdfError> {
-    let mut expected_links = vec![BASE_LINK.to_owned()];
-    let mut expected_joints = Vec::new();
-    for id in LegId::ALL {
-        let (l, j) = leg_names(id);
-        expected_links.extend(l);
-        expected_joints.extend(j);
-    }
-    if let Some(name) = expected_joints
-        .iter()
-        .find(|n| !joints.contains_key(n.as_str()))
-    {
-        return Err(UrdfError::MissingJoint { name: name.clone() });
-    }
-    if let Some(name) = expected_links
-        .iter()
-        .find(|n| !links.contains_key(n.as_str()))
-    {
-        return Err(UrdfError::MissingLink { name: name.clone() });
-    }
-    let mut extra_joints: Vec<&str> = joints
-        .keys()
-        .copied()
-        .filter(|n| !expected_joints.iter().any(|e| e == n))
-        .collect();
-    extra_joints.sort_unstable();
-    if let Some(name) = extra_joints.first() {
-        return Err(UrdfError::UnexpectedJoint {
-            name: (*name).to_owned(),
-        });
-    }
-    let mut extra_links: Vec<&str> = links
-        .keys()
-        .copied()
-        .filter(|n| !expected_links.iter().any(|e| e == n))
-        .collect();
-    extra_links.sort_unstable();
-    if let Some(name) = extra_links.first() {
-        return Err(UrdfError::UnexpectedLink {
-            name: (*name).to_owned(),
-        });
-    }
-    Ok(())
-}
-
-fn check_finite(element: &str, field: &'static str, values: &[f64]) -> Result<(), UrdfError> {
-    match values.iter().find(|v| !v.is_finite()) {
-        None => Ok(()),
-        Some(&value) => Err(UrdfError::NotFinite {
-            element: element.to_owned(),
-            field,
-            value,
-        }),
-    }
-}
-
-fn pose_to_isometry(element: &str, pose: &urdf_rs::Pose) -> Result<Isometry3<f64>, UrdfError> {
-    check_finite(element, "origin xyz", &pose.xyz.0)?;
-    check_finite(element, "origin rpy", &pose.rpy.0)?;
-    let [x, y, z] = pose.xyz.0;
-    let [roll, pitch, yaw] = pose.rpy.0;
-    Ok(Isometry3::from_parts(
-        Translation3::new(x, y, z),
-        UnitQuaternion::from_euler_angles(roll, pitch, yaw),
-    ))
-}
-
-/// Reads a link that must carry mass: positive mass, positive-definite inertia that obeys the
-/// triangle inequality. The inertia is rotated from the URDF inertial frame into the link frame.
-fn read_link(link: &urdf_rs::Link) -> Result<Link, UrdfError> {
-    let element = format!("link '{}' inertial", link.name);
-    let inertial = &link.inertial;
-    let frame = pose_to_isometry(&element, &inertial.origin)?;
-    let i = &inertial.inertia;
-    check_finite(&element, "mass", &[inertial.mass.value])?;
-    check_finite(
-        &element,
-        "inertia",
-        &[i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz],
-    )?;
-    let mass = inertial.mass.value;
-    if !(mass > 0.0 && mass <= MAX_LINK_MASS) {
-        return Err(UrdfError::MassOutOfRange {
-            link: link.name.clone(),
-            mass,
-        });
-    }
-    #[rustfmt::skip]
-    let in_inertial_frame = Matrix3::new(
-        i.ixx, i.ixy, i.ixz,
-        i.ixy, i.iyy, i.iyz,
-        i.ixz, i.iyz, i.izz,
-    );
-    let rotation = frame.rotation.to_rotation_matrix();
-    let inertia = rotation * in_inertial_frame * rotation.transpose();
-    let mut principal: [f64; 3] = in_inertial_frame.symmetric_eigenvalues().into();
-    principal.sort_by(f64::total_cmp);
-    if principal[0] <= 0.0 {
-        return Err(UrdfError::InertiaNotPositiveDefinite {
-            link: link.name.clone(),
-            principal,
-        });
-    }
-    if principal[2] > MAX_LINK_INERTIA {
-        return Err(UrdfError::InertiaTooLarge {
-            link: link.name.clone(),
-            principal,
-        });
-    }
-    if principal[2] > (principal[0] + principal[1]) * (1.0 + 1e-9) {
-        return Err(UrdfError::InertiaTriangleInequality {
-            link: link.name.clone(),
-            principal,
-        });
-    }
-    Ok(Link {
-        name: link.name.clone(),
-        inertial: Inertial {
-            mass,
-            com: frame.translation.vector,
-            inertia,
-        },
-    })
-}
-
-/// What each joint of a leg chain must look like, in the order coxa, femur, tibia, foot.
-const DH_REQUIREMENTS: [&str; 4] = [
-    "its origin may only turn about z (rpy = (0, 0, mounting yaw)) and its axis must be +z",
-    "its origin must be xyz = (coxa length, 0, 0), rpy = (pi/2, 0, 0) and its axis +z",
-    "its origin must be xyz = (femur length, 0, 0), rpy = (0, 0, 0) and its axis +z",
-    "its origin must be xyz = (tibia length, 0, 0), rpy = (0, 0, 0)",
-];
-
-fn read_leg(
-    id: LegId,
-    links: &HashMap<&str, &urdf_rs::Link>,
-    joints: &HashMap<&str, &urdf_rs::Joint>,
-) -> Result<Leg, UrdfError> {
-    let (link_names, joint_names) = leg_names(id);
-    let mut origins = [Isometry3::identity(); 4];
-    let mut axes = [Vector3::z_axis(); 3];
-    let mut limits = [None; 3];
-    for k in 0..4 {
-        let joint = joints[joint_names[k].as_str()];
-        let element = format!("joint '{}'", joint.name);
-        let parent = if k == 0 {
-            BASE_LINK
-        } else {
-            &link_names[k - 1]
-        };
-        let (expected_type, is_revolute) = if k < 3 {
-            ("revolute", joint.joint_type == urdf_rs::JointType::Revolute)
-        } else {
-            ("fixed", joint.joint_type == urdf_rs::JointType::Fixed)
-        };
-        if !is_revolute {
-            return Err(UrdfError::WrongJointType {
-                joint: joint.name.clone(),
-                expected: expected_type,
-                found: format!("{:?}", joint.joint_type).to_lowercase(),
-            });
-        }
-        for (end, found, expected) in [
-            ("parent", &joint.parent.link, parent),
-            ("child", &joint.child.link, link_names[k].as_str()),
-        ] {
-            if found != expected {
-                return Err(UrdfError::WrongTopology {
-                    joint: joint.name.clone(),
-                    end,
-                    expected: expected.to_owned(),
-                    found: found.clone(),
-                });
-            }
-        }
-        let [x, y, z] = joint.origin.xyz.0;
-        let [roll, pitch, yaw] = joint.origin.rpy.0;
-        origins[k] = pose_to_isometry(&element, &joint.origin)?;
-        let not_dh = || UrdfError::NotDhChain {
-            joint: joint.name.clone(),
-            requirement: DH_REQUIREMENTS[k],
-            found: format!(
-                "origin xyz {:?}, rpy {:?}, axis {:?}",
-                joint.origin.xyz.0, joint.origin.rpy.0, joint.axis.xyz.0
-            ),
-        };
-        let near = |a: f64, b: f64| (a - b).abs() <= DH_TOLERANCE;
-        let frame_ok = match k {
-            0 => near(roll, 0.0) && near(pitch, 0.0),
-            1 => {
-                near(y, 0.0)
-                    && near(z, 0.0)
-                    && near(roll, std::f64::consts::FRAC_PI_2)
-                    && near(pitch, 0.0)
-                    && near(yaw, 0.0)
-            }
-            _ => {
-                near(y, 0.0)
-                    && near(z, 0.0)
-                    && near(roll, 0.0)
-                    && near(pitch, 0.0)
-                    && near(yaw, 0.0)
-            }
-        };
-        if !frame_ok {
-            return Err(not_dh());
-        }
-        if k > 0 {
-            if x.abs() <= DH_TOLERANCE {
-                return Err(UrdfError::ZeroLengthLink {
-                    link: link_names[k - 1].clone(),
-                });
-            }
-            if x < 0.0 {
-                return Err(not_dh());
-            }
-        }
-        if k < 3 {
-            check_finite(&element, "axis", &joint.axis.xyz.0)?;
-            let axis = Vector3::from(joint.axis.xyz.0);
-            let unit = Unit::try_new(axis, 1e-12).ok_or_else(not_dh)?;
-            if (unit.into_inner() - Vector3::z()).norm() > DH_TOLERANCE {
-                return Err(not_dh());
-            }
-            axes[k] = unit;
-            let l = &joint.limit;
-            let valid = [l.lower, l.upper, l.effort, l.velocity]
-                .iter()
-                .all(|v| v.is_finite())
-                && l.lower < l.upper
-                && l.effort > 0.0
-                && l.velocity > 0.0;
-            if !valid {
-                return Err(UrdfError::InvalidLimits {
-                    joint: joint.name.clone(),
-                    lower: l.lower,
-                    upper: l.upper,
-                    effort: l.effort,
-                    velocity: l.velocity,
-                });
-            }
-            limits[k] = Some(JointLimits {
-                lower: l.lower,
-                upper: l.upper,
-                effort: l.effort,
-                velocity: l.velocity,
-            });
-        }
-    }
-
-    let foot = links[link_names[3].as_str()];
-    if foot.inertial.mass.value != 0.0 {
-        return Err(UrdfError::MassiveFoot {
-            link: foot.name.clone(),
-            mass: foot.inertial.mass.value,
-        });
-    }
-    let leg_links = [
-        read_link(links[link_names[0].as_str()])?,
-        read_link(links[link_names[1].as_str()])?,
-        read_link(links[link_names[2].as_str()])?,
-    ];
-    let joints = std::array::from_fn(|k| Joint {
-        name: joint_names[k].clone(),
-        origin: origins[k],
-        axis: axes[k],
-        limits: limits[k].expect("limits of every revolute joint were read"),
-    });
-    let hip_yaw = yaw_of(&origins[0]);
-    Ok(Leg {
-        id,
-        hip_position: origins[0].translation.vector,
-        hip_yaw,
-        lengths: LegLengths {
-            coxa: origins[1].translation.x,
-            femur: origins[2].translation.x,
-            tibia: origins[3].translation.x,
-        },
-        joints,
-        links: leg_links,
-        foot_name: link_names[3].clone(),
-        foot_origin: origins[3],
-        hip_cos: hip_yaw.cos(),
-        hip_sin: hip_yaw.sin(),
-    })
-}
-
-/// Yaw (rad) of a frame that only turns about z.
-fn yaw_of(origin: &Isometry3<f64>) -> f64 {
-    origin.rotation.euler_angles().2
 }

@@ -77,35 +77,54 @@ fn text_that_is_not_urdf_is_a_parse_error() {
 }
 
 #[test]
-fn missing_joint_is_named() {
+fn a_link_no_joint_reaches_is_a_second_root() {
     let start = URDF.find(r#"<joint name="leg3_tibia_joint""#).unwrap();
     let end = start + URDF[start..].find("</joint>").unwrap() + "</joint>".len();
     let text = format!("{}{}", &URDF[..start], &URDF[end..]);
     assert_eq!(
         load_err(&text),
-        UrdfError::MissingJoint {
-            name: "leg3_tibia_joint".into()
-        }
-    );
-}
-
-#[test]
-fn extra_joint_and_link_are_named() {
-    let extra = r#"<link name="imu"/><joint name="imu_joint" type="fixed"><parent link="base_link"/><child link="imu"/></joint></robot>"#;
-    let text = URDF.replace("</robot>", extra);
-    assert_eq!(
-        load_err(&text),
-        UrdfError::UnexpectedJoint {
-            name: "imu_joint".into()
+        UrdfError::NotOneRoot {
+            roots: vec!["base_link".into(), "leg3_tibia".into()]
         }
     );
     let text = URDF.replace("</robot>", r#"<link name="camera"/></robot>"#);
     assert_eq!(
         load_err(&text),
-        UrdfError::UnexpectedLink {
-            name: "camera".into()
+        UrdfError::NotOneRoot {
+            roots: vec!["base_link".into(), "camera".into()]
         }
     );
+}
+
+/// A fixed link with mass is merged into its parent exactly: masses add, the centre of mass
+/// and the inertia follow by the parallel-axis theorem, and the report names the merge.
+#[test]
+fn fixed_links_are_merged_into_their_parent() {
+    let extra = r#"<link name="imu"><inertial><origin xyz="0.01 0.02 0.03"/><mass value="0.1"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="2e-5" iyz="0" izz="3e-5"/></inertial></link><joint name="imu_joint" type="fixed"><parent link="base_link"/><child link="imu"/><origin xyz="0.05 0 0.01"/></joint></robot>"#;
+    let robot = Robot::from_urdf_str(&URDF.replace("</robot>", extra)).unwrap();
+    let plain = Robot::phantomx();
+    let (b, p) = (robot.base().inertial, plain.base().inertial);
+    assert!((b.mass - p.mass - 0.1).abs() < 1e-15);
+    let centre = (p.com * p.mass + nalgebra::Vector3::new(0.06, 0.02, 0.04) * 0.1) / b.mass;
+    assert!((b.com - centre).norm() < 1e-15, "{:?}", b.com);
+    // About the new centre: each body's own inertia plus m (|d|^2 I - d d^T).
+    let shift = |m: f64, d: nalgebra::Vector3<f64>| {
+        (nalgebra::Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m
+    };
+    let expected = p.inertia
+        + nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(1e-5, 2e-5, 3e-5))
+        + shift(p.mass, p.com - centre)
+        + shift(0.1, nalgebra::Vector3::new(0.06, 0.02, 0.04) - centre);
+    assert!((b.inertia - expected).norm() < 1e-15);
+    assert_eq!(
+        robot.report().merged[0],
+        ("imu".to_owned(), "base_link".to_owned())
+    );
+    assert_eq!(
+        robot.report().merged[1],
+        ("leg1_foot".to_owned(), "leg1_tibia".to_owned())
+    );
+    assert_eq!(robot.base().merged, vec!["imu".to_owned()]);
 }
 
 #[test]
@@ -117,19 +136,14 @@ fn duplicate_names_are_refused() {
 }
 
 #[test]
-fn wrong_topology_is_named() {
+fn a_body_without_six_legs_is_refused() {
+    // Leg 2's femur hung from the body: a chain of one joint and one of two, five legs.
     let text = URDF.replace(
         r#"<parent link="leg2_coxa"/>"#,
         r#"<parent link="base_link"/>"#,
     );
-    assert_eq!(
-        load_err(&text),
-        UrdfError::WrongTopology {
-            joint: "leg2_femur_joint".into(),
-            end: "parent",
-            expected: "leg2_coxa".into(),
-            found: "base_link".into(),
-        }
+    assert!(
+        matches!(load_err(&text), UrdfError::LegCount { ref body, found: 7, .. } if body == "base_link")
     );
 }
 
@@ -162,7 +176,11 @@ fn masses_out_of_physical_range_are_named() {
                 matches!(e, UrdfError::MassOutOfRange { link: ref l, .. } if l == link),
                 "{e:?}"
             );
-            assert!(e.to_string().ends_with("kg: allowed is (0, 1e4] kg"), "{e}");
+            assert!(
+                e.to_string()
+                    .contains("kg: allowed is (0, 1e4] kg (repair: --bound-mass"),
+                "{e}"
+            );
         }
     }
     // The heaviest allowed loads.
@@ -198,12 +216,17 @@ fn inertia_out_of_physical_range_is_named() {
 }
 
 #[test]
-fn massive_foot_is_refused() {
+fn a_foot_frame_with_mass_is_merged_into_its_tibia() {
     let inertial = r#"<link name="leg6_foot"><inertial><mass value="0.01"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial>"#;
-    let text = URDF.replace(r#"<link name="leg6_foot">"#, inertial);
-    assert!(
-        matches!(load_err(&text), UrdfError::MassiveFoot { ref link, mass } if link == "leg6_foot" && mass == 0.01)
+    let robot =
+        Robot::from_urdf_str(&URDF.replace(r#"<link name="leg6_foot">"#, inertial)).unwrap();
+    let plain = Robot::phantomx();
+    let (tibia, before) = (
+        &robot.leg(LegId::RightFront).links[2],
+        &plain.leg(LegId::RightFront).links[2],
     );
+    assert!((tibia.inertial.mass - before.inertial.mass - 0.01).abs() < 1e-15);
+    assert_eq!(robot.leg(LegId::RightFront).foot_name, "leg6_foot");
 }
 
 #[test]
@@ -266,22 +289,22 @@ fn nan_is_named() {
 }
 
 #[test]
-fn frames_that_break_the_dh_structure_are_named() {
-    let text = edit_after(
-        r#"<joint name="leg3_femur_joint""#,
-        r#"rpy="1.5707963267948966 0 0""#,
-        r#"rpy="1.5708 0 0""#,
-    );
-    assert!(
-        matches!(load_err(&text), UrdfError::NotDhChain { ref joint, .. } if joint == "leg3_femur_joint")
-    );
+fn legs_outside_the_solved_structure_are_named() {
     let text = edit_after(
         r#"<joint name="leg3_tibia_joint""#,
         r#"<axis xyz="0 0 1"/>"#,
         r#"<axis xyz="0 1 0"/>"#,
     );
     assert!(
-        matches!(load_err(&text), UrdfError::NotDhChain { ref joint, .. } if joint == "leg3_tibia_joint")
+        matches!(load_err(&text), UrdfError::UnsupportedLeg { leg: LegId::LeftRear, ref first_joint } if first_joint == "leg3_coxa_joint")
+    );
+    let text = edit_after(
+        r#"<joint name="leg3_coxa_joint""#,
+        r#"<axis xyz="0 0 1"/>"#,
+        r#"<axis xyz="1 0 0"/>"#,
+    );
+    assert!(
+        matches!(load_err(&text), UrdfError::CoxaNotVertical { ref joint, .. } if joint == "leg3_coxa_joint")
     );
 }
 
@@ -307,12 +330,14 @@ fn invalid_limits_are_named() {
 
 #[test]
 fn errors_say_what_is_allowed() {
-    let msg = UrdfError::MissingJoint {
-        name: "leg3_tibia_joint".into(),
+    let msg = UrdfError::LegCount {
+        body: "base_link".into(),
+        found: 5,
+        chains: vec!["a".into()],
     }
     .to_string();
     assert!(
-        msg.contains("leg3_tibia_joint") && msg.contains("revolute"),
+        msg.contains("base_link") && msg.contains("six legs of three revolute joints"),
         "{msg}"
     );
 }

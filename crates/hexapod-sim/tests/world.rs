@@ -414,8 +414,8 @@ fn a_payload_is_the_robot_of_the_edited_urdf() {
     }
 }
 
-/// Errors carry what they wrap, typed: the link at fault of a geometry, the URDF error of a
-/// robot change.
+/// Errors carry what they wrap, typed (the URDF error of a robot change); and a foot frame
+/// whose shape is not a sphere is no error: its contact sphere gets the default radius.
 #[test]
 fn errors_carry_their_causes_typed() {
     let robot = Robot::phantomx();
@@ -428,25 +428,26 @@ fn errors_carry_their_causes_typed() {
       <geometry><box size="0.02 0.02 0.02"/></geometry>"#,
         1,
     );
+    // A foot frame without a sphere keeps its point; its contact sphere gets the default
+    // radius for the leg's size, and both engines build.
     let boxed = Robot::from_urdf_str(&boxed_foot).unwrap();
-    let native = SimConfig {
-        engine: Engine::Native,
-        ..SimConfig::default()
-    };
-    let error = Simulation::new(&boxed, native).unwrap_err();
-    match &error {
-        SimError::Geometry { link, reason } => {
-            assert_eq!(link.as_deref(), Some("leg1_foot"));
-            assert!(reason.contains("sphere"), "{reason}");
-        }
-        other => panic!("{other:?}"),
-    }
+    let foot = &boxed.leg(hexapod_kin::LegId::LeftFront);
+    let default = hexapod_kin::compile::DEFAULT_FOOT_RADIUS_PER_METRE * 0.14;
     assert!(
-        error
-            .to_string()
-            .starts_with("robot geometry of link 'leg1_foot': "),
-        "{error}"
+        (foot.foot_radius - default).abs() < 1e-15,
+        "{}",
+        foot.foot_radius
     );
+    for engine in [Engine::Rapier, Engine::Native] {
+        Simulation::new(
+            &boxed,
+            SimConfig {
+                engine,
+                ..SimConfig::default()
+            },
+        )
+        .unwrap();
+    }
     let mut run = hexapod_sim::app::run::RunConfig::default();
     run.robot.payload_mass = -2.0;
     let error = run.robot().unwrap_err();

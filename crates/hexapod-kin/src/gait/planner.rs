@@ -8,7 +8,7 @@ use nalgebra::{Vector2, Vector3};
 use super::motion::smoothstep5;
 use super::{Gait, GaitError, GaitSample, Interval};
 use crate::jacobian::SINGULARITY_TOLERANCE;
-use crate::{Frame, KinError, LegId, LegJoint, LegLengths, NUM_LEGS, Robot, joint_index};
+use crate::{Frame, KinError, LegId, LegJoint, NUM_LEGS, Robot, joint_index};
 
 /// How a stance foot moves relative to the body (serialized by its [`SupportMode::name`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -249,7 +249,6 @@ pub struct GaitPlanner {
     pub(crate) neutral: [Vector3<f64>; NUM_LEGS],
     pub(crate) neutral_hip: [Vector3<f64>; NUM_LEGS],
     pub(crate) hips: [Hip; NUM_LEGS],
-    pub(crate) lengths: [LegLengths; NUM_LEGS],
     pub(crate) body_height: f64,
     pub(crate) envelope_radius: f64,
     pub(crate) swing_time: f64,
@@ -320,7 +319,6 @@ impl GaitPlanner {
             cos: leg.hip_cos,
             sin: leg.hip_sin,
         });
-        let lengths = robot.legs().each_ref().map(|leg| leg.lengths);
         let neutral = params
             .neutral_feet
             .unwrap_or_else(|| robot.feet_positions(&robot.standing_pose(), Frame::Body));
@@ -356,7 +354,6 @@ impl GaitPlanner {
             neutral,
             neutral_hip,
             hips,
-            lengths,
             body_height: -z,
             envelope_radius: params.step_length * envelope_factor(beta),
             swing_time: params.gait.swing_fraction() * params.step_time,
@@ -662,9 +659,7 @@ pub(crate) fn envelope_factor(beta: f64) -> f64 {
 /// from singular configurations.
 pub(crate) fn check_point(robot: &Robot, leg: LegId, p: &Vector3<f64>) -> Result<(), KinError> {
     let q = robot.leg_ik(leg, p, Frame::Body)?;
-    let l = &robot.leg(leg).lengths;
-    let r = l.coxa + l.femur * q[1].cos() + l.tibia * (q[1] + q[2]).cos();
-    let measure = (r * q[2].sin()).abs() / (l.coxa + l.femur + l.tibia);
+    let measure = crate::jacobian::singularity_measure(robot.leg(leg), &q);
     if measure < SINGULARITY_TOLERANCE {
         return Err(KinError::Singular {
             leg,

@@ -8,7 +8,7 @@ use super::motion::lift;
 use super::walk::LegMotion;
 use super::{GaitError, GaitPlanner, GaitState, LegPhase, SupportMode, WalkCommand};
 use crate::jacobian::SINGULARITY_TOLERANCE;
-use crate::{BodyPose, Frame, JointVector, KinError, LegId, LegLengths, NUM_LEGS};
+use crate::{BodyPose, Frame, JointVector, KinError, Leg, LegId, NUM_LEGS};
 
 /// Everything a walk gives at one instant. Arrays of six follow [`LegId::ALL`]; joint vectors
 /// are leg-major (coxa, femur, tibia of leg 1, then leg 2, ...). Filled by
@@ -192,8 +192,14 @@ impl GaitPlanner {
         let (vb, wb) = (v, w);
         for leg in LegId::ALL {
             let i = leg.index();
-            let (dq, ddq) =
-                leg_rates(leg, &self.lengths[i], &hip_p[i], &hip_v[i], &hip_a[i]).map_err(kin)?;
+            let (dq, ddq) = leg_rates(
+                self.robot.leg(leg),
+                &out.q.fixed_rows::<3>(3 * i).into_owned(),
+                &hip_p[i],
+                &hip_v[i],
+                &hip_a[i],
+            )
+            .map_err(kin)?;
             out.dq.fixed_rows_mut::<3>(3 * i).copy_from(&dq);
             out.ddq.fixed_rows_mut::<3>(3 * i).copy_from(&ddq);
 
@@ -282,17 +288,35 @@ fn onto_cylinder(
 /// form (no trigonometric call): `(c1, s1) = (x, y) / rho`; `cos t3` by the law of cosines,
 /// `sin t3 <= 0` (knee up); `(cos t2, sin t2)` the normalized `(rho' a + z b, z a - rho' b)`
 /// with `rho' = rho - Lc`, `a = Lf + Lt cos t3`, `b = Lt sin t3`.
-/// Fails with [`KinError::Singular`] as [`crate::Robot::leg_joint_rates`] does.
+/// On a leg whose closed form is only approximate, the exact chain's rates at the joint
+/// angles `q` (rad) instead. Fails with [`KinError::Singular`] as
+/// [`crate::Robot::leg_joint_rates`] does.
 #[inline]
 pub(crate) fn leg_rates(
-    leg: LegId,
-    l: &LegLengths,
+    leg: &Leg,
+    q: &Vector3<f64>,
     p: &Vector3<f64>,
     v: &Vector3<f64>,
     a: &Vector3<f64>,
 ) -> Result<(Vector3<f64>, Vector3<f64>), KinError> {
-    let rho = (p.x * p.x + p.y * p.y).sqrt();
-    let (c1, s1) = (p.x / rho, p.y / rho);
+    let (l, d) = (&leg.lengths, leg.lateral_offset);
+    if let Some(chain) = &leg.chain {
+        let scale = crate::jacobian::determinant_scale(l);
+        return chain.rates(leg.id, q, v, a, scale, SINGULARITY_TOLERANCE);
+    }
+    let rho2 = p.x * p.x + p.y * p.y;
+    // The coxa's radial direction (c1, s1) and the foot's distance along it, `rho`.
+    let (rho, c1, s1) = if d == 0.0 {
+        let rho = rho2.sqrt();
+        (rho, p.x / rho, p.y / rho)
+    } else {
+        let rho = (rho2 - d * d).max(0.0).sqrt();
+        (
+            rho,
+            (rho * p.x + d * p.y) / rho2,
+            (rho * p.y - d * p.x) / rho2,
+        )
+    };
     let rho_f = rho - l.coxa;
     let c3 = ((rho_f * rho_f + p.z * p.z - l.femur * l.femur - l.tibia * l.tibia)
         / (2.0 * l.femur * l.tibia))
@@ -309,27 +333,36 @@ pub(crate) fn leg_rates(
     let dr2 = -l.femur * s2 + dr3;
     let dz2 = l.femur * c2 + dz3;
     let det = dr2 * dz3 - dr3 * dz2;
-    let measure = (r * det).abs() / (l.femur * l.tibia * (l.coxa + l.femur + l.tibia));
+    let measure = (r * det).abs() / (l.femur * l.tibia * (l.coxa.abs() + l.femur + l.tibia));
     if measure.is_nan() || measure < SINGULARITY_TOLERANCE {
         return Err(KinError::Singular {
-            leg,
+            leg: leg.id,
             measure,
             tolerance: SINGULARITY_TOLERANCE,
         });
     }
-    // Velocity and acceleration in the coxa frame: radial, tangential, vertical.
-    let (vr, vt) = (c1 * v.x + s1 * v.y, -s1 * v.x + c1 * v.y);
+    // Velocity and acceleration in the coxa frame: radial, tangential, vertical; the foot
+    // is `r` out along the radial direction and `d` along the tangential one, so the rate
+    // of `r` is the radial velocity plus `d` times the coxa's rate.
+    let (vu, vt) = (c1 * v.x + s1 * v.y, -s1 * v.x + c1 * v.y);
     let (ar, at) = (c1 * a.x + s1 * a.y, -s1 * a.x + c1 * a.y);
     let dq1 = vt / r;
+    let vr = vu + d * dq1;
     let dq2 = (dz3 * vr - dr3 * v.z) / det;
     let dq3 = (-dz2 * vr + dr2 * v.z) / det;
     let dq23 = dq2 + dq3;
     let r_vp = -l.femur * c2 * dq2 * dq2 - l.tibia * c23 * dq23 * dq23;
     let z_vp = -l.femur * s2 * dq2 * dq2 - l.tibia * s23 * dq23 * dq23;
-    let ddq1 = (at - 2.0 * vr * dq1) / r;
-    let br = ar + r * dq1 * dq1 - r_vp;
+    let ddq1 = (at - 2.0 * vr * dq1 + d * dq1 * dq1) / r;
+    let br = ar + d * ddq1 + r * dq1 * dq1 - r_vp;
     let bz = a.z - z_vp;
     let ddq2 = (dz3 * br - dr3 * bz) / det;
     let ddq3 = (-dz2 * br + dr2 * bz) / det;
-    Ok((Vector3::new(dq1, dq2, dq3), Vector3::new(ddq1, ddq2, ddq3)))
+    let (dq, ddq) = (Vector3::new(dq1, dq2, dq3), Vector3::new(ddq1, ddq2, ddq3));
+    if leg.angle_map.is_identity() {
+        Ok((dq, ddq))
+    } else {
+        let sign = Vector3::from(leg.angle_map.sign);
+        Ok((dq.component_mul(&sign), ddq.component_mul(&sign)))
+    }
 }

@@ -2,7 +2,7 @@
 //! where the robot stands, and the conversions between nalgebra (the workspace's types) and
 //! glam (Rapier's and parry's).
 
-use hexapod_kin::{Frame, NUM_LEGS, Robot};
+use hexapod_kin::{Collision, Frame, NUM_LEGS, Robot, Shape};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 
@@ -57,54 +57,50 @@ pub(crate) fn geometry(link: Option<&str>, reason: impl Into<String>) -> SimErro
     }
 }
 
-/// The collision shapes of `link` in the URDF, with their poses in the link frame.
-pub(crate) fn link_shapes(
-    urdf: &urdf_rs::Robot,
-    link: &str,
-) -> Result<Vec<(Pose, SharedShape)>, SimError> {
-    let Some(link) = urdf.links.iter().find(|l| l.name == link) else {
-        return Err(geometry(Some(link), "not in the URDF"));
-    };
-    link.collision
+/// The parry shape of a collision primitive, and its pose in the link frame; `None` for a
+/// mesh (the caller decides what stands for it).
+fn primitive(collision: &Collision) -> Option<(Pose, SharedShape)> {
+    let pose = to_pose(&collision.origin);
+    match collision.shape {
+        Shape::Box { size } => Some((
+            pose,
+            SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+        )),
+        Shape::Sphere { radius } => Some((pose, SharedShape::ball(radius))),
+        // URDF cylinders and capsules run along z, parry's along y.
+        Shape::Cylinder { radius, length } => {
+            Some((pose * y_to_z(), SharedShape::cylinder(length / 2.0, radius)))
+        }
+        Shape::Capsule { radius, length } => Some((
+            pose * y_to_z(),
+            SharedShape::capsule_y(length / 2.0, radius),
+        )),
+        Shape::Mesh { .. } => None,
+    }
+}
+
+/// The body's contact shapes: its collision primitives; if it has none (only meshes, or no
+/// collision at all), the convex hull of its hips thickened by a tenth of their mean distance
+/// from the body origin above and below (the robot's report says so).
+fn body_shapes(robot: &Robot) -> Result<Vec<(Pose, SharedShape)>, SimError> {
+    let shapes: Vec<_> = robot
+        .base()
+        .collisions
         .iter()
-        .map(|c| {
-            let [x, y, z] = *c.origin.xyz;
-            let [roll, pitch, yaw] = *c.origin.rpy;
-            let pose = to_pose(&Isometry3::new(
-                Vector3::new(x, y, z),
-                nalgebra::Rotation3::from_euler_angles(roll, pitch, yaw).scaled_axis(),
-            ));
-            let shape = match &c.geometry {
-                urdf_rs::Geometry::Box { size } => {
-                    SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)
-                }
-                urdf_rs::Geometry::Sphere { radius } => SharedShape::ball(*radius),
-                urdf_rs::Geometry::Cylinder { radius, length } => {
-                    // URDF cylinders run along z, parry's along y.
-                    return Ok((
-                        pose * y_to_z(),
-                        SharedShape::cylinder(length / 2.0, *radius),
-                    ));
-                }
-                urdf_rs::Geometry::Capsule { radius, length } => {
-                    return Ok((
-                        pose * y_to_z(),
-                        SharedShape::capsule_y(length / 2.0, *radius),
-                    ));
-                }
-                urdf_rs::Geometry::Mesh { filename, .. } => {
-                    return Err(geometry(
-                        Some(&link.name),
-                        format!(
-                            "mesh collision geometry ({filename}) is not supported; use boxes, \
-                             spheres, cylinders or capsules"
-                        ),
-                    ));
-                }
-            };
-            Ok((pose, shape))
-        })
-        .collect()
+        .filter_map(primitive)
+        .collect();
+    if !shapes.is_empty() {
+        return Ok(shapes);
+    }
+    let hips: Vec<Vector3<f64>> = robot.legs().iter().map(|leg| leg.hip_position).collect();
+    let radius = hips.iter().map(|h| h.xy().norm()).sum::<f64>() / hips.len() as f64;
+    let points: Vec<Vector> = hips
+        .iter()
+        .flat_map(|h| [-0.1, 0.1].map(|dz| to_vec(&(h + Vector3::z() * (dz * radius)))))
+        .collect();
+    SharedShape::convex_hull(&points)
+        .map(|hull| vec![(Pose::IDENTITY, hull)])
+        .ok_or_else(|| geometry(Some(&robot.base().name), "the hips span no volume"))
 }
 
 /// The robot's collision shapes, read from its URDF once for both engines.
@@ -123,30 +119,23 @@ pub(crate) struct RobotShapes {
 }
 
 impl RobotShapes {
-    /// The shapes of `robot`, from its URDF `urdf`; a foot must have exactly one collision
-    /// shape.
-    pub(crate) fn new(robot: &Robot, urdf: &urdf_rs::Robot) -> Result<Self, SimError> {
+    /// The shapes of `robot`: each foot a sphere of its radius on its foot point.
+    pub(crate) fn new(robot: &Robot) -> Result<Self, SimError> {
         let feet_body = robot.feet_positions(&robot.standing_pose(), Frame::Body);
-        let mut lowest_foot = f64::INFINITY;
-        let mut feet = Vec::with_capacity(NUM_LEGS);
-        for leg in robot.legs() {
-            let shapes = link_shapes(urdf, &leg.foot_name)?;
-            let [(pose, shape)] = <[_; 1]>::try_from(shapes).map_err(|shapes| {
-                geometry(
-                    Some(&leg.foot_name),
-                    format!("{} collision shapes where one is needed", shapes.len()),
-                )
-            })?;
-            let aabb = shape.compute_aabb(&pose);
-            lowest_foot = lowest_foot.min(feet_body[leg.id.index()].z + aabb.mins.z);
-            feet.push((to_pose(&leg.foot_origin) * pose, shape));
-        }
-        let feet = feet
-            .try_into()
-            .map_err(|_| geometry(None, "the robot does not have six feet"))?;
+        let lowest_foot = robot
+            .legs()
+            .iter()
+            .map(|leg| feet_body[leg.id.index()].z - leg.foot_radius)
+            .fold(f64::INFINITY, f64::min);
+        let feet = robot.legs().each_ref().map(|leg| {
+            (
+                to_pose(&leg.foot_origin),
+                SharedShape::ball(leg.foot_radius),
+            )
+        });
         Ok(Self {
             feet,
-            body: link_shapes(urdf, &robot.base().name)?,
+            body: body_shapes(robot)?,
             standing_height: PLACEMENT_CLEARANCE - lowest_foot,
             reach: feet_body.iter().map(|f| f.xy().norm()).fold(0.0, f64::max),
         })

@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
 use crate::engine::backend::{self, Backend, Build};
-use crate::engine::geometry::{RobotShapes, geometry};
+use crate::engine::geometry::RobotShapes;
 use crate::engine::health::LOST_MASS_FRACTION;
 use crate::engine::state::{WarmStart, check_configuration};
 use crate::engine::wrench::WorldWrench;
@@ -84,9 +84,7 @@ impl Simulation {
     /// first.
     pub fn new(robot: &Robot, config: SimConfig) -> Result<Simulation, SimError> {
         config.validate()?;
-        let urdf = urdf_rs::read_from_string(robot.urdf())
-            .map_err(|e| geometry(None, format!("the robot's URDF: {e}")))?;
-        let shapes = RobotShapes::new(robot, &urdf)?;
+        let shapes = RobotShapes::new(robot)?;
         let servos = std::array::from_fn(|j| {
             config
                 .servo

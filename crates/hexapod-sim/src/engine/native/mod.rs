@@ -424,8 +424,7 @@ mod tests {
     fn unpowered(damped: bool) -> (NativeWorld, [Servo; NUM_JOINTS], [Drive; NUM_JOINTS]) {
         let robot = Robot::phantomx();
         let config = SimConfig::default();
-        let urdf = urdf_rs::read_from_string(robot.urdf()).unwrap();
-        let shapes = RobotShapes::new(&robot, &urdf).unwrap();
+        let shapes = RobotShapes::new(&robot).unwrap();
         let q = DynModel::configuration(
             &Vector3::new(0.0, 0.0, shapes.standing_height),
             &UnitQuaternion::identity(),
