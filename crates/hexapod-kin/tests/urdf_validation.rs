@@ -154,7 +154,7 @@ fn wrong_joint_type_is_named() {
         r#"<joint name="leg1_coxa_joint" type="continuous">"#,
     );
     assert!(
-        matches!(load_err(&text), UrdfError::WrongJointType { ref joint, expected: "revolute", ref found } if joint == "leg1_coxa_joint" && found == "continuous")
+        matches!(load_err(&text), UrdfError::WrongJointType { ref joint, expected, ref found } if joint == "leg1_coxa_joint" && found == "continuous" && expected.contains("--continuous-limits"))
     );
 }
 

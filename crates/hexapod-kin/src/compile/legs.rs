@@ -112,7 +112,13 @@ fn z_to(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
 }
 
 /// The joints of a leg in turned frames, with their limits checked (revolute only).
-pub(crate) fn canonical(chain: &Chain<'_>) -> Result<CanonicalLeg, UrdfError> {
+/// A continuous joint is read as revolute within `continuous_limits` if given (noted in
+/// `warnings`), and refused otherwise.
+pub(crate) fn canonical(
+    chain: &Chain<'_>,
+    continuous_limits: Option<[f64; 2]>,
+    warnings: &mut Vec<String>,
+) -> Result<CanonicalLeg, UrdfError> {
     if chain.joints.len() != LEG_JOINTS {
         return Err(UrdfError::LegJointCount {
             first_joint: chain.name().to_owned(),
@@ -130,10 +136,22 @@ pub(crate) fn canonical(chain: &Chain<'_>) -> Result<CanonicalLeg, UrdfError> {
     let mut previous = UnitQuaternion::identity();
     for (k, moving) in chain.joints.iter().enumerate() {
         let joint = moving.joint;
-        if joint.joint_type != urdf_rs::JointType::Revolute {
+        let continuous = joint.joint_type == urdf_rs::JointType::Continuous;
+        if let (true, Some([lower, upper])) = (continuous, continuous_limits) {
+            warnings.push(format!(
+                "joint '{}' is continuous: read as revolute within [{lower}, {upper}] rad \
+                 (continuous limits)",
+                joint.name
+            ));
+        } else if joint.joint_type != urdf_rs::JointType::Revolute {
             return Err(UrdfError::WrongJointType {
                 joint: joint.name.clone(),
-                expected: "revolute",
+                expected: if continuous {
+                    "revolute (a continuous leg joint is read as revolute with --continuous-limits \
+                     LOWER,UPPER)"
+                } else {
+                    "revolute"
+                },
                 found: format!("{:?}", joint.joint_type).to_lowercase(),
             });
         }
@@ -143,7 +161,14 @@ pub(crate) fn canonical(chain: &Chain<'_>) -> Result<CanonicalLeg, UrdfError> {
             * Isometry3::from_parts(Translation3::identity(), turn);
         turns[k] = turn;
         previous = turn;
-        limits[k] = read_limits(joint)?;
+        limits[k] = match (continuous, continuous_limits) {
+            (true, Some([lower, upper])) => {
+                let mut with_range = joint.clone();
+                (with_range.limit.lower, with_range.limit.upper) = (lower, upper);
+                read_limits(&with_range)?
+            }
+            _ => read_limits(joint)?,
+        };
     }
     Ok(CanonicalLeg {
         origins,

@@ -33,6 +33,10 @@ pub struct LoadOptions {
     /// The foot point of single legs (m), by the name of the leg's last URDF link (in its
     /// frame): for legs whose frames are mirrored. Takes precedence over `foot_offset`.
     pub feet: std::collections::BTreeMap<String, [f64; 3]>,
+    /// Limits (rad, lower < upper) to read a leg's continuous joints with, as revolute joints
+    /// (their effort and velocity stay the URDF's). Without it a continuous joint in a leg is
+    /// refused: a leg that may turn without end needs its range said.
+    pub continuous_limits: Option<[f64; 2]>,
     /// The mass repairs to make (none by default).
     pub repair: MassRepair,
 }
@@ -129,6 +133,15 @@ pub(crate) fn compile(text: &str, options: &LoadOptions) -> Result<Robot, UrdfEr
     if let Some(offset) = options.foot_offset {
         tree::check_finite("foot offset", "xyz", &offset)?;
     }
+    if let Some([lower, upper]) = options.continuous_limits
+        && !(lower.is_finite() && upper.is_finite() && lower < upper)
+    {
+        return Err(UrdfError::BadParameter {
+            what: format!("continuous limits [{lower}, {upper}] (rad)"),
+            value: lower,
+            allowed: "two finite angles, lower < upper",
+        });
+    }
     for (link, point) in &options.feet {
         tree::check_finite(&format!("foot of '{link}'"), "xyz", point)?;
     }
@@ -209,6 +222,7 @@ pub(crate) fn compile(text: &str, options: &LoadOptions) -> Result<Robot, UrdfEr
                 .map(|m| (m.to_owned(), group.link.to_owned())),
         );
     }
+    warn_of_placeholder_inertias(&body, &legs, &mut report.warnings);
     let urdf_joints = urdf_joints(&urdf, &legs)?;
     Ok(Robot::from_parts(
         urdf.name.clone(),
@@ -219,6 +233,27 @@ pub(crate) fn compile(text: &str, options: &LoadOptions) -> Result<Robot, UrdfEr
         report,
         urdf_joints,
     ))
+}
+
+/// Notes each body whose radius of gyration is over ten times the longest leg's reach: an
+/// inertia no part of the robot can have (a placeholder such as `I = 1` on 10 g).
+fn warn_of_placeholder_inertias(body: &Link, legs: &[Leg; NUM_LEGS], warnings: &mut Vec<String>) {
+    let reach = legs
+        .iter()
+        .map(|l| l.lengths.coxa.abs() + l.lengths.femur + l.lengths.tibia)
+        .fold(0.0, f64::max);
+    for link in std::iter::once(body).chain(legs.iter().flat_map(|l| l.links.iter())) {
+        let largest = link.inertial.inertia.symmetric_eigenvalues().max();
+        let gyration = (largest / link.inertial.mass).sqrt();
+        if gyration > 10.0 * reach {
+            warnings.push(format!(
+                "link '{}': radius of gyration {gyration:.3} m, over ten times the legs' reach \
+                 ({reach:.3} m): its inertia looks like a placeholder (repair: \
+                 --inertia-from-geometry DENSITY)",
+                link.name
+            ));
+        }
+    }
 }
 
 /// The floating body's link: the root, or, under a root without mass, the first link with
@@ -328,7 +363,7 @@ fn read_leg(
     options: &LoadOptions,
     report: &mut RobotReport,
 ) -> Result<Leg, UrdfError> {
-    let canonical = legs::canonical(chain)?;
+    let canonical = legs::canonical(chain, options.continuous_limits, &mut report.warnings)?;
     let tilt = legs::coxa_tilt(&canonical.origins);
     if tilt > MAX_COXA_TILT {
         return Err(UrdfError::CoxaNotVertical {

@@ -229,7 +229,8 @@ pub enum GaitError {
     /// The neutral feet are not on one level ground plane below the hips.
     #[error(
         "neutral foot of {leg} is at z = {z} m in the body frame, but leg 1's is at {expected} m: \
-         all neutral feet must lie on one level ground plane below the hips (same z < 0, to 1e-9 m)"
+         all neutral feet must lie on one level ground plane below the hips (one z below every \
+         hip's, to 1e-9 m)"
     )]
     NeutralNotLevel {
         /// The leg.

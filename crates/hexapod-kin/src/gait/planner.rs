@@ -94,6 +94,39 @@ impl GaitParams {
     }
 }
 
+/// The PhantomX's leg reach (m), `Lc + Lf + Lt`, which [`GaitParams::for_robot`] scales from.
+const PHANTOMX_REACH: f64 = 0.052 + 0.082 + 0.140;
+
+impl GaitParams {
+    /// The paper's walk fitted to `robot`'s size: step length and height scaled by the ratio
+    /// `s` of its shortest leg's reach (`|Lc| + Lf + Lt`) to the PhantomX's (0.274 m), step
+    /// and ramp times by `sqrt(s)` (Froude scaling: the walk dynamically similar, the same
+    /// fraction of gravity), and the stance feet fixed on the ground
+    /// ([`SupportMode::Straight`]): the paper's coxa-only stance slides each foot along its
+    /// coxa's arc, which a leg mounted along the walk (a hexagon's front leg) cannot follow.
+    /// For the PhantomX, exactly [`GaitParams::paper`].
+    pub fn for_robot(robot: &Robot) -> GaitParams {
+        let reach = robot
+            .legs()
+            .iter()
+            .map(|leg| leg.lengths.coxa.abs() + leg.lengths.femur + leg.lengths.tibia)
+            .fold(f64::INFINITY, f64::min);
+        let scale = reach / PHANTOMX_REACH;
+        let paper = GaitParams::paper();
+        if scale == 1.0 {
+            return paper;
+        }
+        GaitParams {
+            step_length: paper.step_length * scale,
+            step_height: paper.step_height * scale,
+            step_time: paper.step_time * scale.sqrt(),
+            ramp_time: paper.ramp_time * scale.sqrt(),
+            support: SupportMode::Straight,
+            ..paper
+        }
+    }
+}
+
 impl Default for GaitParams {
     /// [`GaitParams::paper`].
     fn default() -> Self {
@@ -335,7 +368,7 @@ impl GaitPlanner {
                 });
             }
             let hip_z = hips[leg.index()].position.z;
-            if (foot.z - z).abs() > 1e-9 || foot.z >= hip_z.min(0.0) {
+            if (foot.z - z).abs() > 1e-9 || foot.z >= hip_z {
                 return Err(GaitError::NeutralNotLevel {
                     leg,
                     z: foot.z,

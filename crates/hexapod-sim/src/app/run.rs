@@ -2,9 +2,12 @@
 //! turned into a checked [`WalkConfig`], and the report of a finished walk as JSON and
 //! Markdown.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use hexapod_kin::{Gait, GaitKind, GaitParams, LegId, Robot, SupportMode, WalkCommand};
+use hexapod_kin::{
+    Gait, GaitKind, GaitParams, LegId, LoadOptions, MassRepair, Robot, SupportMode, WalkCommand,
+};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
@@ -160,7 +163,8 @@ impl Default for OutputSection {
     }
 }
 
-/// The robot section of a run: changes to the robot of `urdf` (or the built-in one).
+/// The robot section of a run: how the URDF `urdf` is read (its feet, continuous joints and
+/// mass repairs: [`LoadOptions`]) and changes to the robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotSection {
@@ -168,9 +172,28 @@ pub struct RobotSection {
     pub payload_mass: f64,
     /// Where the payload's centre of mass is (m, body frame).
     pub payload_com: [f64; 3],
+    /// The foot point of every leg (m, in its last link's URDF frame), instead of the one
+    /// found in the geometry ([`LoadOptions::foot_offset`]).
+    pub foot_offset: Option<[f64; 3]>,
+    /// Foot points of single legs by their last link's name ([`LoadOptions::feet`]).
+    pub feet: BTreeMap<String, [f64; 3]>,
+    /// Limits (rad) to read continuous leg joints with ([`LoadOptions::continuous_limits`]).
+    pub continuous_limits: Option<[f64; 2]>,
+    /// Mass repairs (`[robot.repair]`: `balance`, `bound_mass`, `bound_inertia`, `density`).
+    pub repair: MassRepair,
 }
 
 impl RobotSection {
+    /// How the URDF is read.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions {
+            foot_offset: self.foot_offset,
+            feet: self.feet.clone(),
+            continuous_limits: self.continuous_limits,
+            repair: self.repair.clone(),
+        }
+    }
+
     /// `robot` with this section's payload; unchanged without one (mass 0 and centre at the
     /// origin). The one place a payload is applied: `walk`'s config, `rollout`'s and a
     /// batch world's keywords. A centre without a mass is refused, not ignored.
@@ -312,9 +335,11 @@ impl RunConfig {
 
     /// The robot: the URDF at `urdf`, or the built-in PhantomX.
     pub fn robot(&self) -> Result<Robot, SimError> {
+        let options = self.robot.load_options();
         let robot = match &self.urdf {
-            Some(path) => Robot::from_urdf_file(path)?,
-            None => Robot::phantomx(),
+            Some(path) => Robot::from_urdf_file_with(path, &options)?,
+            None if options == LoadOptions::default() => Robot::phantomx(),
+            None => Robot::from_urdf_str_with(Robot::phantomx().urdf(), &options)?,
         };
         self.robot.apply(robot)
     }

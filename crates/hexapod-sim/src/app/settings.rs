@@ -24,6 +24,8 @@ pub enum Kind {
     Path,
     /// Three real numbers (a vector, m or m/s...).
     Vector,
+    /// Two real numbers, lower < upper (a range).
+    Range,
     /// A list of tables (pushes, faults) or a table (the contact model, the recovery).
     Table,
 }
@@ -69,7 +71,7 @@ const fn row(
     }
 }
 
-use Kind::{Bool, Choice, Integer, Path, Real, Table, Vector};
+use Kind::{Bool, Choice, Integer, Path, Range, Real, Table, Vector};
 
 /// Every setting of a walk and its world, in the TOML file's order.
 #[rustfmt::skip]
@@ -85,6 +87,13 @@ pub const SETTINGS: &[Setting] = &[
     row(Some("faults"), Some("fault"), Some("faults"), None, Table, "", "faults during the walk"),
     row(Some("robot.payload_mass"), Some("payload"), None, Some("payload"), Real, "kg", "a payload fixed to the body"),
     row(Some("robot.payload_com"), None, None, None, Vector, "m", "the payload's centre of mass in the body frame"),
+    row(Some("robot.foot_offset"), Some("foot-offset"), None, None, Vector, "m", "every leg's foot point, in its last link's URDF frame"),
+    row(Some("robot.feet"), None, None, None, Table, "m", "single legs' foot points, by their last link's name"),
+    row(Some("robot.continuous_limits"), Some("continuous-limits"), None, None, Range, "rad", "the limits continuous leg joints are read with"),
+    row(Some("robot.repair.balance"), Some("balance-inertia"), None, None, Bool, "", "raise a body's smallest principal moment to meet the triangle inequality"),
+    row(Some("robot.repair.bound_mass"), Some("bound-mass"), None, None, Real, "kg", "the least mass of a body"),
+    row(Some("robot.repair.bound_inertia"), Some("bound-inertia"), None, None, Real, "kg.m^2", "the least principal moment of a body"),
+    row(Some("robot.repair.density"), Some("inertia-from-geometry"), None, None, Real, "kg/m^3", "mass properties from the collision primitives at this density"),
     row(Some("recovery.replan"), Some("no-replan"), None, None, Bool, "", "re-plan the gait for the working legs after a fault"),
     row(Some("recovery.detection"), Some("detection"), None, None, Choice, "", "how a failed leg becomes known"),
     row(Some("recovery.delay"), None, None, None, Real, "s", "delay of the detection"),
@@ -147,6 +156,7 @@ mod tests {
             Bool => "true",
             Choice | Path => "\"x\"",
             Vector => "[0.0, 0.0, 0.0]",
+            Range => "[0.0, 1.0]",
             Table => "[]",
         }
     }

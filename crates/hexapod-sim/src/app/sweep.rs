@@ -426,9 +426,9 @@ fn parse_value(param: &Param, text: &str) -> Result<Value, String> {
             Err("a value is empty (two commas in a row, or one at an end)".into())
         }
         Kind::Choice => Ok(Value::Text(text.into())),
-        // Paths, vectors and tables are no sweep's (the settings table gives them no sweep
+        // Paths, vectors, ranges and tables are no sweep's (the settings table gives them no sweep
         // name).
-        Kind::Path | Kind::Vector | Kind::Table => Err(format!("{} cannot be swept", param.name)),
+        Kind::Path | Kind::Vector | Kind::Range | Kind::Table => Err(format!("{} cannot be swept", param.name)),
     }
 }
 
@@ -1728,7 +1728,7 @@ mod tests {
                 Kind::Integer => Value::Number(7.0),
                 Kind::Bool => Value::Text("false".into()),
                 Kind::Choice => Value::Text("x".into()),
-                Kind::Path | Kind::Vector | Kind::Table => unreachable!("swept: {}", param.name),
+                Kind::Path | Kind::Vector | Kind::Range | Kind::Table => unreachable!("swept: {}", param.name),
             };
             let axes = [Axis {
                 param,
@@ -1743,7 +1743,7 @@ mod tests {
                 Kind::Integer => format!("{key} = 7"),
                 Kind::Bool => format!("{key} = false"),
                 Kind::Choice => format!("{key} = \"x\""),
-                Kind::Path | Kind::Vector | Kind::Table => unreachable!("swept: {}", param.name),
+                Kind::Path | Kind::Vector | Kind::Range | Kind::Table => unreachable!("swept: {}", param.name),
             };
             let in_section = toml
                 .split("\n[")

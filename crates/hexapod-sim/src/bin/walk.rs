@@ -247,6 +247,28 @@ struct Experiment {
     /// the config places it elsewhere.
     #[arg(long, value_name = "KG")]
     payload: Option<f64>,
+    /// The foot point of every leg (m, in its last link's URDF frame), instead of the one
+    /// found in the URDF's geometry ([robot] foot_offset; [robot.feet] sets single legs).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vector, help_heading = "Robot")]
+    foot_offset: Option<[f64; 3]>,
+    /// Read continuous leg joints as revolute within these limits (rad) instead of refusing
+    /// them ([robot] continuous_limits).
+    #[arg(long, value_name = "LOWER,UPPER", value_parser = parse_range, help_heading = "Robot")]
+    continuous_limits: Option<[f64; 2]>,
+    /// Repair inertias that break the triangle inequality by raising their smallest moment
+    /// (MuJoCo's balanceinertia; [robot.repair] balance).
+    #[arg(long, help_heading = "Robot")]
+    balance_inertia: bool,
+    /// Raise every body's mass to at least KG (MuJoCo's boundmass).
+    #[arg(long, value_name = "KG", help_heading = "Robot")]
+    bound_mass: Option<f64>,
+    /// Raise every body's principal moments to at least KGM2 (kg.m^2; MuJoCo's boundinertia).
+    #[arg(long, value_name = "KGM2", help_heading = "Robot")]
+    bound_inertia: Option<f64>,
+    /// Mass properties of every body from its collision primitives at DENSITY (kg/m^3;
+    /// MuJoCo's inertiafromgeom), instead of the URDF's.
+    #[arg(long, value_name = "DENSITY", help_heading = "Robot")]
+    inertia_from_geometry: Option<f64>,
 }
 
 impl Experiment {
@@ -284,6 +306,13 @@ impl Experiment {
         if let Some(payload) = self.payload {
             c.robot.payload_mass = payload;
         }
+        let robot = &mut c.robot;
+        robot.foot_offset = self.foot_offset.or(robot.foot_offset);
+        robot.continuous_limits = self.continuous_limits.or(robot.continuous_limits);
+        robot.repair.balance |= self.balance_inertia;
+        robot.repair.bound_mass = self.bound_mass.or(robot.repair.bound_mass);
+        robot.repair.bound_inertia = self.bound_inertia.or(robot.repair.bound_inertia);
+        robot.repair.density = self.inertia_from_geometry.or(robot.repair.density);
         c.pushes.extend_from_slice(&self.push);
         c.faults.extend_from_slice(&self.fault);
         if self.no_replan {
@@ -320,19 +349,31 @@ fn parse_fault(text: &str) -> Result<ScheduledFault, String> {
     ScheduledFault::parse(text).map_err(|e| e.to_string())
 }
 
-/// A `--push T,DURATION,FX,FY,FZ`.
-fn parse_push(text: &str) -> Result<Push, String> {
+/// Comma-separated numbers, exactly `N` of them, named `what` in the message.
+fn parse_numbers<const N: usize>(text: &str, what: &str) -> Result<[f64; N], String> {
     let numbers: Vec<f64> = text
         .split(',')
         .map(|part| part.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|e| format!("{e} in '{text}': five numbers T,DURATION,FX,FY,FZ are needed"))?;
-    let &[time, duration, fx, fy, fz] = numbers.as_slice() else {
-        return Err(format!(
-            "'{text}' has {} numbers: five, T,DURATION,FX,FY,FZ (s, s, N), are needed",
-            numbers.len()
-        ));
-    };
+        .map_err(|e| format!("{e} in '{text}': {N} numbers {what} are needed"))?;
+    numbers
+        .try_into()
+        .map_err(|n: Vec<f64>| format!("'{text}' has {} numbers: {N}, {what}, are needed", n.len()))
+}
+
+/// A `--foot-offset X,Y,Z`.
+fn parse_vector(text: &str) -> Result<[f64; 3], String> {
+    parse_numbers(text, "X,Y,Z (m)")
+}
+
+/// A `--continuous-limits LOWER,UPPER`.
+fn parse_range(text: &str) -> Result<[f64; 2], String> {
+    parse_numbers(text, "LOWER,UPPER (rad)")
+}
+
+/// A `--push T,DURATION,FX,FY,FZ`.
+fn parse_push(text: &str) -> Result<Push, String> {
+    let [time, duration, fx, fy, fz] = parse_numbers(text, "T,DURATION,FX,FY,FZ (s, s, N)")?;
     Ok(Push::on_base(
         time,
         duration,

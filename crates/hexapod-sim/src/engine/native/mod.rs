@@ -127,10 +127,40 @@ impl NativeWorld {
                     centre: from_vec(pose.translation),
                     radius: ball.radius,
                 });
+            } else if let Some(capsule) = shape.as_capsule() {
+                // Exactly its two end spheres where it meets a plane.
+                for end in [capsule.segment.a, capsule.segment.b] {
+                    body.push(Sphere {
+                        centre: from_vec(pose.transform_point(end)),
+                        radius: capsule.radius,
+                    });
+                }
+            } else if let Some(cylinder) = shape.as_cylinder() {
+                // The rims, sixteen points each (a cylinder's corners where it meets a plane).
+                for k in 0..32 {
+                    let angle = std::f64::consts::TAU * (k % 16) as f64 / 16.0;
+                    let y = if k < 16 { -1.0 } else { 1.0 } * cylinder.half_height;
+                    let (s, c) = angle.sin_cos();
+                    let local = Vector3::new(c * cylinder.radius, y, s * cylinder.radius);
+                    body.push(Sphere {
+                        centre: from_vec(
+                            pose.transform_point(crate::engine::geometry::to_vec(&local)),
+                        ),
+                        radius: 0.0,
+                    });
+                }
+            } else if let Some(hull) = shape.as_convex_polyhedron() {
+                for point in hull.points() {
+                    body.push(Sphere {
+                        centre: from_vec(pose.transform_point(*point)),
+                        radius: 0.0,
+                    });
+                }
             } else {
                 return Err(geometry(
                     Some(&robot.base().name),
-                    "the native engine takes boxes and spheres as the body's collision shapes",
+                    "the native engine takes boxes, spheres, capsules, cylinders and convex hulls \
+                     as the body's collision shapes",
                 ));
             }
         }
