@@ -32,6 +32,7 @@
 
 mod chain;
 pub mod compile;
+mod describe;
 mod error;
 mod fk;
 mod gait;

@@ -46,7 +46,9 @@ const CORPUS: [(&str, [&str; 6]); 6] = [
     ),
     (
         "phantomx_huma",
-        ["j_c1_lf", "j_c1_lm", "j_c1_lr", "j_c1_rr", "j_c1_rm", "j_c1_rf"],
+        [
+            "j_c1_lf", "j_c1_lm", "j_c1_lr", "j_c1_rr", "j_c1_rm", "j_c1_rf",
+        ],
     ),
     (
         "phantomx_ochs",
@@ -105,12 +107,19 @@ fn every_corpus_robot_loads_with_its_legs_numbered_and_their_roles() {
             let axes = frames.map(|f| f.rotation * Vector3::z());
             // Coxa: the joint nearest the body, about the body's vertical; femur and tibia:
             // parallel axes at right angles to it (to the rounding of the published files).
-            assert!(axes[0].cross(&Vector3::z()).norm() < 1e-3, "{name} {}", leg.id);
+            assert!(
+                axes[0].cross(&Vector3::z()).norm() < 1e-3,
+                "{name} {}",
+                leg.id
+            );
             assert!(axes[1].z.abs() < 1e-3, "{name} {}", leg.id);
             assert!(axes[1].cross(&axes[2]).norm() < 1e-3, "{name} {}", leg.id);
         }
         let azimuths = robot.report().hip_azimuths;
-        assert!(azimuths.windows(2).all(|w| w[0] < w[1]), "{name} {azimuths:?}");
+        assert!(
+            azimuths.windows(2).all(|w| w[0] < w[1]),
+            "{name} {azimuths:?}"
+        );
     }
 }
 
@@ -130,7 +139,10 @@ fn the_closed_form_the_chain_and_the_jacobian_agree_on_every_corpus_robot() {
                 });
                 let closed = robot.foot_position(leg, &q, Frame::Body);
                 let chain = l.link_frames(&q)[3].translation.vector;
-                assert!((closed - chain).norm() < 1e-12, "{name} {leg}: {closed} {chain}");
+                assert!(
+                    (closed - chain).norm() < 1e-12,
+                    "{name} {leg}: {closed} {chain}"
+                );
                 let jacobian = robot.leg_jacobian(leg, &q, Frame::Body);
                 for k in 0..3 {
                     let h = 1e-6;
@@ -151,7 +163,10 @@ fn the_closed_form_the_chain_and_the_jacobian_agree_on_every_corpus_robot() {
                     .leg_ik(leg, &closed, Frame::Body)
                     .unwrap_or_else(|e| panic!("{name} {leg} at {q}: {e}"));
                 let back = robot.foot_position(leg, &ik, Frame::Body);
-                assert!((back - closed).norm() < 1e-10, "{name} {leg}: {back} {closed}");
+                assert!(
+                    (back - closed).norm() < 1e-10,
+                    "{name} {leg}: {back} {closed}"
+                );
             }
         }
     }
@@ -168,7 +183,11 @@ fn every_corpus_robot_stands_level_within_its_limits() {
             assert!((foot.z - feet[0].z).abs() < 1e-9, "{name} {}", leg.id);
             assert!(foot.z < leg.hip_position.z, "{name} {}", leg.id);
             for (k, joint) in leg.joints.iter().enumerate() {
-                assert!(joint.limits.contains(q[3 * leg.id.index() + k]), "{name} {}", joint.name);
+                assert!(
+                    joint.limits.contains(q[3 * leg.id.index() + k]),
+                    "{name} {}",
+                    joint.name
+                );
             }
         }
     }

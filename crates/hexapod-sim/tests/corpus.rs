@@ -20,7 +20,9 @@ fn run_config(name: &str) -> RunConfig {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let text = std::fs::read_to_string(format!("{root}/assets/robots/{name}/walk.toml")).unwrap();
     let mut config = RunConfig::from_toml(&text).unwrap();
-    config.urdf = config.urdf.map(|path| std::path::Path::new(root).join(path));
+    config.urdf = config
+        .urdf
+        .map(|path| std::path::Path::new(root).join(path));
     config
 }
 

@@ -151,6 +151,7 @@ fn world_spec(
     let robot = RobotSection {
         payload_mass,
         payload_com,
+        ..RobotSection::default()
     }
     .apply(robot)
     .map_err(|e| value_error(e.to_string()))?;
@@ -188,7 +189,7 @@ fn world_spec(
             settings.set_item(key, false)?;
         }
     }
-    let walk = WalkArgs::parse(py, Some(&settings), "Batch()")?;
+    let walk = WalkArgs::parse(py, Some(&settings), "Batch()", &robot)?;
     Ok(WorldSpec {
         robot,
         walk: walk.config,

@@ -111,10 +111,10 @@ pub(crate) fn rollout<'py>(
     keywords: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (walk, robot) = match config {
-        None => (
-            WalkArgs::parse(py, keywords, "rollout()")?,
-            robot_or_default(robot),
-        ),
+        None => {
+            let robot = robot_or_default(robot);
+            (WalkArgs::parse(py, keywords, "rollout()", &robot)?, robot)
+        }
         Some(text) => {
             if let Some(keywords) = keywords.filter(|k| !k.is_empty()) {
                 let names: Vec<String> = keywords.keys().iter().map(|k| k.to_string()).collect();
@@ -268,7 +268,7 @@ pub(crate) fn rollout_batch<'py>(
                 }
                 None => default_robot.clone(),
             };
-            let walk = WalkArgs::parse(py, Some(&keywords), "rollout()")?;
+            let walk = WalkArgs::parse(py, Some(&keywords), "rollout()", &robot)?;
             total += walk.steps()?;
             // Every walk is checked before any runs.
             hexapod_sim::walk::check(&robot, &walk.config)

@@ -1,7 +1,7 @@
 //! A walk's keywords (`rollout`'s, a batch world's): the simulation's settings with the
 //! gait's, the durations, pushes, faults and recovery, or a TOML file's.
 
-use hexapod_kin::{Robot as KinRobot, WalkCommand};
+use hexapod_kin::{GaitParams, Robot as KinRobot, WalkCommand};
 use hexapod_sim::SimError;
 use hexapod_sim::app::run::{RobotSection, RunConfig};
 use hexapod_sim::control::FeedforwardFeet;
@@ -25,17 +25,20 @@ pub(crate) struct WalkArgs {
 }
 
 impl WalkArgs {
-    /// Parses the keywords of `rollout` ([`WALK_KEYWORDS`] and [`SIM_KEYWORDS`]); the ones not
-    /// given keep [`WalkConfig::paper`]'s values (a `None` given for a keyword whose default
-    /// is `None` counts as not given). An unknown keyword is a `TypeError` naming `function`.
+    /// Parses the keywords of `rollout` ([`WALK_KEYWORDS`] and [`SIM_KEYWORDS`]) for a walk
+    /// of `robot`; the ones not given keep [`WalkConfig::paper`]'s values, with its gait
+    /// fitted to the robot ([`GaitParams::for_robot`]: the paper's own for the PhantomX). A
+    /// `None` given for a keyword whose default is `None` counts as not given. An unknown
+    /// keyword is a `TypeError` naming `function`.
     pub(crate) fn parse<'py>(
         py: Python<'py>,
         items: Option<&Bound<'py, PyDict>>,
         function: &str,
+        robot: &KinRobot,
     ) -> PyResult<Self> {
         let options = Options::new(py, items, "")?;
         let mut config = WalkConfig::paper();
-        let paper = config.gait;
+        let paper = GaitParams::for_robot(robot);
         if let Some(duration) = options.float("duration")? {
             config.duration = duration;
         }
@@ -59,7 +62,10 @@ impl WalkArgs {
             options.float("step_height")?.unwrap_or(paper.step_height),
             options.float("step_time")?.unwrap_or(paper.step_time),
             samples.as_ref(),
-            options.string("support")?.as_deref().unwrap_or("paper"),
+            options
+                .string("support")?
+                .as_deref()
+                .unwrap_or(paper.support.name()),
             ramp_time,
             neutral_feet.as_ref(),
         )?;

@@ -24,16 +24,18 @@ use crate::walk::{Push, WalkConfig, WalkSummary};
 pub struct GaitSection {
     /// `tripod`, `ripple`, `wave` or `tetrapod`.
     pub gait: String,
-    /// Step length (m).
-    pub step_length: f64,
-    /// Step height (m).
-    pub step_height: f64,
-    /// Step time (s): one gait cycle.
-    pub step_time: f64,
+    /// Step length (m); absent: fitted to the robot ([`GaitParams::for_robot`], the paper's
+    /// 0.04 for the PhantomX).
+    pub step_length: Option<f64>,
+    /// Step height (m); absent: fitted to the robot (0.03 for the PhantomX).
+    pub step_height: Option<f64>,
+    /// Step time (s): one gait cycle; absent: fitted to the robot (2 for the PhantomX).
+    pub step_time: Option<f64>,
     /// Samples per step time of the gait tables.
     pub samples: usize,
-    /// Stance support: `paper` (coxa only, as the paper) or `straight` (feet fixed).
-    pub support: String,
+    /// Stance support: `paper` (coxa only, as the paper) or `straight` (feet fixed); absent:
+    /// the robot's fitted walk's (`paper` for the PhantomX, `straight` for others).
+    pub support: Option<String>,
     /// Time (s) over which a new command is blended in; absent: one step time.
     pub ramp_time: Option<f64>,
 }
@@ -43,11 +45,11 @@ impl Default for GaitSection {
         let p = GaitParams::paper();
         Self {
             gait: p.gait.kind().name().into(),
-            step_length: p.step_length,
-            step_height: p.step_height,
-            step_time: p.step_time,
+            step_length: None,
+            step_height: None,
+            step_time: None,
             samples: p.samples,
-            support: p.support.name().into(),
+            support: None,
             ramp_time: None,
         }
     }
@@ -426,9 +428,12 @@ impl RunConfig {
     }
 
     /// The walk this configures; the names and ranges of every setting are checked (the
-    /// values' physical ranges again by [`crate::walk::check`]), the log's rates too.
+    /// values' physical ranges again by [`crate::walk::check`]), the log's rates too. The
+    /// gait settings left out are the robot's fitted walk's ([`GaitParams::for_robot`]), so
+    /// the robot is read ([`RunConfig::robot`]).
     pub fn walk_config(&self) -> Result<WalkConfig, SimError> {
         self.log_rates()?;
+        let fitted = GaitParams::for_robot(&self.robot()?);
         let gait = GaitKind::from_name(&self.gait.gait)
             .and_then(Gait::of_kind)
             .ok_or_else(|| {
@@ -438,13 +443,17 @@ impl RunConfig {
                     &GaitKind::ALL.map(GaitKind::name).join(", "),
                 )
             })?;
-        let support = SupportMode::from_name(&self.gait.support).ok_or_else(|| {
-            unknown(
-                "gait.support",
-                &self.gait.support,
-                &SupportMode::ALL.map(SupportMode::name).join(", "),
-            )
-        })?;
+        let support = match &self.gait.support {
+            None => fitted.support,
+            Some(name) => SupportMode::from_name(name).ok_or_else(|| {
+                unknown(
+                    "gait.support",
+                    name,
+                    &SupportMode::ALL.map(SupportMode::name).join(", "),
+                )
+            })?,
+        };
+        let step_time = self.gait.step_time.unwrap_or(fitted.step_time);
         let articulation = Articulation::from_name(&self.sim.articulation).ok_or_else(|| {
             unknown(
                 "sim.articulation",
@@ -501,12 +510,12 @@ impl RunConfig {
             },
             gait: GaitParams {
                 gait,
-                step_length: self.gait.step_length,
-                step_height: self.gait.step_height,
-                step_time: self.gait.step_time,
+                step_length: self.gait.step_length.unwrap_or(fitted.step_length),
+                step_height: self.gait.step_height.unwrap_or(fitted.step_height),
+                step_time,
                 samples: self.gait.samples,
                 support,
-                ramp_time: self.gait.ramp_time.unwrap_or(self.gait.step_time),
+                ramp_time: self.gait.ramp_time.unwrap_or(step_time),
                 ..paper.gait
             },
             command: self.command.walk_command(),

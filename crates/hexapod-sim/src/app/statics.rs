@@ -116,7 +116,7 @@ fn support_forces(
 }
 
 /// Appends the static joint torques of the standing pose with the weight on six feet and on
-/// the tripod {2, 4, 6}, beside the AX-12's stall torque.
+/// the tripod {2, 4, 6}, beside the servos' stall torque (the URDF's effort limit: the AX-12's for the PhantomX).
 fn static_torques(w: &mut String, robot: &Robot, q: &JointVector, feet: &[Vector3<f64>; NUM_LEGS]) {
     let model = DynModel::new(robot);
     let weight = robot.total_mass() * GRAVITY;
@@ -124,7 +124,7 @@ fn static_torques(w: &mut String, robot: &Robot, q: &JointVector, feet: &[Vector
     let tripod = [LegId::LeftMiddle, LegId::RightRear, LegId::RightFront];
     let _ = writeln!(
         w,
-        "\nstatic joint torques of the standing pose (N.m; AX-12 stall torque {stall:.2} N.m):"
+        "\nstatic joint torques of the standing pose (N.m; stall torque {stall:.2} N.m, the URDF's effort limit):"
     );
     let _ = writeln!(
         w,

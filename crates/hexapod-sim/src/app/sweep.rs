@@ -428,7 +428,9 @@ fn parse_value(param: &Param, text: &str) -> Result<Value, String> {
         Kind::Choice => Ok(Value::Text(text.into())),
         // Paths, vectors, ranges and tables are no sweep's (the settings table gives them no sweep
         // name).
-        Kind::Path | Kind::Vector | Kind::Range | Kind::Table => Err(format!("{} cannot be swept", param.name)),
+        Kind::Path | Kind::Vector | Kind::Range | Kind::Table => {
+            Err(format!("{} cannot be swept", param.name))
+        }
     }
 }
 
@@ -1728,7 +1730,9 @@ mod tests {
                 Kind::Integer => Value::Number(7.0),
                 Kind::Bool => Value::Text("false".into()),
                 Kind::Choice => Value::Text("x".into()),
-                Kind::Path | Kind::Vector | Kind::Range | Kind::Table => unreachable!("swept: {}", param.name),
+                Kind::Path | Kind::Vector | Kind::Range | Kind::Table => {
+                    unreachable!("swept: {}", param.name)
+                }
             };
             let axes = [Axis {
                 param,
@@ -1743,7 +1747,9 @@ mod tests {
                 Kind::Integer => format!("{key} = 7"),
                 Kind::Bool => format!("{key} = false"),
                 Kind::Choice => format!("{key} = \"x\""),
-                Kind::Path | Kind::Vector | Kind::Range | Kind::Table => unreachable!("swept: {}", param.name),
+                Kind::Path | Kind::Vector | Kind::Range | Kind::Table => {
+                    unreachable!("swept: {}", param.name)
+                }
             };
             let in_section = toml
                 .split("\n[")
@@ -1754,7 +1760,7 @@ mod tests {
         let axes = parse_params(&["step_height=0.02", "payload=0.5", "forward=0.01"]).unwrap();
         let point = points(&axes, Design::Grid).unwrap().remove(0);
         let config = apply(&base, &axes, &point).unwrap();
-        assert_eq!(config.gait.step_height, 0.02);
+        assert_eq!(config.gait.step_height, Some(0.02));
         assert_eq!(config.robot.payload_mass, 0.5);
         assert_eq!(config.command.forward, Some(0.01));
         // The file's type checks: a negative count.

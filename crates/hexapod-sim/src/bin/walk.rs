@@ -136,6 +136,25 @@ enum Commands {
     /// and plots hold the runs so far).
     #[command(allow_negative_numbers = true)]
     Sweep(SweepArgs),
+    /// Print the robot as the toolkit reads it, and exit: the body link, the six legs in
+    /// order with their joints' names and roles, hip positions and yaws, leg lengths, feet
+    /// and how each was found, masses and repairs, extra joints held fixed, warnings; then
+    /// the standing pose with its static torques and the walk fitted to the robot.
+    ///
+    /// walk inspect ROBOT.urdf [--foot-offset X,Y,Z] [--balance-inertia] ... (the robot
+    /// flags of walk); without ROBOT.urdf, the built-in PhantomX or --config's urdf.
+    #[command(allow_negative_numbers = true)]
+    Inspect(InspectArgs),
+}
+
+/// `walk inspect`'s arguments.
+#[derive(Debug, clap::Args)]
+struct InspectArgs {
+    /// The URDF to read [default: the built-in PhantomX, or --config's urdf].
+    #[arg(value_name = "ROBOT.urdf")]
+    robot: Option<PathBuf>,
+    #[command(flatten)]
+    experiment: Experiment,
 }
 
 /// `walk sweep`'s own flags, and the base experiment's.
@@ -415,6 +434,38 @@ fn serve_live(_log: &mut WalkLog, _port: u16) -> Result<String, String> {
     )
 }
 
+/// `walk inspect`: the robot as read, its standing statics and its fitted walk.
+fn inspect(args: &InspectArgs) -> ExitCode {
+    let mut config = match args.experiment.config() {
+        Ok(config) => config,
+        Err(e) => return fail(e),
+    };
+    if let Some(path) = &args.robot {
+        config.urdf = Some(path.clone());
+    }
+    let (robot, walk) = match config.robot().and_then(|r| Ok((r, config.walk_config()?))) {
+        Ok(both) => both,
+        Err(e) => return fail(e),
+    };
+    print_text(&robot.describe());
+    print_text(&hexapod_sim::app::standing_report(&robot));
+    let g = &walk.gait;
+    say!(
+        "walk: {} gait, step length {:.4} m, step height {:.4} m, step time {:.3} s, {} \
+         support{}",
+        g.gait.kind().name(),
+        g.step_length,
+        g.step_height,
+        g.step_time,
+        g.support.name(),
+        match walk::check(&robot, &walk) {
+            Ok(_) => String::new(),
+            Err(e) => format!(" (this walk is refused: {e})"),
+        }
+    );
+    ExitCode::SUCCESS
+}
+
 fn fail(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("walk: {message}");
     ExitCode::from(BAD_INPUT)
@@ -442,8 +493,10 @@ fn main() -> ExitCode {
             ));
         }
     };
-    if let Some(Commands::Sweep(sweep_args)) = &args.command {
-        return sweep(sweep_args);
+    match &args.command {
+        Some(Commands::Sweep(sweep_args)) => return sweep(sweep_args),
+        Some(Commands::Inspect(inspect_args)) => return inspect(inspect_args),
+        None => {}
     }
     let config = match args.config() {
         Ok(config) => config,
@@ -455,6 +508,7 @@ fn main() -> ExitCode {
         Err(e) => return fail(e),
     };
     if args.statics {
+        print_text(&robot.describe());
         print_text(&hexapod_sim::app::standing_report(&robot));
         return ExitCode::SUCCESS;
     }
