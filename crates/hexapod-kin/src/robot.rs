@@ -228,6 +228,22 @@ pub struct UrdfJoint {
     pub coordinate: Option<usize>,
 }
 
+impl UrdfJoint {
+    /// The child link's pose in the parent's (URDF frames) at the joint angles `q` (rad).
+    pub fn pose(&self, q: &JointVector) -> Isometry3<f64> {
+        match self.coordinate {
+            Some(i) => {
+                self.origin
+                    * Isometry3::from_parts(
+                        nalgebra::Translation3::identity(),
+                        UnitQuaternion::from_axis_angle(&self.axis, q[i]),
+                    )
+            }
+            None => self.origin,
+        }
+    }
+}
+
 /// Segment lengths of a leg (the paper's Table 1 `a_{i-1}`), m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegLengths {
@@ -363,6 +379,7 @@ pub struct Robot {
     options: LoadOptions,
     report: RobotReport,
     urdf_joints: Vec<UrdfJoint>,
+    body_in_root: Isometry3<f64>,
     standing: JointVector,
 }
 
@@ -457,6 +474,7 @@ impl Robot {
         options: LoadOptions,
         report: RobotReport,
         urdf_joints: Vec<UrdfJoint>,
+        body_in_root: Isometry3<f64>,
     ) -> Robot {
         let total_mass = base.inertial.mass
             + legs
@@ -473,6 +491,7 @@ impl Robot {
             options,
             report,
             urdf_joints,
+            body_in_root,
             standing: JointVector::zeros(),
         };
         robot.standing = robot.level_standing_pose();
@@ -551,6 +570,12 @@ impl Robot {
     /// Every joint of the URDF as written, for drawing the robot from its own file.
     pub fn urdf_joints(&self) -> &[UrdfJoint] {
         &self.urdf_joints
+    }
+
+    /// The body link's pose in the URDF's root link (the identity when the body is the
+    /// root; else the fixed joints between them).
+    pub fn body_in_root(&self) -> &Isometry3<f64> {
+        &self.body_in_root
     }
 
     /// The standing pose (rad, leg-major): femur level and tibia vertical in every leg's

@@ -4,7 +4,8 @@
 use std::path::PathBuf;
 
 use hexapod_kin::{
-    BodyPose, JointVector, KinError, LegId, NUM_JOINTS, NUM_LEGS, Robot as KinRobot,
+    BodyPose, JointVector, KinError, LegId, LoadOptions, MassRepair, NUM_JOINTS, NUM_LEGS,
+    Robot as KinRobot,
 };
 use nalgebra::Vector3;
 use numpy::ndarray::{Array1, Array2};
@@ -23,11 +24,12 @@ type Out<'py> = PyResult<Bound<'py, PyArrayDyn<f64>>>;
 /// Any length (the batch axis) in a shape pattern.
 const N: Option<usize> = None;
 
-/// A hexapod robot model: six legs of three revolute joints (coxa, femur, tibia), built from a
-/// URDF and validated, then read-only.
+/// A hexapod robot model: six legs of three revolute joints (coxa, femur, tibia), compiled
+/// from a URDF and validated, then read-only.
 ///
 /// ``Robot()`` is the built-in PhantomX AX-12 (``assets/phantomx.urdf``); ``Robot.from_urdf``
-/// and ``Robot.from_urdf_string`` load another description of the same structure.
+/// and ``Robot.from_urdf_string`` read any hexapod's URDF as its authors publish it: any
+/// names, fixed links merged, any joint frames and axes; ``describe()`` says how it was read.
 ///
 /// Conventions: SI units (m, rad, kg, s), float64 numpy arrays. Legs are numbered as in the
 /// paper, 1..6: 1 LF, 2 LM, 3 LR, 4 RR, 5 RM, 6 RF. Joint vectors hold 18 angles leg-major
@@ -43,6 +45,21 @@ const N: Option<usize> = None;
 #[pyclass(frozen, module = "hexapod", name = "Robot")]
 pub(crate) struct Robot {
     pub(crate) inner: KinRobot,
+}
+
+/// The load options of `Robot.from_urdf`'s keywords.
+fn load_options(
+    foot_offset: Option<[f64; 3]>,
+    feet: Option<std::collections::BTreeMap<String, [f64; 3]>>,
+    continuous_limits: Option<[f64; 2]>,
+    repair: MassRepair,
+) -> LoadOptions {
+    LoadOptions {
+        foot_offset,
+        feet: feet.unwrap_or_default(),
+        continuous_limits,
+        repair,
+    }
 }
 
 /// The values of one joint-limit field for the 18 joints.
@@ -69,26 +86,154 @@ impl Robot {
         }
     }
 
-    /// Loads and validates a URDF file (``str`` or ``os.PathLike``).
+    /// Reads and compiles a URDF file (``str`` or ``os.PathLike``): the body, six legs
+    /// found and numbered, the feet, the mass properties checked.
     ///
-    /// Raises ``ValueError`` (with the loader's message) when the file cannot be read or is
-    /// not a valid hexapod description.
+    /// Options, each as ``walk``'s flag of the same name: ``foot_offset`` (3,) the foot point
+    /// of every leg (m, in its last link's URDF frame); ``feet`` a dict of single legs' foot
+    /// points by their last link's name; ``continuous_limits`` (lower, upper) rad to read
+    /// continuous leg joints as revolute; the mass repairs ``balance_inertia``,
+    /// ``bound_mass`` (kg), ``bound_inertia`` (kg.m^2), ``inertia_from_geometry`` (a density,
+    /// kg/m^3). Raises ``hexapod.ConfigError`` (a ``ValueError``) with the loader's message
+    /// when the file cannot be read or is not a hexapod it can read.
     #[staticmethod]
-    fn from_urdf(path: PathBuf) -> PyResult<Self> {
-        KinRobot::from_urdf_file(&path)
+    #[pyo3(signature = (path, *, foot_offset = None, feet = None, continuous_limits = None,
+        balance_inertia = false, bound_mass = None, bound_inertia = None,
+        inertia_from_geometry = None))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "Python's keywords, one per load option"
+    )]
+    fn from_urdf(
+        path: PathBuf,
+        foot_offset: Option<[f64; 3]>,
+        feet: Option<std::collections::BTreeMap<String, [f64; 3]>>,
+        continuous_limits: Option<[f64; 2]>,
+        balance_inertia: bool,
+        bound_mass: Option<f64>,
+        bound_inertia: Option<f64>,
+        inertia_from_geometry: Option<f64>,
+    ) -> PyResult<Self> {
+        let options = load_options(
+            foot_offset,
+            feet,
+            continuous_limits,
+            MassRepair {
+                balance: balance_inertia,
+                bound_mass,
+                bound_inertia,
+                density: inertia_from_geometry,
+            },
+        );
+        KinRobot::from_urdf_file_with(&path, &options)
             .map(|inner| Self { inner })
             .map_err(config_error)
     }
 
-    /// Parses and validates a URDF document given as text.
-    ///
-    /// Raises ``ValueError`` (with the loader's message) when the text is not a valid hexapod
-    /// description.
+    /// Parses and compiles a URDF document given as text, with the options of
+    /// ``Robot.from_urdf``. Raises ``hexapod.ConfigError`` (a ``ValueError``) with the loader's
+    /// message when the text is not a hexapod it can read.
     #[staticmethod]
-    fn from_urdf_string(text: &str) -> PyResult<Self> {
-        KinRobot::from_urdf_str(text)
+    #[pyo3(signature = (text, *, foot_offset = None, feet = None, continuous_limits = None,
+        balance_inertia = false, bound_mass = None, bound_inertia = None,
+        inertia_from_geometry = None))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "Python's keywords, one per load option"
+    )]
+    fn from_urdf_string(
+        text: &str,
+        foot_offset: Option<[f64; 3]>,
+        feet: Option<std::collections::BTreeMap<String, [f64; 3]>>,
+        continuous_limits: Option<[f64; 2]>,
+        balance_inertia: bool,
+        bound_mass: Option<f64>,
+        bound_inertia: Option<f64>,
+        inertia_from_geometry: Option<f64>,
+    ) -> PyResult<Self> {
+        let options = load_options(
+            foot_offset,
+            feet,
+            continuous_limits,
+            MassRepair {
+                balance: balance_inertia,
+                bound_mass,
+                bound_inertia,
+                density: inertia_from_geometry,
+            },
+        );
+        KinRobot::from_urdf_str_with(text, &options)
             .map(|inner| Self { inner })
             .map_err(config_error)
+    }
+
+    /// How the URDF was read, in words (``str``): the body link, the six legs in order with
+    /// their joints' names and roles, hips, lengths, feet and how each was found, masses and
+    /// repairs, extra joints held fixed, merged links, warnings. What ``walk inspect`` prints.
+    fn describe(&self) -> String {
+        self.inner.describe()
+    }
+
+    /// The body's URDF link (``str``): the root, or the first link with mass under an empty
+    /// root.
+    #[getter]
+    fn body_link(&self) -> String {
+        self.inner.base().name.clone()
+    }
+
+    /// Each leg's foot point in its last link's (turned) frame, shape (6, 3), m; and see
+    /// ``foot_sources``.
+    #[getter]
+    fn foot_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        six_vectors_array(
+            py,
+            &self
+                .inner
+                .legs()
+                .each_ref()
+                .map(|leg| leg.foot_origin.translation.vector),
+        )
+    }
+
+    /// Each leg's foot contact sphere radius, shape (6,), m.
+    #[getter]
+    fn foot_radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let radii: Vec<f64> = self
+            .inner
+            .legs()
+            .iter()
+            .map(|leg| leg.foot_radius)
+            .collect();
+        Array1::from(radii).into_pyarray(py)
+    }
+
+    /// How each leg's foot was found (``list[str]``): a fixed frame, a sphere, a primitive's
+    /// end, or given.
+    #[getter]
+    fn foot_sources(&self) -> Vec<String> {
+        self.inner
+            .legs()
+            .iter()
+            .map(|leg| leg.foot_source.to_string())
+            .collect()
+    }
+
+    /// The moving joints that belong to no leg, held fixed at zero (``list[str]``).
+    #[getter]
+    fn extra_joints(&self) -> Vec<String> {
+        self.inner.report().extra_joints.clone()
+    }
+
+    /// Each mass repair made (``list[str]``).
+    #[getter]
+    fn repairs(&self) -> Vec<String> {
+        self.inner.report().repairs.clone()
+    }
+
+    /// What the loader guessed or noticed (``list[str]``).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.report().warnings.clone()
     }
 
     /// This robot carrying a payload: a point mass of ``mass`` kg (> 0) at ``com`` (3,) (m, body
@@ -120,8 +265,9 @@ impl Robot {
             .map_err(config_error)
     }
 
-    /// This robot with link ``link`` (``"base_link"``, ``"legN_coxa"``, ``"legN_femur"``,
-    /// ``"legN_tibia"``) of ``mass`` kg (> 0), its inertia scaled with it.
+    /// This robot with the URDF link ``link`` (one with mass: for the PhantomX
+    /// ``"base_link"``, ``"legN_coxa"``, ``"legN_femur"``, ``"legN_tibia"``) of ``mass`` kg
+    /// (> 0), its inertia scaled with it.
     fn with_link_mass(&self, link: &str, mass: f64) -> PyResult<Self> {
         self.inner
             .with_link_mass(link, mass)
@@ -150,8 +296,9 @@ impl Robot {
         self.inner.total_mass()
     }
 
-    /// The 18 URDF joint names, leg-major: ``leg1_coxa_joint``, ``leg1_femur_joint``,
-    /// ``leg1_tibia_joint``, ``leg2_coxa_joint``, ... (``list[str]``).
+    /// The 18 URDF joint names, leg-major, as the file names them (the PhantomX's
+    /// ``leg1_coxa_joint``, ``leg1_femur_joint``, ``leg1_tibia_joint``, ``leg2_coxa_joint``,
+    /// ...) (``list[str]``).
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.inner

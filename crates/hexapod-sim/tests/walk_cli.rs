@@ -283,7 +283,7 @@ fn the_native_engine_writes_the_same_log_report_and_figures() {
 
 #[test]
 fn pushes_and_a_payload_from_the_command_line_reach_the_report() {
-    assert_refused(&["--push", "1,2"], "five, T,DURATION,FX,FY,FZ");
+    assert_refused(&["--push", "1,2"], "5, T,DURATION,FX,FY,FZ");
     assert_refused(&["--push", "1,-0.1,0,5,0"], "push duration = -0.1 s");
     assert_refused(&["--payload", "-1"], "payload mass (kg) = -1");
     let dir = scratch("push");
@@ -928,4 +928,132 @@ fn every_flag_of_walk_is_a_setting_of_the_table_and_every_setting_s_flag_exists(
         missing.is_empty(),
         "SETTINGS' flags walk does not have: {missing:?}"
     );
+}
+
+/// The built-in URDF edited by `edit`, written where the refused runs' scratch directories
+/// are not; its path.
+fn edited_robot(name: &str, edit: impl FnOnce(&str) -> String) -> String {
+    let dir = std::env::temp_dir().join(format!("hexapod-walk-cli-robots-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.urdf"));
+    let text = include_str!("../../../assets/phantomx.urdf");
+    std::fs::write(&path, edit(text)).unwrap();
+    path.display().to_string()
+}
+
+/// `text` without the first span from `start` through the first `end` after it.
+fn without(text: &str, start: &str, end: &str) -> String {
+    let from = text.find(start).unwrap();
+    let to = from + text[from..].find(end).unwrap() + end.len();
+    format!("{}{}", &text[..from], &text[to..])
+}
+
+/// Every robot that is not a hexapod this toolkit reads is refused by `walk` and by `walk
+/// inspect` in one line that names the element, with exit 2 and nothing written.
+#[test]
+fn robots_that_are_not_hexapods_are_refused_in_one_line() {
+    let five_legs = edited_robot("five_legs", |t| {
+        let from = t.find("<!-- ===== leg 6").unwrap();
+        format!("{}</robot>\n", &t[..from])
+    });
+    let four_joints = edited_robot("four_joints", |t| {
+        t.replace(
+            r#"<joint name="leg1_foot_joint" type="fixed">"#,
+            r#"<joint name="leg1_foot_joint" type="revolute"><limit lower="-1" upper="1" effort="1" velocity="1"/>"#,
+        )
+    });
+    let prismatic = edited_robot("prismatic", |t| {
+        t.replace(
+            r#"<joint name="leg2_tibia_joint" type="revolute">"#,
+            r#"<joint name="leg2_tibia_joint" type="prismatic">"#,
+        )
+    });
+    let no_foot = edited_robot("no_foot", |t| {
+        let t = without(t, r#"<joint name="leg1_foot_joint""#, "</link>");
+        let at = t.find(r#"<link name="leg1_tibia">"#).unwrap();
+        let tail = without(&t[at..], "<collision>", "</collision>");
+        format!("{}{tail}", &t[..at])
+    });
+    let inertia = edited_robot("inertia", |t| {
+        t.replacen(r#"izz="2.10833e-04""#, r#"izz="9e-04""#, 1)
+    });
+    for (path, needle) in [
+        (&five_legs, "has 5 chains of moving joints"),
+        (
+            &four_joints,
+            "starts at URDF joint 'leg1_coxa_joint' has 4 moving joints",
+        ),
+        (
+            &prismatic,
+            "URDF joint 'leg2_tibia_joint' is prismatic, it must be revolute",
+        ),
+        (
+            &no_foot,
+            "leg 1 (LF): no foot found on its last link 'leg1_tibia'",
+        ),
+        (&inertia, "triangle inequality"),
+    ] {
+        assert_refused(&["--urdf", path], needle);
+        assert_refused(&["inspect", path], needle);
+    }
+    // What the message offers repairs it.
+    let dir = scratch("repaired");
+    let out = walk(&dir, &["inspect", &inertia, "--balance-inertia"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("mass repairs:\n  link 'leg1_tibia'"),
+        "{stdout}"
+    );
+    let out = walk(&dir, &["inspect", &no_foot, "--foot-offset", "0.14,0,0"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `walk inspect` on a corpus robot names its body and six legs in order, with the foot
+/// of each and how it was found.
+#[test]
+fn inspect_prints_the_robot_as_read() {
+    let dir = scratch("inspect");
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/robots/pxmark4/pxmark4.urdf"
+    );
+    let out = walk(&dir, &["inspect", urdf]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("body link 'pxmark4/base_link'"), "{stdout}");
+    let order: Vec<usize> = [
+        "left_front",
+        "left_middle",
+        "left_back",
+        "right_back",
+        "right_middle",
+        "right_front",
+    ]
+    .iter()
+    .map(|leg| stdout.find(&format!("coxa  joint '{leg}_coxa'")).unwrap())
+    .collect();
+    assert!(order.windows(2).all(|w| w[0] < w[1]), "{stdout}");
+    assert!(
+        stdout.contains("fixed frame 'pxmark4/left_front_foot_link'"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("walk: tripod gait, step length"),
+        "{stdout}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

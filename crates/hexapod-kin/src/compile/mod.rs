@@ -153,7 +153,7 @@ pub(crate) fn compile(text: &str, options: &LoadOptions) -> Result<Robot, UrdfEr
         root_link: tree.root.to_owned(),
         ..RobotReport::default()
     };
-    let body_link = body_link(&tree)?;
+    let (body_link, body_in_root) = body_link(&tree)?;
     if body_link != tree.root {
         report.warnings.push(format!(
             "the root link '{}' has no mass: the body is '{body_link}'",
@@ -232,6 +232,7 @@ pub(crate) fn compile(text: &str, options: &LoadOptions) -> Result<Robot, UrdfEr
         options.clone(),
         report,
         urdf_joints,
+        body_in_root,
     ))
 }
 
@@ -257,9 +258,10 @@ fn warn_of_placeholder_inertias(body: &Link, legs: &[Leg; NUM_LEGS], warnings: &
 }
 
 /// The floating body's link: the root, or, under a root without mass, the first link with
-/// mass down the single fixed (or floating) joints.
-fn body_link<'a>(tree: &Tree<'a>) -> Result<&'a str, UrdfError> {
+/// mass down the single fixed (or floating) joints; and its pose in the root.
+fn body_link<'a>(tree: &Tree<'a>) -> Result<(&'a str, Isometry3<f64>), UrdfError> {
     let mut link = tree.root;
+    let mut pose = Isometry3::identity();
     loop {
         let children = tree.children(link);
         let massless = tree.links[link].inertial.mass.value == 0.0;
@@ -271,9 +273,10 @@ fn body_link<'a>(tree: &Tree<'a>) -> Result<&'a str, UrdfError> {
                         urdf_rs::JointType::Fixed | urdf_rs::JointType::Floating
                     ) =>
             {
+                pose *= pose_to_isometry(&format!("joint '{}'", only.name), &only.origin)?;
                 link = &only.child.link;
             }
-            _ => return Ok(link),
+            _ => return Ok((link, pose)),
         }
     }
 }

@@ -136,14 +136,71 @@ class Robot:
         """The built-in PhantomX AX-12 model (``assets/phantomx.urdf``)."""
 
     @staticmethod
-    def from_urdf(path: Union[str, os.PathLike[str]]) -> "Robot":
-        """Loads and validates a URDF file. Raises ``ValueError`` (with the loader's message)
-        when the file cannot be read or is not a valid hexapod description."""
+    def from_urdf(
+        path: Union[str, os.PathLike[str]],
+        *,
+        foot_offset: Optional[Sequence[float]] = None,
+        feet: Optional[dict[str, Sequence[float]]] = None,
+        continuous_limits: Optional[Sequence[float]] = None,
+        balance_inertia: bool = False,
+        bound_mass: Optional[float] = None,
+        bound_inertia: Optional[float] = None,
+        inertia_from_geometry: Optional[float] = None,
+    ) -> "Robot":
+        """Reads and compiles any hexapod's URDF file: the body, six legs found and numbered,
+        the feet, the mass properties checked. Options as ``walk``'s flags of the same name:
+        ``foot_offset`` (m, in each leg's last link frame), ``feet`` (by last link name),
+        ``continuous_limits`` (rad), the repairs ``balance_inertia``, ``bound_mass`` (kg),
+        ``bound_inertia`` (kg.m^2), ``inertia_from_geometry`` (kg/m^3). Raises
+        ``ConfigError`` (a ``ValueError``) with the loader's message."""
 
     @staticmethod
-    def from_urdf_string(text: str) -> "Robot":
-        """Parses and validates a URDF document given as text. Raises ``ValueError`` (with the
-        loader's message) when the text is not a valid hexapod description."""
+    def from_urdf_string(
+        text: str,
+        *,
+        foot_offset: Optional[Sequence[float]] = None,
+        feet: Optional[dict[str, Sequence[float]]] = None,
+        continuous_limits: Optional[Sequence[float]] = None,
+        balance_inertia: bool = False,
+        bound_mass: Optional[float] = None,
+        bound_inertia: Optional[float] = None,
+        inertia_from_geometry: Optional[float] = None,
+    ) -> "Robot":
+        """Parses and compiles a URDF document given as text, with ``from_urdf``'s options.
+        Raises ``ConfigError`` (a ``ValueError``) with the loader's message."""
+
+    def describe(self) -> str:
+        """How the URDF was read, in words: body link, legs in order with joint names and
+        roles, hips, lengths, feet and their sources, masses, repairs, extra joints, merged
+        links, warnings (what ``walk inspect`` prints)."""
+
+    @property
+    def body_link(self) -> str:
+        """The body's URDF link."""
+
+    @property
+    def foot_points(self) -> _Array:
+        """Each leg's foot point in its last link's (turned) frame, shape (6, 3), m."""
+
+    @property
+    def foot_radii(self) -> _Array:
+        """Each leg's foot contact sphere radius, shape (6,), m."""
+
+    @property
+    def foot_sources(self) -> list[str]:
+        """How each leg's foot was found."""
+
+    @property
+    def extra_joints(self) -> list[str]:
+        """Moving joints that belong to no leg, held fixed at zero."""
+
+    @property
+    def repairs(self) -> list[str]:
+        """Each mass repair made."""
+
+    @property
+    def warnings(self) -> list[str]:
+        """What the loader guessed or noticed."""
 
     @property
     def name(self) -> str:

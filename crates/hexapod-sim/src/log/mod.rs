@@ -261,18 +261,15 @@ impl Messages {
             child_frame_id: child.into(),
             ..Default::default()
         };
-        let mut transforms = vec![transform("world", "base_link")];
-        for leg in robot.legs() {
-            let [coxa, femur, tibia] = &leg.links;
-            let names = [
-                "base_link",
-                &coxa.name,
-                &femur.name,
-                &tibia.name,
-                &leg.foot_name,
-            ];
-            transforms.extend(names.windows(2).map(|pair| transform(pair[0], pair[1])));
-        }
+        // The URDF's own tree, so that Foxglove draws the robot from its own file: the root
+        // placed in the world, then every joint as written.
+        let mut transforms = vec![transform("world", &robot.report().root_link)];
+        transforms.extend(
+            robot
+                .urdf_joints()
+                .iter()
+                .map(|joint| transform(&joint.parent, &joint.child)),
+        );
         let joints = || Vec::with_capacity(NUM_JOINTS);
         let world = || "world".to_string();
         Messages {
@@ -335,14 +332,9 @@ impl Messages {
             transform.translation = vector(&pose.translation.vector);
             transform.rotation = quaternion(&pose.rotation);
         };
-        set(&base);
-        for leg in robot.legs() {
-            let q = s.q.fixed_rows::<3>(3 * leg.id.index()).into_owned();
-            let mut parent = Isometry3::identity();
-            for frame in leg.link_frames(&q) {
-                set(&(parent.inverse() * frame));
-                parent = frame;
-            }
+        set(&(base * robot.body_in_root().inverse()));
+        for joint in robot.urdf_joints() {
+            set(&joint.pose(&s.q));
         }
         let arrows = &mut self.scene.entities[0];
         arrows.timestamp = stamp(t);
