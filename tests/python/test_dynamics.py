@@ -635,3 +635,79 @@ def test_bad_shapes_legs_and_forms_raise_value_error(dyn):
         ):
             with pytest.raises(ValueError, match="leg"):
                 call()
+
+
+# --- the corpus of public hexapods against Pinocchio -----------------------------------------
+
+CORPUS = Path(__file__).parents[2] / "assets" / "robots"
+# Their URDFs as published, whose bodies are their roots (Pinocchio's free flyer) and whose
+# inertias are read unrepaired; Daisy's continuous joints are two coordinates in Pinocchio,
+# and Huma's inertias are repaired in ours.
+CORPUS_DYNAMICS = ["pxmark4", "pexod", "kraby", "phantomx_ochs"]
+CORPUS_TOLERANCE = 1e-12  # relative, see `relative_difference`
+
+
+def corpus_robot(name):
+    """A corpus robot read with its walk.toml's [robot] options, and its URDF's path."""
+    import tomllib
+
+    path = CORPUS / name / f"{name}.urdf"
+    table = tomllib.loads((CORPUS / name / "walk.toml").read_text()).get("robot", {})
+    repair = table.pop("repair", {})
+    keywords = {
+        **table,
+        "balance_inertia": repair.get("balance", False),
+        "bound_mass": repair.get("bound_mass"),
+        "bound_inertia": repair.get("bound_inertia"),
+        "inertia_from_geometry": repair.get("density"),
+    }
+    return hexapod.Robot.from_urdf(path, **keywords), path
+
+
+@pytest.mark.parametrize("name", CORPUS_DYNAMICS)
+def test_corpus_dynamics_agree_with_pinocchio(name):
+    """Inverse and forward dynamics, the mass matrix, the bias and gravity forces and the
+    centre of mass of each corpus robot, on random states, against Pinocchio's own model of
+    the same file (its joints matched by name), to 1e-12 relative."""
+    robot, path = corpus_robot(name)
+    dyn = hexapod.Dynamics(robot)
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    model.gravity.linear = GRAVITY
+    data = model.createData()
+    joints = [model.joints[model.getJointId(n)] for n in robot.joint_names]
+    q_index = np.concatenate([np.arange(7), [j.idx_q for j in joints]])
+    v_index = np.concatenate([np.arange(6), [j.idx_v for j in joints]])
+    # The joints that belong to no leg (Ochs' head) are held at zero in ours: at zero in
+    # Pinocchio's too, and its forward dynamics, where they would move, is not compared.
+    held = model.nv - len(v_index)
+    assert held == len(robot.extra_joints) and len(set(v_index)) == len(v_index)
+    rng = np.random.default_rng(27182)
+    q, v, a, tau, _ = random_states(rng, STATES)
+    ours = {
+        "rnea": dyn.rnea(q, v, a),
+        "mass matrix": dyn.mass_matrix(q),
+        "nonlinear effects": dyn.nonlinear_effects(q, v),
+        "gravity forces": dyn.gravity_forces(q),
+        "forward dynamics": dyn.forward_dynamics(q, v, tau),
+        "centre of mass": dyn.centroidal(q, v, a)["com"],
+    }
+    for i in range(STATES):
+        pq, pv, pa, ptau = (np.zeros(model.nq), np.zeros(model.nv), np.zeros(model.nv), np.zeros(model.nv))
+        pq[q_index], pv[v_index], pa[v_index], ptau[v_index] = q[i], v[i], a[i], tau[i]
+        upper = np.triu(pin.crba(model, data, pq))
+        mass = (upper + np.triu(upper, 1).T)[np.ix_(v_index, v_index)]
+        theirs = {
+            "rnea": pin.rnea(model, data, pq, pv, pa)[v_index],
+            "mass matrix": mass,
+            "nonlinear effects": pin.nonLinearEffects(model, data, pq, pv)[v_index],
+            "gravity forces": pin.computeGeneralizedGravity(model, data, pq)[v_index],
+            "centre of mass": pin.centerOfMass(model, data, pq),
+        }
+        if held == 0:
+            theirs["forward dynamics"] = pin.aba(model, data, pq, pv, ptau)[v_index]
+        for quantity, value in theirs.items():
+            difference = relative_difference(ours[quantity][i], value)
+            assert difference < CORPUS_TOLERANCE, (name, quantity, i, difference)
+    # The check can fail: the same comparison with another robot's model does.
+    other = hexapod.Dynamics(hexapod.Robot())
+    assert relative_difference(other.mass_matrix(q[0]), ours["mass matrix"][0]) > 1e-3

@@ -1944,7 +1944,9 @@ def rollout(
     the force distributor's prediction and the Newton-Euler torques every step). The gait:
     ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
     ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's
-    walk). ``pushes``: a list of dicts of ``time``, ``duration`` (s), ``force`` (3,) (N,
+    walk, fitted to another robot's size: ``step_length``, ``step_height``, ``step_time`` and
+    ``support`` not given are scaled to its legs' reach, as ``walk inspect`` prints them; the
+    signature's are the PhantomX's). ``pushes``: a list of dicts of ``time``, ``duration`` (s), ``force`` (3,) (N,
     world axes), and optionally ``body`` and ``point`` (3,) (m, body frame).
 
     ``controller``: a callable driving the servos instead of the walk's own controller,

@@ -31,7 +31,10 @@ use crate::sim::walk_args::WalkArgs;
 /// once), ``cross_checks`` (default ``True``:
 /// the force distributor's prediction and the Newton-Euler torques every step). The gait:
 /// ``gait``, ``step_length``, ``step_height``, ``step_time``, ``samples``, ``support``,
-/// ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's walk).
+/// ``ramp_time``, ``neutral_feet`` as ``GaitPlanner`` takes them (default: the paper's walk,
+/// fitted to another robot's size: ``step_length``, ``step_height``, ``step_time`` and
+/// ``support`` not given are scaled to its legs' reach, as ``walk inspect`` prints them; the
+/// signature's are the PhantomX's).
 /// ``pushes``: a list of dicts of ``time`` (s, walk time), ``duration`` (s), ``force`` (3,)
 /// (N, world axes) and optionally ``body`` (a URDF link, default ``"base_link"``) and
 /// ``point`` (3,) (m, body frame). ``faults``: a list of ``"T,LEG,JOINT,KIND"`` strings as
