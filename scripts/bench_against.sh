@@ -1,18 +1,22 @@
 #!/usr/bin/env bash
-# The simulation's criterion benchmarks of this tree against another revision's, in one
+# A crate's criterion benchmarks (by default the simulation's) of this tree against another
+# revision's, in one
 # sitting: both built in this checkout's target directory (the base in a temporary worktree,
 # so only the workspace's crates are built twice), then run alternately, ROUNDS times each
 # (default 2; the first side swapped each round),
 # and each benchmark's median (the median over the rounds of criterion's medians) printed
-# side by side with their ratio.
+# side by side with their ratio, and the ratio of the two sides' fastest rounds.
 #
 #   bash scripts/bench_against.sh BASE [ROUNDS] [FILTER]
+#   PACKAGE=hexapod-kin BENCH=kinematics bash scripts/bench_against.sh BASE 3 '.*'
 #
 # BASE is a git revision (e.g. HEAD~3); ROUNDS defaults to 2; FILTER is criterion's regex,
 # by default the native walk alone and with its cross-checks, and one standing step on each
 # engine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+package="${PACKAGE:-hexapod-sim}"
+bench="${BENCH:-simulation}"
 base="$1"
 rounds="${2:-2}"
 filter="${3:-^(paper_walk_10s/native_sim_alone|paper_walk_10s/native_with_cross_checks_and_feedforward|standing_step|native_standing_step)$}"
@@ -26,13 +30,13 @@ trap 'git worktree remove --force "$tree"' EXIT
 # alike in one target directory, so each build replaces the other's binary.
 build() { # DIR COPY
     local executable
-    executable="$(cd "$1" && CARGO_TARGET_DIR="$here/target" cargo bench --locked -p hexapod-sim \
-        --bench simulation --no-run --message-format json 2> /dev/null \
+    executable="$(cd "$1" && CARGO_TARGET_DIR="$here/target" cargo bench --locked -p "$package" \
+        --bench "$bench" --no-run --message-format json 2> /dev/null \
         | python3 -c 'import json, sys
 for line in sys.stdin:
     m = json.loads(line)
-    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == "simulation":
-        print(m["executable"])')"
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == sys.argv[1]:
+        print(m["executable"])' "$bench")"
     cp "$executable" "$2"
 }
 build "$tree" "$out/base-bench"
@@ -65,9 +69,10 @@ def medians(text):
 
 sides = {side: [medians((out / f"{side}-{r}.txt").read_text()) for r in range(1, rounds + 1)]
          for side in ("base", "new")}
-print(f"{'benchmark':<58} {'base':>11} {'new':>11} {'new/base':>9}")
+print(f"{'benchmark':<58} {'base':>12} {'new':>12} {'new/base':>9} {'best new/best base':>19}")
 for name in sides["base"][0]:
     base = statistics.median(m[name] for m in sides["base"])
     new = statistics.median(m[name] for m in sides["new"])
-    print(f"{name:<58} {base * 1e3:>9.3f}ms {new * 1e3:>9.3f}ms {new / base:>9.3f}")
+    best = min(m[name] for m in sides["new"]) / min(m[name] for m in sides["base"])
+    print(f"{name:<58} {base * 1e6:>10.3f}us {new * 1e6:>10.3f}us {new / base:>9.3f} {best:>19.3f}")
 EOF

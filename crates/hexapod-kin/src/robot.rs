@@ -466,6 +466,10 @@ impl Robot {
     }
 
     /// The robot of the compiler's parts.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the compiler's parts, named at its one call"
+    )]
     pub(crate) fn from_parts(
         name: String,
         base: Link,

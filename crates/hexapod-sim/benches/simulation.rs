@@ -3,7 +3,8 @@
 //! log's own cost; and one step of the standing robot. MuJoCo's time for the same walks comes from `scripts/bench_mujoco.py`, in
 //! the same sitting (`scripts/bench.sh`). The group `batch`: simulation steps per second of a
 //! `hexapod_sim::walk::batch::Batch` of native worlds on its own pool of 1 and 2 threads
-//! (`scripts/bench_batch.py` times the same from Python, with MuJoCo's batch).
+//! (`scripts/bench_batch.py` times the same from Python, with MuJoCo's batch). The group
+//! `corpus_native_walk_2s`: the native walk of each corpus robot.
 
 use std::hint::black_box;
 use std::ops::ControlFlow;
@@ -247,5 +248,51 @@ fn standing_step(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, walks, batch, batch_step, standing_step);
+/// The native walk of each corpus robot (`assets/robots`, read as its `walk.toml` says), and
+/// of the built-in PhantomX beside them: its fitted walk ([`hexapod_kin::GaitParams::for_robot`])
+/// for 2 s of 1 ms steps, without the cross-checks; steps per second as the throughput.
+fn corpus_walks(c: &mut Criterion) {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let mut group = c.benchmark_group("corpus_native_walk_2s");
+    group.sample_size(10);
+    for name in [
+        "phantomx",
+        "pxmark4",
+        "pexod",
+        "kraby",
+        "phantomx_huma",
+        "daisy",
+    ] {
+        let robot = if name == "phantomx" {
+            Robot::phantomx()
+        } else {
+            let text = std::fs::read_to_string(format!("{root}/assets/robots/{name}/walk.toml"))
+                .expect("the corpus robot's walk.toml");
+            let mut run = hexapod_sim::app::run::RunConfig::from_toml(&text).expect("its config");
+            run.urdf = run.urdf.map(|path| std::path::Path::new(root).join(path));
+            run.robot().expect("the corpus robot loads")
+        };
+        let mut config = WalkConfig::paper();
+        config.gait = hexapod_kin::GaitParams::for_robot(&robot);
+        config.sim.engine = Engine::Native;
+        config.duration = 2.0;
+        config.settle_time = 0.0;
+        config.cross_checks = false;
+        config.feedforward = false;
+        group.throughput(Throughput::Elements(2000));
+        group.bench_function(name, |b| {
+            b.iter(|| rollout(&robot, &config, |_| ControlFlow::Continue(())).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    walks,
+    batch,
+    batch_step,
+    standing_step,
+    corpus_walks
+);
 criterion_main!(benches);

@@ -79,7 +79,7 @@ pub(crate) fn find_foot(
     }
     collisions
         .iter()
-        .filter_map(|c| far_end(c).map(|(tip, radius, shape)| (tip, radius, shape)))
+        .filter_map(far_end)
         .max_by(|a, b| farthest(&a.0, &b.0))
         .map(|(tip, radius, shape)| {
             let radius = radius.unwrap_or_else(|| default_radius(&tip));

@@ -223,6 +223,18 @@ pub(crate) fn compile(text: &str, options: &LoadOptions) -> Result<Robot, UrdfEr
         );
     }
     warn_of_placeholder_inertias(&body, &legs, &mut report.warnings);
+    if !body
+        .collisions
+        .iter()
+        .any(|c| !matches!(c.shape, Shape::Mesh { .. }))
+    {
+        report.warnings.push(format!(
+            "the body '{}' has no collision primitive (meshes are not read): its contact shape \
+             is the convex hull of its hips, thickened above and below by a tenth of their mean \
+             distance from the body's origin",
+            body.name
+        ));
+    }
     let urdf_joints = urdf_joints(&urdf, &legs)?;
     Ok(Robot::from_parts(
         urdf.name.clone(),
