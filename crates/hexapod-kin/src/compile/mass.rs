@@ -35,6 +35,10 @@ pub(crate) fn checked(
         ));
         inertial.mass = bound;
     }
+    // Overflowed sums (or primitives) cannot be repaired: refused before their eigenvalues.
+    if !inertial.mass.is_finite() || inertial.inertia.iter().any(|v| !v.is_finite()) {
+        check(link, &inertial)?;
+    }
     let (mut moments, axes) = principal(&inertial.inertia);
     let before = moments;
     if let Some(bound) = repair.bound_inertia {
@@ -76,6 +80,13 @@ fn check(link: &str, inertial: &Inertial) -> Result<(), UrdfError> {
         return Err(UrdfError::MassOutOfRange {
             link: link.to_owned(),
             mass,
+        });
+    }
+    if inertial.inertia.iter().any(|v| !v.is_finite()) {
+        // Merged links whose inertias overflow: no eigenvalues to speak of.
+        return Err(UrdfError::InertiaTooLarge {
+            link: link.to_owned(),
+            principal: [f64::INFINITY; 3],
         });
     }
     let mut moments = principal(&inertial.inertia).0;
