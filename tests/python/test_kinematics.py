@@ -474,7 +474,7 @@ def test_batch_error_names_row(robot):
 def test_bad_urdf(tmp_path):
     with pytest.raises(ValueError, match="cannot parse URDF"):
         hexapod.Robot.from_urdf_string("<robot name='x'><link")
-    with pytest.raises(ValueError, match="has no joint 'leg1_coxa_joint'"):
+    with pytest.raises(hexapod.ConfigError, match="'base_link' has 0 chains of moving joints"):
         hexapod.Robot.from_urdf_string("<robot name='x'><link name='base_link'/></robot>")
     broken = URDF.read_text().replace('name="leg3_tibia_joint" type="revolute"',
                                       'name="leg3_tibia_joint" type="continuous"')

@@ -148,7 +148,10 @@ def check_cut_off(path):
     messages, error = whole_records(path)
     assert error is not None, "the file is not cut off"
     assert got["complete"] is False and got["summary"] is None
-    every_step = [t for t, (_, rate) in TOPICS.items() if rate == "data" and t != "/newton_euler"]
+    # The topics read_log reads at every step (not /newton_euler, logged only with the
+    # cross-checks, nor /external_force, which it does not read).
+    unread = ("/newton_euler", "/external_force")
+    every_step = [t for t, (_, rate) in TOPICS.items() if rate == "data" and t not in unread]
     by_time = {topic: dict(messages.get(topic, [])) for topic in every_step}
     times = sorted(set.intersection(*(set(m) for m in by_time.values())))
     assert np.array_equal(got["time"], np.array(times, dtype=np.int64) / 1e9)
