@@ -47,18 +47,25 @@ pub(crate) struct Robot {
     pub(crate) inner: KinRobot,
 }
 
-/// The load options of `Robot.from_urdf`'s keywords.
+/// The load options of `Robot.from_urdf`'s keywords (`bounds`: bound_mass, bound_inertia,
+/// inertia_from_geometry), shared by `from_urdf` and `from_urdf_string`.
 fn load_options(
     foot_offset: Option<[f64; 3]>,
     feet: Option<std::collections::BTreeMap<String, [f64; 3]>>,
     continuous_limits: Option<[f64; 2]>,
-    repair: MassRepair,
+    [bound_mass, bound_inertia, density]: [Option<f64>; 3],
+    balance: bool,
 ) -> LoadOptions {
     LoadOptions {
         foot_offset,
         feet: feet.unwrap_or_default(),
         continuous_limits,
-        repair,
+        repair: MassRepair {
+            balance,
+            bound_mass,
+            bound_inertia,
+            density,
+        },
     }
 }
 
@@ -118,12 +125,8 @@ impl Robot {
             foot_offset,
             feet,
             continuous_limits,
-            MassRepair {
-                balance: balance_inertia,
-                bound_mass,
-                bound_inertia,
-                density: inertia_from_geometry,
-            },
+            [bound_mass, bound_inertia, inertia_from_geometry],
+            balance_inertia,
         );
         KinRobot::from_urdf_file_with(&path, &options)
             .map(|inner| Self { inner })
@@ -155,12 +158,8 @@ impl Robot {
             foot_offset,
             feet,
             continuous_limits,
-            MassRepair {
-                balance: balance_inertia,
-                bound_mass,
-                bound_inertia,
-                density: inertia_from_geometry,
-            },
+            [bound_mass, bound_inertia, inertia_from_geometry],
+            balance_inertia,
         );
         KinRobot::from_urdf_str_with(text, &options)
             .map(|inner| Self { inner })

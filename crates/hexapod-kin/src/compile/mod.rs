@@ -189,14 +189,13 @@ pub(crate) fn compile(text: &str, options: &LoadOptions) -> Result<Robot, UrdfEr
     }
     let body_group = tree.group(body_link, &held)?;
     let mut chains: Vec<Chain<'_>> = Vec::with_capacity(NUM_LEGS);
-    for moving in body_group.moving {
-        chains.push(legs::follow(&tree, moving)?);
+    for moving in &body_group.moving {
+        chains.push(legs::follow(&tree, *moving)?);
     }
     report.hip_azimuths = legs::order_legs(&mut chains)
         .try_into()
         .expect("six chains were found");
 
-    let body_group = tree.group(body_link, &held)?;
     let body = read_body(
         &body_group,
         &UnitQuaternion::identity(),

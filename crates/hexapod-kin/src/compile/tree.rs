@@ -119,6 +119,7 @@ pub(crate) struct Member<'a> {
 }
 
 /// A joint that leaves a rigid group, with its origin in the group's frame.
+#[derive(Clone, Copy)]
 pub(crate) struct MovingJoint<'a> {
     pub(crate) joint: &'a urdf_rs::Joint,
     pub(crate) origin: Isometry3<f64>,
